@@ -98,14 +98,100 @@ class LWRConfig(_Strict):
     samples: int = Field(400, ge=20, le=100000, description="samples of the demo cycle the regression sees")
 
 
+# --------------------------------------------------------------------------- robot, CPG, walk
+class RobotConfig(_Strict):
+    model: str | None = Field(None, description="MJCF file; null = models/biped5.xml (the paper's 5-link biped)")
+    boom_pitch_stiffness: float = Field(
+        10.0, ge=0, description="boom's torso-pitch spring (Nm/rad); paper: not given (ASSUMPTION: it never walked with 0)")
+    boom_pitch_damping: float = Field(0.5, ge=0, description="boom's torso-pitch damper (Nms/rad); paper: not given")
+    knee_gear: float = Field(2.0, gt=0, description="knee transmission ratio (paper: 2.0)")
+    motor_torque_limit_nm: float = Field(1.5, gt=0, description="motor torque limit (paper's experiment: 1.5 Nm)")
+    foot_friction: float = Field(1.0, gt=0, description="foot-floor friction coefficient; paper: not given")
+    contact_timeconst_s: float = Field(0.004, gt=0, le=0.1, description="MuJoCo contact stiffness as a time constant "
+                                       "(paper: linear spring-damper, constants not given)")
+
+
+class PDConfig(_Strict):
+    """Low-gain PD tracking of the DMP outputs (paper: 'low-gain PD', gains not given)."""
+
+    kp_hip: float = Field(8.5, ge=0, description="Nm/rad")
+    kd_hip: float = Field(0.12, ge=0, description="Nms/rad")
+    kp_knee: float = Field(12.0, ge=0, description="Nm/rad (at the joint)")
+    kd_knee: float = Field(0.12, ge=0, description="Nms/rad (at the joint)")
+
+
+class CPGConfig(_Strict):
+    omega0_rad_s: float = Field(4.83, gt=0, le=50, description="initial CPG frequency (paper: 4.83 rad/s, period 1.3 s)")
+    adaptation: bool = Field(True, description="frequency adaptation of eq 18-19")
+    adaptation_gain: float = Field(0.5, ge=0, le=1, description="K of eq 18 (paper: 0.2, 0.5, 0.8)")
+    anneal: bool = Field(False, description="K = anneal_k0 / n (the paper's experiment) instead of a constant K")
+    anneal_k0: float = Field(0.05, gt=0, le=1, description="K0 of the annealed gain (paper: 0.05)")
+    phase_reset: bool = Field(True, description="phase resetting at heel strike (eq 17)")
+    reset_offset_rad: float = Field(0.5, ge=-3.15, le=3.15, description="alpha of eq 20 (paper's experiment: 0.8; "
+                                    "simulation: not given)")
+    amplitude_r0: float = Field(0.7, gt=0, le=2, description="r0 of eq 2 (paper: 0.7)")
+    knee_offset_rad: float = Field(0.375, description="y_m of the knees (paper: 0.375 rad)")
+    hip_offset_rad: float | None = Field(0.14, description="y_m of the hips; null = the demo's mean (paper: not given)")
+    coupling_gain: float = Field(2.0, ge=0, description="kappa of eq 10; paper: not given")
+    reference_gain: float = Field(7.0, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given")
+
+
+class HeelStrikeConfig(_Strict):
+    """Heel strike from the foot's touch sensor, with hysteresis and a refractory time (contact chatters)."""
+
+    on_threshold_n: float = Field(1.0, gt=0, description="contact when the normal force exceeds this")
+    off_threshold_n: float = Field(0.2, ge=0, description="no contact when it falls below this")
+    min_air_s: float = Field(0.05, ge=0, description="a heel strike needs this much air time before it")
+    refractory_s: float = Field(0.12, ge=0, description="no second heel strike (either leg) within this time")
+    must_lead: bool = Field(True, description="only a foot landing ahead of the other foot counts")
+
+    @model_validator(mode="after")
+    def _hyst(self) -> "HeelStrikeConfig":
+        if self.off_threshold_n >= self.on_threshold_n:
+            raise ValueError("heel_strike.off_threshold_n must be below on_threshold_n")
+        return self
+
+
+class FirstStepConfig(_Strict):
+    """The hand-designed first step from standing (paper, Section 5; its shape is not given)."""
+
+    front_hip_rad: float = Field(0.22, ge=-0.8, le=0.8, description="initial double support: front (left) hip")
+    front_knee_rad: float = Field(0.1, ge=0, le=1.0, description="initial front knee")
+    rear_hip_rad: float = Field(-0.22, ge=-0.8, le=0.8, description="initial rear (right) hip")
+    rear_knee_rad: float = Field(0.1, ge=0, le=1.0, description="initial rear knee")
+    settle_s: float = Field(0.3, ge=0, description="hold the initial posture")
+    shift_front_hip_rad: float = Field(-0.05, ge=-0.8, le=0.8, description="front hip at the end of the shift")
+    shift_rear_hip_rad: float = Field(-0.5, ge=-1.2, le=0.5, description="rear hip at the end of the shift")
+    shift_rear_knee_rad: float = Field(0.0, ge=0, le=1.0, description="rear knee at the end of the shift (push)")
+    shift_s: float = Field(0.35, gt=0, description="move the body forward over the front foot (double support)")
+    swing_s: float = Field(0.35, gt=0, description="swing the rear leg forward into the CPG's hand-over posture")
+    swing_knee_rad: float = Field(0.9, ge=0, le=2.0, description="peak knee flexion of the swing leg")
+    timeout_s: float = Field(1.0, gt=0, description="after the script, wait this long for the first heel strike")
+
+
+class SimConfig(_Strict):
+    duration_s: float = Field(20.0, gt=0, le=3600, description="simulated time (s)")
+    timestep_s: float = Field(0.001, gt=0, le=0.01, description="physics step (paper: 1 ms)")
+    log_every: int = Field(5, ge=1, le=1000, description="log one row every this many steps")
+    fall_height_m: float = Field(0.25, gt=0, description="a fall: torso (hip) height below this")
+    fall_pitch_rad: float = Field(1.2, gt=0, description="a fall: torso pitch beyond this")
+    init_noise_rad: float = Field(0.02, ge=0, le=0.2, description="std of the initial-posture perturbation for seed > 0")
+
+
 class Config(_Strict):
     """The whole pipeline's configuration (one YAML file, one section per stage)."""
 
-    seed: int = Field(0, ge=0, description="random seed (perturbations, sweeps)")
+    seed: int = Field(0, ge=0, description="random seed (initial-posture perturbation, sweeps); 0 = unperturbed")
     demo: DemoConfig = DemoConfig()
     period: PeriodConfig = PeriodConfig()
     dmp: DMPConfig = DMPConfig()
     lwr: LWRConfig = LWRConfig()
+    robot: RobotConfig = RobotConfig()
+    pd: PDConfig = PDConfig()
+    cpg: CPGConfig = CPGConfig()
+    heel_strike: HeelStrikeConfig = HeelStrikeConfig()
+    first_step: FirstStepConfig = FirstStepConfig()
+    sim: SimConfig = SimConfig()
 
 
 # --------------------------------------------------------------------------- loading

@@ -114,6 +114,19 @@ def forcing_target(cycle: FourierCycle, phi: np.ndarray, alpha_z: float, beta_z:
     return np.real(np.exp(1j * np.multiply.outer(np.asarray(phi, float), n)) @ f)
 
 
+def steady_state_tables(g: np.ndarray, alpha_z: float, beta_z: float) -> tuple[np.ndarray, np.ndarray]:
+    """The limit cycle (Y, Z) of eq 4-5 for f = g(phi) on an equispaced phase grid, with y_m = 0.
+
+    Harmonic n (tau d/dt = d/dphi = i n): i n Z = -alpha_z beta_z Y - alpha_z Z and
+    i n Y = Z + G, so Y = G / (i n + alpha_z beta_z / (alpha_z + i n)), Z = i n Y - G.
+    With amplitude r0 and offset y_m the cycle is y = y_m + r0 Y, z = r0 Z.
+    """
+    n = np.fft.fftfreq(g.size, 1.0 / g.size)
+    gk = np.fft.fft(g)
+    yk = gk / (1j * n + alpha_z * beta_z / (alpha_z + 1j * n))
+    return np.real(np.fft.ifft(yk)), np.real(np.fft.ifft(1j * n * yk - gk))
+
+
 # --------------------------------------------------------------------------- the primitive
 @dataclass
 class RhythmicDMP:

@@ -94,3 +94,18 @@ def test_fourier_cycle_derivatives(deriv):
     cyc = FourierCycle.fit(phi, np.sin(3 * phi) + 0.5, 5)
     expected = [np.sin(3 * phi) + 0.5, 3 * np.cos(3 * phi), -9 * np.sin(3 * phi)][deriv]
     assert np.allclose(cyc(phi, deriv), expected, atol=1e-9)
+
+
+def test_steady_state_tables_match_integrated_limit_cycle():
+    """The FFT limit cycle of eq 4-5 equals the output of integrating the DMP for many cycles."""
+    from bipedcli.dmp import steady_state_tables
+
+    dmp, _ = _learned_dmp(y_m=0.0)
+    n = 512
+    grid = TWO_PI * np.arange(n) / n
+    y_tab, z_tab = steady_state_tables(dmp.shape_table(n), dmp.alpha_z, dmp.beta_z)
+    y_int = dmp.steady_cycle(grid, omega=4.0, r0=1.0, y_m=0.0)
+    assert np.max(np.abs(y_tab - y_int)) < 1e-4
+    # eq 5 on the cycle: z = tau dy/dt - f, with tau dy/dt = dy/dphi
+    dy = (np.roll(y_tab, -1) - np.roll(y_tab, 1)) / (2 * TWO_PI / n)
+    assert np.allclose(z_tab, dy - dmp.shape_table(n), atol=1e-3)

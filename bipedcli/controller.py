@@ -1,0 +1,196 @@
+"""The CPG walking controller (paper, Fig. 1): four rhythmic DMPs on coupled oscillators, PD tracking.
+
+Per control step (dt):
+
+1. limb phases by eq 10 with the coupling matrix C of eq 11 and the reference
+   coupling (see ``oscillators``); phi_ref advances at omega_ref;
+2. each joint's DMP (eq 2, 4, 5) with tau_i = 1/omega_i and f = r g(phi_i), g read
+   from a table over phase precomputed from the weights (eq 6 is linear in r);
+3. PD tracking tau = kp (y - q) + kd (dy/dt - dq/dt), clipped to the torque limits.
+
+Heel strikes call ``heel_strike`` (eq 17-20, see ``phase_reset``). The inner loop
+uses plain floats and the math module: it runs at 1 kHz beside ``mj_step``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import Config
+from .dmp import TWO_PI, steady_state_tables
+from .oscillators import C, REFERENCE_OFFSETS
+from .phase_reset import adapt_frequency, adaptation_gain, reset_phase
+from .weights import WeightFile
+
+TABLE_SIZE = 2048
+JOINT_KIND = ("hip", "knee", "hip", "knee")
+
+
+@dataclass
+class PrimitiveTables:
+    """g(phi) = f / r on a phase grid, and the steady state y, z of eq 4-5 for r = 1, y_m = 0."""
+
+    g: dict[str, list[float]]
+    y: dict[str, np.ndarray]
+    z: dict[str, np.ndarray]
+
+    @classmethod
+    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE) -> "PrimitiveTables":
+        g, y, z = {}, {}, {}
+        for joint in ("hip", "knee"):
+            gj = w.primitive(joint).shape_table(n)
+            y[joint], z[joint] = steady_state_tables(gj, w.alpha_z, w.beta_z)
+            g[joint] = gj.tolist() + [gj[0]]
+        return cls(g, y, z)
+
+    def steady_state(self, kind: str, phi: float, r0: float, y_m: float) -> tuple[float, float]:
+        """(y, z) on the DMP's limit cycle at phase phi: y = y_m + r0 Y(phi), z = r0 Z(phi)."""
+        n = self.y[kind].size
+        x = (phi % TWO_PI) * n / TWO_PI
+        i = int(x) % n
+        a = x - int(x)
+        j = (i + 1) % n
+        yy = self.y[kind][i] * (1 - a) + self.y[kind][j] * a
+        zz = self.z[kind][i] * (1 - a) + self.z[kind][j] * a
+        return y_m + r0 * yy, r0 * zz
+
+
+class CPGController:
+    """State and update of the CPG (4 limb oscillators + phi_ref) and the PD loop."""
+
+    def __init__(self, cfg: Config, weights: WeightFile, torque_limit: np.ndarray, dt: float):
+        c = cfg.cpg
+        self.cfg = cfg
+        self.dt = dt
+        self.tables = PrimitiveTables.from_weights(weights)
+        hip_ym = weights.joints["hip"].y_m if c.hip_offset_rad is None else c.hip_offset_rad
+        self.y_m = [hip_ym, c.knee_offset_rad, hip_ym, c.knee_offset_rad]
+        self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
+        self.mu = weights.mu
+        self.r0 = c.amplitude_r0
+        self.kp = [cfg.pd.kp_hip, cfg.pd.kp_knee, cfg.pd.kp_hip, cfg.pd.kp_knee]
+        self.kd = [cfg.pd.kd_hip, cfg.pd.kd_knee, cfg.pd.kd_hip, cfg.pd.kd_knee]
+        self.limit = [float(x) for x in torque_limit]
+        self.kappa, self.k_ref = c.coupling_gain, c.reference_gain
+        self.coupling = [[float(C[i, j]) for j in range(4)] for i in range(4)]
+        self.offsets = [float(x) for x in REFERENCE_OFFSETS]
+        self.g = [self.tables.g[k] for k in JOINT_KIND]
+        self.table_n = TABLE_SIZE
+        # state
+        self.phi = [0.0] * 4
+        self.omega = [c.omega0_rad_s] * 4
+        self.phi_ref = 0.0
+        self.omega_ref = c.omega0_rad_s
+        self.r = self.r0
+        self.y = list(self.y_m)
+        self.z = [0.0] * 4
+        self.yd = [0.0] * 4
+        self.n_updates = 0
+        self.phase_reset = c.phase_reset
+        self.adaptation = c.adaptation
+        self.reset_offset = c.reset_offset_rad
+
+    # ------------------------------------------------------------------ state
+    def start(self, phi_ref: float) -> None:
+        """Switch the CPG on at phi_ref with every oscillator and DMP on its limit cycle."""
+        self.phi_ref = phi_ref
+        for i in range(4):
+            self.phi[i] = phi_ref + self.offsets[i]
+            y, z = self.tables.steady_state(JOINT_KIND[i], self.phi[i], self.r0, self.y_m[i])
+            self.y[i], self.z[i] = y, z
+            self.yd[i] = self.omega[i] * (z + self.r * self._g(i, self.phi[i]))
+        self.r = self.r0
+
+    def desired_at(self, phi_ref: float) -> list[float]:
+        """Joint angles of the CPG's limit cycle at phi_ref (the first step's hand-over posture)."""
+        return [self.tables.steady_state(JOINT_KIND[i], phi_ref + self.offsets[i], self.r0, self.y_m[i])[0]
+                for i in range(4)]
+
+    def get_state(self) -> tuple:
+        return (tuple(self.phi), tuple(self.omega), self.phi_ref, self.omega_ref, self.r, tuple(self.y),
+                tuple(self.z), tuple(self.yd), self.n_updates)
+
+    def set_state(self, s: tuple) -> None:
+        phi, omega, self.phi_ref, self.omega_ref, self.r, y, z, yd, self.n_updates = s
+        self.phi, self.omega, self.y, self.z, self.yd = list(phi), list(omega), list(y), list(z), list(yd)
+
+    def _g(self, i: int, phi: float) -> float:
+        n = self.table_n
+        x = (phi % TWO_PI) * (n / TWO_PI)
+        k = int(x)
+        a = x - k
+        tab = self.g[i]
+        return tab[k] + a * (tab[k + 1] - tab[k])
+
+    # ------------------------------------------------------------------ events (eq 17-20)
+    def heel_strike(self, leg: int, step_period: float | None) -> None:
+        """A heel strike of ``leg`` (0 left, 1 right); ``step_period`` since the other leg's strike, or None."""
+        c = self.cfg.cpg
+        if self.phase_reset:
+            target = reset_phase(leg, self.reset_offset)
+            # keep phi_ref continuous in its number of turns: jump by the wrapped difference
+            d = (target - self.phi_ref + math.pi) % TWO_PI - math.pi
+            self.phi_ref += d
+        if self.adaptation and step_period is not None and step_period > 0:
+            self.n_updates += 1
+            k = adaptation_gain(self.n_updates, c.adaptation_gain, c.anneal, c.anneal_k0)
+            self.omega_ref = adapt_frequency(self.omega_ref, step_period, k)
+            self.omega = [self.omega_ref] * 4
+
+    # ------------------------------------------------------------------ the 1 kHz update
+    def step(self, q0: float, q1: float, q2: float, q3: float,
+             v0: float, v1: float, v2: float, v3: float) -> tuple[float, float, float, float]:
+        """Advance the CPG and DMPs by dt; return the joint torques for joint angles q and velocities v."""
+        dt = self.dt
+        phi = self.phi
+        omega = self.omega
+        kappa, k_ref, pr = self.kappa, self.k_ref, self.phi_ref
+        p0, p1, p2, p3 = phi
+        sin = math.sin
+        # eq 10-11 (C: 0-1 and 2-3 in phase (+1), left-right anti-phase (-1))
+        s01, s02, s03 = sin(p1 - p0), sin(p2 - p0), sin(p3 - p0)
+        s12, s13, s23 = sin(p2 - p1), sin(p3 - p1), sin(p3 - p2)
+        d0 = omega[0] + kappa * (s01 - s02 - s03) + k_ref * sin(pr - p0)
+        d1 = omega[1] + kappa * (-s01 - s12 - s13) + k_ref * sin(pr - p1)
+        d2 = omega[2] + kappa * (s02 + s12 + s23) + k_ref * sin(pr + math.pi - p2)
+        d3 = omega[3] + kappa * (s03 + s13 - s23) + k_ref * sin(pr + math.pi - p3)
+        phi[0], phi[1], phi[2], phi[3] = p0 + dt * d0, p1 + dt * d1, p2 + dt * d2, p3 + dt * d3
+        self.phi_ref = pr + dt * self.omega_ref
+        # eq 2 (one shared amplitude: all four canonical systems have the same r dynamics)
+        r = self.r
+        self.r = r = r + dt * omega[0] * (-self.mu * (r - self.r0))
+        # eq 4-5 and PD
+        y, z, yd, ym = self.y, self.z, self.yd, self.y_m
+        az, bz = self.alpha_z, self.beta_z
+        kp, kd, lim = self.kp, self.kd, self.limit
+        q = (q0, q1, q2, q3)
+        v = (v0, v1, v2, v3)
+        n = self.table_n
+        scale = n / TWO_PI
+        tau = [0.0, 0.0, 0.0, 0.0]
+        for i in range(4):
+            x = (phi[i] % TWO_PI) * scale
+            k = int(x)
+            tab = self.g[i]
+            f = r * (tab[k] + (x - k) * (tab[k + 1] - tab[k]))
+            w = omega[i]
+            zi = z[i]
+            ydot = w * (zi + f)
+            z[i] = zi + dt * w * az * (bz * (ym[i] - y[i]) - zi)
+            y[i] += dt * ydot
+            yd[i] = ydot
+            u = kp[i] * (y[i] - q[i]) + kd[i] * (ydot - v[i])
+            li = lim[i]
+            tau[i] = li if u > li else (-li if u < -li else u)
+        return tau[0], tau[1], tau[2], tau[3]
+
+    def pd(self, target: list[float], target_vel: list[float], q, v) -> tuple[float, float, float, float]:
+        """PD on an explicit target (the scripted first step), with the same gains and limits."""
+        out = []
+        for i in range(4):
+            u = self.kp[i] * (target[i] - q[i]) + self.kd[i] * (target_vel[i] - v[i])
+            out.append(max(-self.limit[i], min(self.limit[i], u)))
+        return tuple(out)
