@@ -114,10 +114,10 @@ class RobotConfig(_Strict):
 class PDConfig(_Strict):
     """Low-gain PD tracking of the DMP outputs (paper: 'low-gain PD', gains not given)."""
 
-    kp_hip: float = Field(8.5, ge=0, description="Nm/rad")
-    kd_hip: float = Field(0.12, ge=0, description="Nms/rad")
-    kp_knee: float = Field(12.0, ge=0, description="Nm/rad (at the joint)")
-    kd_knee: float = Field(0.12, ge=0, description="Nms/rad (at the joint)")
+    kp_hip: float = Field(11.5, ge=0, description="Nm/rad")
+    kd_hip: float = Field(0.27, ge=0, description="Nms/rad")
+    kp_knee: float = Field(18.4, ge=0, description="Nm/rad (at the joint)")
+    kd_knee: float = Field(0.094, ge=0, description="Nms/rad (at the joint)")
 
 
 class CPGConfig(_Strict):
@@ -127,13 +127,13 @@ class CPGConfig(_Strict):
     anneal: bool = Field(False, description="K = anneal_k0 / n (the paper's experiment) instead of a constant K")
     anneal_k0: float = Field(0.05, gt=0, le=1, description="K0 of the annealed gain (paper: 0.05)")
     phase_reset: bool = Field(True, description="phase resetting at heel strike (eq 17)")
-    reset_offset_rad: float = Field(0.5, ge=-3.15, le=3.15, description="alpha of eq 20 (paper's experiment: 0.8; "
+    reset_offset_rad: float = Field(0.25, ge=-3.15, le=3.15, description="alpha of eq 20 (paper's experiment: 0.8; "
                                     "simulation: not given)")
     amplitude_r0: float = Field(0.7, gt=0, le=2, description="r0 of eq 2 (paper: 0.7)")
     knee_offset_rad: float = Field(0.375, description="y_m of the knees (paper: 0.375 rad)")
-    hip_offset_rad: float | None = Field(0.14, description="y_m of the hips; null = the demo's mean (paper: not given)")
-    coupling_gain: float = Field(2.0, ge=0, description="kappa of eq 10; paper: not given")
-    reference_gain: float = Field(7.0, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given")
+    hip_offset_rad: float | None = Field(0.186, description="y_m of the hips; null = the demo's mean (paper: not given)")
+    coupling_gain: float = Field(1.8, ge=0, description="kappa of eq 10; paper: not given")
+    reference_gain: float = Field(11.8, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given")
 
 
 class HeelStrikeConfig(_Strict):
@@ -155,17 +155,17 @@ class HeelStrikeConfig(_Strict):
 class FirstStepConfig(_Strict):
     """The hand-designed first step from standing (paper, Section 5; its shape is not given)."""
 
-    front_hip_rad: float = Field(0.22, ge=-0.8, le=0.8, description="initial double support: front (left) hip")
-    front_knee_rad: float = Field(0.1, ge=0, le=1.0, description="initial front knee")
-    rear_hip_rad: float = Field(-0.22, ge=-0.8, le=0.8, description="initial rear (right) hip")
-    rear_knee_rad: float = Field(0.1, ge=0, le=1.0, description="initial rear knee")
+    front_hip_rad: float = Field(0.025, ge=-0.8, le=0.8, description="initial double support: front (left) hip")
+    front_knee_rad: float = Field(0.06, ge=0, le=1.0, description="initial front knee")
+    rear_hip_rad: float = Field(-0.342, ge=-0.8, le=0.8, description="initial rear (right) hip")
+    rear_knee_rad: float = Field(0.366, ge=0, le=1.0, description="initial rear knee")
     settle_s: float = Field(0.3, ge=0, description="hold the initial posture")
-    shift_front_hip_rad: float = Field(-0.05, ge=-0.8, le=0.8, description="front hip at the end of the shift")
-    shift_rear_hip_rad: float = Field(-0.5, ge=-1.2, le=0.5, description="rear hip at the end of the shift")
-    shift_rear_knee_rad: float = Field(0.0, ge=0, le=1.0, description="rear knee at the end of the shift (push)")
-    shift_s: float = Field(0.35, gt=0, description="move the body forward over the front foot (double support)")
-    swing_s: float = Field(0.35, gt=0, description="swing the rear leg forward into the CPG's hand-over posture")
-    swing_knee_rad: float = Field(0.9, ge=0, le=2.0, description="peak knee flexion of the swing leg")
+    shift_front_hip_rad: float = Field(-0.07, ge=-0.8, le=0.8, description="front hip at the end of the shift")
+    shift_rear_hip_rad: float = Field(-0.001, ge=-1.2, le=0.5, description="rear hip at the end of the shift")
+    shift_rear_knee_rad: float = Field(0.298, ge=0, le=1.0, description="rear knee at the end of the shift (push)")
+    shift_s: float = Field(0.227, gt=0, description="move the body forward over the front foot (double support)")
+    swing_s: float = Field(0.214, gt=0, description="swing the rear leg forward into the CPG's hand-over posture")
+    swing_knee_rad: float = Field(0.967, ge=0, le=2.0, description="peak knee flexion of the swing leg")
     timeout_s: float = Field(1.0, gt=0, description="after the script, wait this long for the first heel strike")
 
 

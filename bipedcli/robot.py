@@ -95,3 +95,24 @@ class Biped:
         lowest = min(d.site_xpos[s, 2] for s in self.foot_site) - radius
         d.qpos[1] = -lowest
         mujoco.mj_forward(self.model, d)
+
+
+SKELETON_POINTS = ("torso_top", "hip", "knee_l", "foot_l", "knee_r", "foot_r")
+
+
+def skeleton(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
+    """World positions (n, 6, 3) of the torso top, hip, knees and foot centres for each row of qpos (n, 7)."""
+    d = mujoco.MjData(model)
+    torso, kl, kr = (model.body(n).id for n in ("torso", "shank_l", "shank_r"))
+    fl, fr = model.site("foot_l").id, model.site("foot_r").id
+    top = np.array([0.0, 0.0, 0.1])
+    out = np.empty((qpos.shape[0], len(SKELETON_POINTS), 3))
+    for i, q in enumerate(qpos):
+        d.qpos[:] = q
+        mujoco.mj_kinematics(model, d)
+        hip = d.xpos[torso]
+        out[i, 0] = hip + d.xmat[torso].reshape(3, 3) @ top
+        out[i, 1] = hip
+        out[i, 2], out[i, 3] = d.xpos[kl], d.site_xpos[fl]
+        out[i, 4], out[i, 5] = d.xpos[kr], d.site_xpos[fr]
+    return out

@@ -1,0 +1,66 @@
+"""Snapshots of one step, like the paper's Fig. 4 (15 frames per second), rendered headless.
+
+MuJoCo's renderer (EGL, or osmesa) draws each recorded state; where no OpenGL is
+available the robot is drawn as a stick figure from the same states instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .plots import plt, to_png
+
+
+def frame_times(t_start: float, t_end: float, fps: float = 15.0) -> np.ndarray:
+    return np.arange(t_start, t_end + 1e-9, 1.0 / fps)
+
+
+def _render(model, qpos_rows: np.ndarray, width: int = 300, height: int = 300) -> list[np.ndarray]:
+    import mujoco
+
+    d = mujoco.MjData(model)
+    renderer = mujoco.Renderer(model, height, width)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.azimuth, cam.elevation, cam.distance = 90.0, -5.0, 0.9
+    frames = []
+    try:
+        for q in qpos_rows:
+            d.qpos[:] = q
+            mujoco.mj_forward(model, d)
+            cam.lookat[:] = (q[0], 0.0, 0.2)
+            renderer.update_scene(d, camera=cam)
+            frames.append(renderer.render().copy())
+    finally:
+        renderer.close()
+    return frames
+
+
+def filmstrip_png(model, times: np.ndarray, qpos_rows: np.ndarray, points: np.ndarray, title: str) -> tuple[bytes, str]:
+    """PNG of the frames side by side; returns (png, "mujoco" | "stick figure")."""
+    n = len(times)
+    try:
+        frames = _render(model, qpos_rows)
+        how = "mujoco"
+    except Exception:  # no OpenGL context on this machine: draw the same states as stick figures
+        frames, how = None, "stick figure"
+    fig, axes = plt.subplots(1, n, figsize=(2.2 * n, 2.6))
+    axes = np.atleast_1d(axes)
+    for k, ax in enumerate(axes):
+        if frames is not None:
+            ax.imshow(frames[k])
+        else:
+            p = points[k]
+            x0 = p[1, 0]
+            for idx, color in (([0, 1], "tab:brown"), ([1, 2, 3], "tab:blue"), ([1, 4, 5], "tab:red")):
+                ax.plot(p[idx, 0] - x0, p[idx, 2], "-o", color=color, lw=3, ms=4)
+            ax.axhline(0, color="k", lw=1)
+            ax.set_xlim(-0.3, 0.3)
+            ax.set_ylim(-0.02, 0.52)
+            ax.set_aspect("equal")
+        ax.set_title(f"t = {times[k]:.2f} s", fontsize=8)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return to_png(fig, dpi=100), how
