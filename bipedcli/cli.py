@@ -118,6 +118,94 @@ def learn(
     typer.echo(f"wrote    {out}/weights.json, summary.json, config.yaml, learn.png")
 
 
+def _weights_for(weights: Path | None, cfg):
+    """The weight file given, or weights learned now from the bundled demo (or demo.path)."""
+    from .weights import load_weights
+
+    if weights is not None:
+        return load_weights(weights), str(weights)
+    from .demonstration import load_demonstration
+    from .learn import learn as run_learn
+    from .paths import DEFAULT_DEMO
+
+    path = Path(cfg.demo.path) if cfg.demo.path else DEFAULT_DEMO
+    return run_learn(cfg, load_demonstration(path, cfg.demo)).weights, f"learned from {path}"
+
+
+def _progress(total: float, label: str):
+    """A rich progress bar over simulated seconds; returns (context manager, callback)."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    prog = Progress(TextColumn(label), BarColumn(), TextColumn("{task.completed:.1f}/{task.total:.0f} s sim"),
+                    TimeRemainingColumn(), transient=True)
+    task = prog.add_task(label, total=total)
+    return prog, lambda t: prog.update(task, completed=min(t, total))
+
+
+@app.command()
+@user_errors
+def walk(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    weights: Annotated[Optional[Path], typer.Option(help="weights.json from `biped learn`; default: learn from the "
+                                                         "bundled demo now.")] = None,
+    duration: Annotated[Optional[float], typer.Option(help="Simulated seconds (sim.duration_s).")] = None,
+    seed: Annotated[Optional[int], typer.Option(help="Seed of the initial-posture perturbation (0 = none).")] = None,
+    no_phase_reset: Annotated[bool, typer.Option("--no-phase-reset", help="Switch off phase resetting and frequency "
+                                                 "adaptation (cpg.phase_reset, cpg.adaptation).")] = False,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results/walk"),
+) -> None:
+    """Simulate the 5-link biped in MuJoCo under the learned CPG.
+
+    Starts from standing with a scripted first step; the CPG (four rhythmic DMPs on
+    coupled oscillators) takes over at the first heel strike, with phase resetting
+    and frequency adaptation at every heel strike. Writes summary.json,
+    timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
+    filmstrip.png, walk.png and config.yaml.
+    """
+    import io
+
+    from .outputs import provenance, to_json, write_all
+    from .walk import artefacts, run_walk
+
+    overrides = list(set_ or [])
+    if duration is not None:
+        overrides.append(f"sim.duration_s={duration}")
+    if seed is not None:
+        overrides.append(f"seed={seed}")
+    if no_phase_reset:
+        overrides += ["cpg.phase_reset=false", "cpg.adaptation=false"]
+    cfg = load_config(config, overrides)
+    w, source = _weights_for(weights, cfg)
+    prog, update = _progress(cfg.sim.duration_s, "walking")
+    with prog:
+        result = run_walk(cfg, w, progress=update)
+    files = artefacts(result)
+    s = result.summary
+    inputs = {"weights": source, "demo": w.provenance.get("inputs", {}).get("demo")}
+    if weights is not None:
+        from .demonstration import file_sha256
+
+        inputs["weights_sha256"] = file_sha256(weights)
+    s["provenance"] = provenance(inputs)
+    buf_ts, buf_steps = io.BytesIO(), io.BytesIO()
+    result.timeseries.to_parquet(buf_ts, index=False)
+    result.steps.to_parquet(buf_steps, index=False)
+    files.update({"summary.json": to_json(s), "config.yaml": config_to_yaml(cfg),
+                  "timeseries.parquet": buf_ts.getvalue(), "steps.parquet": buf_steps.getvalue()})
+    write_all(out, files)
+    if s["fell"]:
+        typer.echo(f"FELL     at t = {s['fall_time_s']:.2f} s ({s['fall_reason']}) after {s['n_steps']} steps")
+    else:
+        typer.echo(f"walked   {s['sim_time_s']:.1f} s without falling: {s['n_steps']} steps, "
+                   f"{s['mean_speed_m_s']:.3f} m/s, {s['distance_m']:.2f} m")
+    if s["step_period_s"]:
+        typer.echo(f"gait     step period {s['step_period_s']:.4f} s (cv {s['step_period_cv']:.4f}), "
+                   f"omega {s['omega_final_rad_s']:.3f} rad/s, pi/omega {s['pi_over_omega_s']:.4f} s")
+    typer.echo(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
+    typer.echo(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")
+
+
 @app.command()
 @user_errors
 def inspect(weights: Annotated[Path, typer.Argument(help="A weights.json written by `biped learn`.")]) -> None:

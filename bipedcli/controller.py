@@ -6,7 +6,8 @@ Per control step (dt):
    coupling (see ``oscillators``); phi_ref advances at omega_ref;
 2. each joint's DMP (eq 2, 4, 5) with tau_i = 1/omega_i and f = r g(phi_i), g read
    from a table over phase precomputed from the weights (eq 6 is linear in r);
-3. PD tracking tau = kp (y - q) + kd (dy/dt - dq/dt), clipped to the torque limits.
+3. PD tracking tau = kp (y - q) + kd (dy/dt - dq/dt), clipped to the torque limits, by
+   MuJoCo actuators (``models/biped5.xml``): the controller sets their reference.
 
 Heel strikes call ``heel_strike`` (eq 17-20, see ``phase_reset``). The inner loop
 uses plain floats and the math module: it runs at 1 kHz beside ``mj_step``.
@@ -141,54 +142,49 @@ class CPGController:
             self.omega = [self.omega_ref] * 4
 
     # ------------------------------------------------------------------ the 1 kHz update
-    def step(self, q0: float, q1: float, q2: float, q3: float,
-             v0: float, v1: float, v2: float, v3: float) -> tuple[float, float, float, float]:
-        """Advance the CPG and DMPs by dt; return the joint torques for joint angles q and velocities v."""
+    def step(self) -> None:
+        """Advance the CPG and DMPs by dt: the desired angles y and velocities yd (tracked by the PD servo).
+
+        All omega_i equal omega_ref (they are set together at each heel strike), so the
+        per-step coefficients dt*omega, dt*omega*alpha_z are shared by the four joints.
+        """
         dt = self.dt
         phi = self.phi
-        omega = self.omega
-        kappa, k_ref, pr = self.kappa, self.k_ref, self.phi_ref
+        w = self.omega[0]
+        dtw, dtk, dtr = dt * w, dt * self.kappa, dt * self.k_ref
+        pr = self.phi_ref
         p0, p1, p2, p3 = phi
         sin = math.sin
-        # eq 10-11 (C: 0-1 and 2-3 in phase (+1), left-right anti-phase (-1))
+        # eq 10-11 (C: 0-1 and 2-3 in phase (+1), left-right anti-phase (-1)) + reference coupling
         s01, s02, s03 = sin(p1 - p0), sin(p2 - p0), sin(p3 - p0)
         s12, s13, s23 = sin(p2 - p1), sin(p3 - p1), sin(p3 - p2)
-        d0 = omega[0] + kappa * (s01 - s02 - s03) + k_ref * sin(pr - p0)
-        d1 = omega[1] + kappa * (-s01 - s12 - s13) + k_ref * sin(pr - p1)
-        d2 = omega[2] + kappa * (s02 + s12 + s23) + k_ref * sin(pr + math.pi - p2)
-        d3 = omega[3] + kappa * (s03 + s13 - s23) + k_ref * sin(pr + math.pi - p3)
-        phi[0], phi[1], phi[2], phi[3] = p0 + dt * d0, p1 + dt * d1, p2 + dt * d2, p3 + dt * d3
+        pr_pi = pr + math.pi
+        phi[0] = p0 + (dtw + dtk * (s01 - s02 - s03) + dtr * sin(pr - p0))
+        phi[1] = p1 + (dtw + dtk * (-s01 - s12 - s13) + dtr * sin(pr - p1))
+        phi[2] = p2 + (dtw + dtk * (s02 + s12 + s23) + dtr * sin(pr_pi - p2))
+        phi[3] = p3 + (dtw + dtk * (s03 + s13 - s23) + dtr * sin(pr_pi - p3))
         self.phi_ref = pr + dt * self.omega_ref
         # eq 2 (one shared amplitude: all four canonical systems have the same r dynamics)
         r = self.r
-        self.r = r = r + dt * omega[0] * (-self.mu * (r - self.r0))
-        # eq 4-5 and PD
+        self.r = r = r + dtw * (-self.mu * (r - self.r0))
+        # eq 4-5
         y, z, yd, ym = self.y, self.z, self.yd, self.y_m
-        az, bz = self.alpha_z, self.beta_z
-        kp, kd, lim = self.kp, self.kd, self.limit
-        q = (q0, q1, q2, q3)
-        v = (v0, v1, v2, v3)
-        n = self.table_n
-        scale = n / TWO_PI
-        tau = [0.0, 0.0, 0.0, 0.0]
+        bz = self.beta_z
+        dtwaz = dtw * self.alpha_z
+        scale = self.table_n / TWO_PI
         for i in range(4):
             x = (phi[i] % TWO_PI) * scale
             k = int(x)
             tab = self.g[i]
             f = r * (tab[k] + (x - k) * (tab[k + 1] - tab[k]))
-            w = omega[i]
             zi = z[i]
             ydot = w * (zi + f)
-            z[i] = zi + dt * w * az * (bz * (ym[i] - y[i]) - zi)
+            z[i] = zi + dtwaz * (bz * ym[i] - bz * y[i] - zi)
             y[i] += dt * ydot
             yd[i] = ydot
-            u = kp[i] * (y[i] - q[i]) + kd[i] * (ydot - v[i])
-            li = lim[i]
-            tau[i] = li if u > li else (-li if u < -li else u)
-        return tau[0], tau[1], tau[2], tau[3]
 
-    def pd(self, target: list[float], target_vel: list[float], q, v) -> tuple[float, float, float, float]:
-        """PD on an explicit target (the scripted first step), with the same gains and limits."""
+    def torques(self, target, target_vel, q, v) -> tuple[float, ...]:
+        """The PD servo's joint torques kp (y - q) + kd (dy/dt - dq/dt), clipped (what the actuators apply)."""
         out = []
         for i in range(4):
             u = self.kp[i] * (target[i] - q[i]) + self.kd[i] * (target_vel[i] - v[i])

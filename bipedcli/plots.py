@@ -54,3 +54,67 @@ def learn_figure(result) -> bytes:
     a.legend(fontsize=8)
     fig.tight_layout()
     return to_png(fig)
+
+
+def last_periods_window(ts, steps, n_steps: int = 8) -> tuple[float, float]:
+    """The last ``n_steps`` steps (four periods, as the paper's Fig. 2), or the whole run."""
+    t = steps["time_s"].to_numpy()
+    end = float(ts["time_s"].iloc[-1])
+    if t.size > n_steps:
+        return float(t[-n_steps - 1]), float(t[-1])
+    return float(ts["time_s"].iloc[0]), end
+
+
+def _strike_marks(ax, steps, a, b):
+    for leg, style in (("L", dict(color="tab:blue", ls=":")), ("R", dict(color="tab:red", ls="--"))):
+        tt = steps.loc[(steps["leg"] == leg) & (steps["time_s"] >= a) & (steps["time_s"] <= b), "time_s"]
+        for k, x in enumerate(tt):
+            ax.axvline(x, lw=0.8, label=f"{leg} heel strike" if k == 0 else None, **style)
+
+
+def joint_tracking(ax, ts, steps, joint: str, a: float, b: float) -> None:
+    """Desired vs actual angle of one joint with heel strikes (the paper's Fig. 2)."""
+    w = (ts["time_s"] >= a) & (ts["time_s"] <= b)
+    ax.plot(ts["time_s"][w], ts[f"q_{joint}"][w], "k-", lw=1.4, label=joint)
+    ax.plot(ts["time_s"][w], ts[f"des_{joint}"][w], "--", color="tab:green", lw=1.2, label=f"{joint} des")
+    _strike_marks(ax, steps, a, b)
+    ax.set_ylabel("angle (rad)")
+    ax.legend(fontsize=7, loc="upper right")
+
+
+def joint_torque(ax, ts, steps, joint: str, a: float, b: float) -> None:
+    """Torque command of one joint (the paper's Fig. 3)."""
+    w = (ts["time_s"] >= a) & (ts["time_s"] <= b)
+    ax.plot(ts["time_s"][w], ts[f"tau_{joint}"][w], "k-", lw=1.2, label=f"{joint} torque")
+    _strike_marks(ax, steps, a, b)
+    ax.set_ylabel("torque (Nm)")
+    ax.legend(fontsize=7, loc="upper right")
+
+
+def adaptation_curves(ax_period, ax_omega, steps, label: str | None = None) -> None:
+    """Half period (stepping period) and omega against step number (the paper's Fig. 5)."""
+    s = steps.dropna(subset=["step_period_s"])
+    ax_period.plot(s["step"], s["step_period_s"], "-", lw=1.2, label=label)
+    ax_omega.plot(steps["step"], steps["omega_after_rad_s"], "-", lw=1.2, label=label)
+    ax_period.set_xlabel("step number")
+    ax_period.set_ylabel("half period (s)")
+    ax_omega.set_xlabel("step number")
+    ax_omega.set_ylabel("omega (rad/s)")
+
+
+def walk_figure(ts, steps) -> bytes:
+    """Fig. 2, 3 and 5 of the paper for one run."""
+    a, b = last_periods_window(ts, steps)
+    fig, ax = plt.subplots(3, 2, figsize=(12, 9))
+    joint_tracking(ax[0, 0], ts, steps, "L_HIP", a, b)
+    joint_tracking(ax[0, 1], ts, steps, "L_KNEE", a, b)
+    joint_torque(ax[1, 0], ts, steps, "L_HIP", a, b)
+    joint_torque(ax[1, 1], ts, steps, "L_KNEE", a, b)
+    adaptation_curves(ax[2, 0], ax[2, 1], steps)
+    for x in ax[:2].ravel():
+        x.set_xlabel("time (s)")
+    ax[0, 0].set_title("desired and actual joint angles, last four periods (cf. Fig. 2)")
+    ax[1, 0].set_title("torque commands (cf. Fig. 3)")
+    ax[2, 0].set_title("stepping period and CPG frequency (cf. Fig. 5)")
+    fig.tight_layout()
+    return to_png(fig)

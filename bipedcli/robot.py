@@ -12,7 +12,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .config import RobotConfig
+from .config import PDConfig, RobotConfig
 from .errors import BipedError
 from .paths import MODELS
 
@@ -22,7 +22,7 @@ FEET = ("foot_l", "foot_r")
 LINK_BODIES = ("torso", "thigh_l", "shank_l", "thigh_r", "shank_r")
 
 
-def build_model(cfg: RobotConfig, timestep: float = 0.001) -> mujoco.MjModel:
+def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None = None) -> mujoco.MjModel:
     path = Path(cfg.model) if cfg.model else DEFAULT_MODEL
     if not path.is_file():
         raise BipedError(f"robot model not found: {path}")
@@ -38,9 +38,15 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001) -> mujoco.MjModel:
     pitch = spec.joint("rooty")
     pitch.stiffness[0] = cfg.boom_pitch_stiffness
     pitch.damping[0] = cfg.boom_pitch_damping
+    pd = pd or PDConfig()
     for act in spec.actuators:
-        act.gear[0] = cfg.knee_gear if act.name.startswith("knee") else 1.0
-        act.ctrlrange[:] = (-cfg.motor_torque_limit_nm, cfg.motor_torque_limit_nm)
+        knee = act.name.startswith("knee")
+        g = cfg.knee_gear if knee else 1.0
+        kp, kd = (pd.kp_knee, pd.kd_knee) if knee else (pd.kp_hip, pd.kd_hip)
+        act.gear[0] = g
+        act.gainprm[0] = 1.0
+        act.biasprm[:3] = (0.0, -kp / g**2, -kd / g**2)
+        act.forcerange[:] = (-cfg.motor_torque_limit_nm, cfg.motor_torque_limit_nm)
     for g in spec.geoms:
         if g.name in FEET or g.name == "floor":
             g.friction[0] = cfg.foot_friction
@@ -65,7 +71,10 @@ class Biped:
         if self.actuator_ids != [0, 1, 2, 3]:
             raise BipedError("robot model: actuators must be hip_l, knee_l, hip_r, knee_r in order")
         self.gear = np.array([m.actuator_gear[i, 0] for i in self.actuator_ids])
-        self.torque_limit = np.array([m.actuator_ctrlrange[i, 1] for i in self.actuator_ids]) * self.gear
+        self.torque_limit = np.array([m.actuator_forcerange[i, 1] for i in self.actuator_ids]) * self.gear
+        # ctrl = (kp y + kd dy/dt) / g: the servo's gains seen from the controller
+        self.ctrl_kp = -m.actuator_biasprm[self.actuator_ids, 1] * self.gear
+        self.ctrl_kd = -m.actuator_biasprm[self.actuator_ids, 2] * self.gear
         self.touch_adr = [m.sensor_adr[m.sensor(n).id] for n in FEET]
         self.foot_site = [m.site(n).id for n in FEET]
         self.torso_body = m.body("torso").id

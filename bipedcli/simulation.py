@@ -15,6 +15,7 @@ import numpy as np
 
 from .config import Config
 from .controller import CPGController
+from .dmp import TWO_PI
 from .first_step import FirstStep
 from .phase_reset import RIGHT, reset_phase
 from .robot import Biped, build_model
@@ -55,7 +56,7 @@ class Detector:
 class WalkSimulation:
     def __init__(self, cfg: Config, weights: WeightFile, seed: int | None = None):
         self.cfg = cfg
-        self.bot = Biped(build_model(cfg.robot, cfg.sim.timestep_s))
+        self.bot = Biped(build_model(cfg.robot, cfg.sim.timestep_s, cfg.pd))
         self.m, self.d = self.bot.model, self.bot.data
         self.dt = float(self.m.opt.timestep)
         self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt)
@@ -126,76 +127,167 @@ class WalkSimulation:
 
     # ------------------------------------------------------------------ the loop
     def run(self, duration: float, log_every: int | None = None, stop_on_fall: bool = True,
-            progress=None) -> None:
-        """Advance ``duration`` seconds (or until a fall); log a row every ``log_every`` steps."""
+            progress=None, reference: bool = False) -> None:
+        """Advance ``duration`` seconds (or until a fall); log a row every ``log_every`` steps.
+
+        The CPG update is ``CPGController.step`` fused into this loop with its state in
+        local variables (the same arithmetic in the same order; a test checks that
+        ``reference=True``, which calls ``CPGController.step``, gives identical results).
+        """
         m, d, ctrl, bot = self.m, self.d, self.ctrl, self.bot
         cfg = self.cfg
         hs = cfg.heel_strike
         on_thr, off_thr, min_air, refr, lead = hs.on_threshold_n, hs.off_threshold_n, hs.min_air_s, hs.refractory_s, hs.must_lead
         fall_h, fall_p = cfg.sim.fall_height_m, cfg.sim.fall_pitch_rad
-        z0 = self.z0
-        qpos, qvel, sens, ctrl_out = d.qpos, d.qvel, d.sensordata, d.ctrl
+        z_off = self.z0
+        qpos, qvel, sens, u_out = d.qpos, d.qvel, d.sensordata, d.ctrl
         site_xpos = d.site_xpos
         xfrc = d.xfrc_applied
         torso = bot.torso_body
         ta, tb = bot.touch_adr
         fa, fb = bot.foot_site
-        g0, g1, g2, g3 = (float(x) for x in bot.gear)
+        ckl, cdl = [float(x) for x in bot.ctrl_kp], [float(x) for x in bot.ctrl_kd]
+        ck0, ck1, ck2, ck3 = ckl
+        cd0, cd1, cd2, cd3 = cdl
         script = self.script
+        script_end = script.end_s + cfg.first_step.timeout_s
         det = self.det
-        step = mujoco.mj_step
-        rows = self.rows
+        contact = det.contact
+        off_time = det.off_time
+        mj_step = mujoco.mj_step
         n_steps = int(round(duration / self.dt))
         p_start, p_end, p_force = self.push
         pushing = False
-        tau = (0.0, 0.0, 0.0, 0.0)
         report_every = max(1, n_steps // 200)
+        sin = math.sin
+        # controller constants
+        dt = ctrl.dt
+        kap, kref, mu, rr0 = ctrl.kappa, ctrl.k_ref, ctrl.mu, ctrl.r0
+        az, bz = ctrl.alpha_z, ctrl.beta_z
+        ym0, ym1, ym2, ym3 = ctrl.y_m
+        g0, g1, g2, g3 = ctrl.g
+        scale = ctrl.table_n / TWO_PI
+        pi = math.pi
+        dtk, dtr = dt * kap, dt * kref
+        bzym0, bzym1, bzym2, bzym3 = (bz * y for y in ctrl.y_m)
+
+        def load():
+            c = ctrl
+            return (*c.phi, *c.omega, c.phi_ref, c.omega_ref, c.r, *c.y, *c.z)
+
+        def store(st):
+            c = ctrl
+            c.phi = list(st[0:4]); c.omega = list(st[4:8]); c.phi_ref, c.omega_ref, c.r = st[8:11]
+            c.y = list(st[11:15]); c.z = list(st[15:19]); c.yd = list(st[19:23])
+
+        (p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3, z0, z1, z2, z3) = load()
+        yd0, yd1, yd2, yd3 = ctrl.yd
+        cpg_on = self.cpg_on
+        dtw = dt * w0
+        dtwaz = dtw * az
+        t = d.time
         for k in range(n_steps):
-            t = d.time
             q = qpos.tolist()
-            v = qvel.tolist()
-            f_l, f_r = sens[ta], sens[tb]
-            # heel-strike detection (hysteresis, air time, refractory, leading foot)
-            for leg, force in ((0, f_l), (1, f_r)):
-                if det.contact[leg]:
-                    if force < off_thr:
-                        det.contact[leg] = False
-                        det.off_time[leg] = t
-                elif force > on_thr:
-                    det.contact[leg] = True
-                    off = det.off_time[leg]
-                    if off is not None and t - off >= min_air and t - det.last_time >= refr:
-                        x_me = site_xpos[fa if leg == 0 else fb, 0]
-                        x_other = site_xpos[fb if leg == 0 else fa, 0]
-                        if not lead or x_me > x_other:
-                            self._on_strike(leg, t, float(x_me))
-            if self.cpg_on:
-                tau = ctrl.step(q[3], q[4], q[5], q[6], v[3], v[4], v[5], v[6])
+            touch = sens.tolist()
+            f_l = touch[ta]
+            f_r = touch[tb]
+            # heel-strike detection (hysteresis, air time, refractory, leading foot); rarely past the first test
+            if contact[0] != (f_l > off_thr if contact[0] else f_l > on_thr) or \
+                    contact[1] != (f_r > off_thr if contact[1] else f_r > on_thr):
+                for leg in (0, 1):
+                    force = f_l if leg == 0 else f_r
+                    if contact[leg]:
+                        if force < off_thr:
+                            contact[leg] = False
+                            off_time[leg] = t
+                    elif force > on_thr:
+                        contact[leg] = True
+                        off = off_time[leg]
+                        if off is not None and t - off >= min_air and t - det.last_time >= refr:
+                            x_me = site_xpos[fa if leg == 0 else fb, 0]
+                            if not lead or x_me > site_xpos[fb if leg == 0 else fa, 0]:
+                                if cpg_on and not reference:
+                                    store((p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3,
+                                           z0, z1, z2, z3, yd0, yd1, yd2, yd3))
+                                self._on_strike(leg, t, float(x_me))
+                                (p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3,
+                                 z0, z1, z2, z3) = load()
+                                yd0, yd1, yd2, yd3 = ctrl.yd
+                                cpg_on = self.cpg_on
+                                dtw = dt * w0
+                                dtwaz = dtw * az
+            if cpg_on and reference:
+                ctrl.step()
+                for i in range(4):
+                    u_out[i] = ckl[i] * ctrl.y[i] + cdl[i] * ctrl.yd[i]
+            elif cpg_on:
+                # ---- CPGController.step, fused: eq 10-11, reference coupling, eq 2, eq 4-5, PD
+                s01, s02, s03 = sin(p1 - p0), sin(p2 - p0), sin(p3 - p0)
+                s12, s13, s23 = sin(p2 - p1), sin(p3 - p1), sin(p3 - p2)
+                pr_pi = pr + pi
+                p0, p1, p2, p3 = (p0 + (dtw + dtk * (s01 - s02 - s03) + dtr * sin(pr - p0)),
+                                  p1 + (dtw + dtk * (-s01 - s12 - s13) + dtr * sin(pr - p1)),
+                                  p2 + (dtw + dtk * (s02 + s12 + s23) + dtr * sin(pr_pi - p2)),
+                                  p3 + (dtw + dtk * (s03 + s13 - s23) + dtr * sin(pr_pi - p3)))
+                pr = pr + dt * wr
+                r = r + dtw * (-mu * (r - rr0))
+                x = (p0 % TWO_PI) * scale
+                i = int(x)
+                f = r * (g0[i] + (x - i) * (g0[i + 1] - g0[i]))
+                yd0 = w0 * (z0 + f)
+                z0 = z0 + dtwaz * (bzym0 - bz * y0 - z0)
+                y0 += dt * yd0
+                x = (p1 % TWO_PI) * scale
+                i = int(x)
+                f = r * (g1[i] + (x - i) * (g1[i + 1] - g1[i]))
+                yd1 = w0 * (z1 + f)
+                z1 = z1 + dtwaz * (bzym1 - bz * y1 - z1)
+                y1 += dt * yd1
+                x = (p2 % TWO_PI) * scale
+                i = int(x)
+                f = r * (g2[i] + (x - i) * (g2[i + 1] - g2[i]))
+                yd2 = w0 * (z2 + f)
+                z2 = z2 + dtwaz * (bzym2 - bz * y2 - z2)
+                y2 += dt * yd2
+                x = (p3 % TWO_PI) * scale
+                i = int(x)
+                f = r * (g3[i] + (x - i) * (g3[i + 1] - g3[i]))
+                yd3 = w0 * (z3 + f)
+                z3 = z3 + dtwaz * (bzym3 - bz * y3 - z3)
+                y3 += dt * yd3
+                # PD servo in the actuators: ctrl = (kp y + kd dy/dt) / gear (see models/biped5.xml)
+                u_out[0] = ck0 * y0 + cd0 * yd0
+                u_out[1] = ck1 * y1 + cd1 * yd1
+                u_out[2] = ck2 * y2 + cd2 * yd2
+                u_out[3] = ck3 * y3 + cd3 * yd3
             else:
-                if t > script.end_s + cfg.first_step.timeout_s:
+                if t > script_end:
                     self._fall(t, "the first step never landed ahead")
                     break
                 target, target_v = script.target(t)
-                tau = ctrl.pd(target, target_v, q[3:7], v[3:7])
-            ctrl_out[0] = tau[0] / g0
-            ctrl_out[1] = tau[1] / g1
-            ctrl_out[2] = tau[2] / g2
-            ctrl_out[3] = tau[3] / g3
+                for i in range(4):
+                    u_out[i] = ckl[i] * target[i] + cdl[i] * target_v[i]
             if p_end > 0:
                 now = p_start <= t < p_end
                 if now != pushing:
                     xfrc[torso, 0] = p_force if now else 0.0
                     pushing = now
             if log_every and k % log_every == 0:
-                self._log(t, q, tau, f_l, f_r, p_force if pushing else 0.0)
-            step(m, d)
-            z = q[1] + z0
+                if cpg_on and not reference:
+                    store((p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3, z0, z1, z2, z3,
+                           yd0, yd1, yd2, yd3))
+                self._log(t, q, qvel.tolist(), f_l, f_r, p_force if pushing else 0.0)
+            mj_step(m, d)
+            t = d.time
+            z = q[1] + z_off
             if z < fall_h or q[2] > fall_p or q[2] < -fall_p or z != z:
                 self._fall(t, "torso too low" if z >= fall_h or z != z else "torso fell")
                 if stop_on_fall:
                     break
             if progress is not None and k % report_every == 0:
                 progress(d.time)
+        if cpg_on and not reference:
+            store((p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3, z0, z1, z2, z3, yd0, yd1, yd2, yd3))
         if pushing:
             xfrc[torso, 0] = 0.0
         if progress is not None:
@@ -205,14 +297,15 @@ class WalkSimulation:
         if not self.fell:
             self.fell, self.fall_time, self.fall_reason = True, float(t), reason
 
-    def _log(self, t, q, tau, f_l, f_r, push) -> None:
+    def _log(self, t, q, v, f_l, f_r, push) -> None:
         c = self.ctrl
         if self.cpg_on:
-            des = c.y
+            des, des_v = c.y, c.yd
             phases = c.phi
         else:
-            des = self.script.target(t)[0]
+            des, des_v = self.script.target(t)
             phases = (math.nan,) * 4
+        tau = c.torques(des, des_v, q[3:7], v[3:7])
         det = self.det
         self.rows.append((t, self.cpg_on, c.phi_ref if self.cpg_on else math.nan, c.omega_ref, *phases, *des,
                           q[3], q[4], q[5], q[6], *tau, f_l, f_r, det.contact[0], det.contact[1],

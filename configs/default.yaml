@@ -1,5 +1,5 @@
-# bipedcli defaults: the paper's values where it gives one (see each field's description
-# in bipedcli/config.py for the choices we made where it is silent).
+# bipedcli defaults: the paper's values where it gives one; where the paper is silent the
+# value is our choice (each field's description in bipedcli/config.py says which).
 seed: 0
 demo:
   path: null
@@ -53,3 +53,55 @@ lwr:
   epochs: 20
   p0: 1000000.0
   samples: 400
+robot:
+  model: null
+  boom_pitch_stiffness: 10.0
+  boom_pitch_damping: 0.5
+  knee_gear: 2.0
+  motor_torque_limit_nm: 1.5
+  foot_friction: 1.0
+  contact_timeconst_s: 0.004
+pd:
+  kp_hip: 11.5
+  kd_hip: 0.27
+  kp_knee: 18.4
+  kd_knee: 0.094
+cpg:
+  omega0_rad_s: 4.83
+  adaptation: true
+  adaptation_gain: 0.5
+  anneal: false
+  anneal_k0: 0.05
+  phase_reset: true
+  reset_offset_rad: 0.25
+  amplitude_r0: 0.7
+  knee_offset_rad: 0.375
+  hip_offset_rad: 0.186
+  coupling_gain: 1.8
+  reference_gain: 11.8
+heel_strike:
+  on_threshold_n: 1.0
+  off_threshold_n: 0.2
+  min_air_s: 0.05
+  refractory_s: 0.12
+  must_lead: true
+first_step:
+  front_hip_rad: 0.025
+  front_knee_rad: 0.06
+  rear_hip_rad: -0.342
+  rear_knee_rad: 0.366
+  settle_s: 0.3
+  shift_front_hip_rad: -0.07
+  shift_rear_hip_rad: -0.001
+  shift_rear_knee_rad: 0.298
+  shift_s: 0.227
+  swing_s: 0.214
+  swing_knee_rad: 0.967
+  timeout_s: 1.0
+sim:
+  duration_s: 20.0
+  timestep_s: 0.001
+  log_every: 5
+  fall_height_m: 0.25
+  fall_pitch_rad: 1.2
+  init_noise_rad: 0.02

@@ -2,6 +2,7 @@
   Planar 5-link biped of Nakanishi et al. (2004), Section 2 (the robot of Endo et al.).
   Torso 1.0 kg, thighs 0.43 kg, shanks 0.05 kg, leg links 0.2 m, rounded soles, no ankles.
   Hips: direct drive. Knees: 2:1 transmission (gear 2: a +-1.5 Nm motor gives +-3 Nm).
+  Knee flexion is limited to [0, 2.5] rad: the knee cannot hyperextend.
   The tether boom is three joints on the torso: slide x, slide z and pitch, with a pitch
   spring-damper (the paper does not say whether the boom restrains pitch: its stiffness and
   damping are config options, robot.boom_pitch_stiffness / robot.boom_pitch_damping).
@@ -65,11 +66,15 @@
     </body>
   </worldbody>
 
+  <!-- Each joint's low-gain PD servo as a MuJoCo actuator: force = (kp y + kd dy/dt) / g - kp/g^2 length
+       - kd/g^2 velocity, with length = g q: at the joint, tau = g force = kp (y - q) + kd (dy/dt - dq/dt),
+       clipped by forcerange to the motor limit (+-1.5 Nm; +-3 Nm at the 2:1 knee). The controller sets
+       ctrl = (kp y + kd dy/dt) / g; gains and limits come from the config (pd.*, robot.*). -->
   <actuator>
-    <motor name="hip_l" joint="hip_l" gear="1" ctrlrange="-1.5 1.5"/>
-    <motor name="knee_l" joint="knee_l" gear="2" ctrlrange="-1.5 1.5"/>
-    <motor name="hip_r" joint="hip_r" gear="1" ctrlrange="-1.5 1.5"/>
-    <motor name="knee_r" joint="knee_r" gear="2" ctrlrange="-1.5 1.5"/>
+    <general name="hip_l" joint="hip_l" gear="1" gaintype="fixed" gainprm="1" biastype="affine" biasprm="0 -11.5 -0.27" forcerange="-1.5 1.5" ctrllimited="false"/>
+    <general name="knee_l" joint="knee_l" gear="2" gaintype="fixed" gainprm="1" biastype="affine" biasprm="0 -4.6 -0.0235" forcerange="-1.5 1.5" ctrllimited="false"/>
+    <general name="hip_r" joint="hip_r" gear="1" gaintype="fixed" gainprm="1" biastype="affine" biasprm="0 -11.5 -0.27" forcerange="-1.5 1.5" ctrllimited="false"/>
+    <general name="knee_r" joint="knee_r" gear="2" gaintype="fixed" gainprm="1" biastype="affine" biasprm="0 -4.6 -0.0235" forcerange="-1.5 1.5" ctrllimited="false"/>
   </actuator>
 
   <sensor>

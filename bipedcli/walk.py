@@ -1,0 +1,132 @@
+"""`biped walk`: run the closed loop, then build its tables, summary, rerun stream and figures."""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .config import Config
+from .simulation import LOG_COLUMNS, WalkSimulation
+from .weights import WeightFile
+
+LAST_STEPS = 20
+
+
+@dataclass
+class WalkResult:
+    sim: WalkSimulation
+    timeseries: pd.DataFrame
+    steps: pd.DataFrame
+    summary: dict
+
+
+def assumptions(cfg: Config) -> dict:
+    """Where the paper is silent: what this run assumed (read from the config actually used)."""
+    r, c, p = cfg.robot, cfg.cpg, cfg.pd
+    return {
+        "boom_pitch": f"torso pitch spring {r.boom_pitch_stiffness:g} Nm/rad, damper {r.boom_pitch_damping:g} Nms/rad "
+                      "(the paper does not say whether the boom restrains pitch)",
+        "contact": f"MuJoCo soft contact, time constant {r.contact_timeconst_s:g} s, friction {r.foot_friction:g} "
+                   "(paper: linear spring-damper, constants not given)",
+        "first_step": "scripted double-support shift and rear-leg swing ending in the CPG's hand-over posture "
+                      "(paper: hand-designed, not given)",
+        "pd_gains": f"hip kp {p.kp_hip:g} kd {p.kd_hip:g}, knee kp {p.kp_knee:g} kd {p.kd_knee:g} (paper: 'low-gain PD')",
+        "torque_limits": f"motor +-{r.motor_torque_limit_nm:g} Nm, knee gear {r.knee_gear:g} "
+                         f"(+-{r.motor_torque_limit_nm * r.knee_gear:g} Nm at the knee)",
+        "reset_offset": f"alpha = {c.reset_offset_rad:g} rad (eq 20; the paper's simulation does not give one)",
+        "hip_offset": "demo mean" if c.hip_offset_rad is None else f"y_m hip = {c.hip_offset_rad:g} rad (not given)",
+        "oscillator_coupling": f"kappa = {c.coupling_gain:g}, reference coupling {c.reference_gain:g} (not given)",
+    }
+
+
+def run_walk(cfg: Config, weights: WeightFile, duration: float | None = None, progress=None) -> WalkResult:
+    duration = cfg.sim.duration_s if duration is None else duration
+    sim = WalkSimulation(cfg, weights)
+    t0 = time.perf_counter()
+    sim.run(duration, log_every=cfg.sim.log_every, progress=progress)
+    wall = time.perf_counter() - t0
+    ts = pd.DataFrame(sim.log_array(), columns=list(LOG_COLUMNS))
+    for col in ("cpg_on", "contact_L", "contact_R"):
+        ts[col] = ts[col].astype(bool)
+    steps = pd.DataFrame({
+        "step": np.arange(len(sim.strikes)),
+        "time_s": [s.time_s for s in sim.strikes],
+        "leg": pd.array([s.leg for s in sim.strikes], dtype="str"),
+        "step_period_s": [np.nan if s.step_period_s is None else s.step_period_s for s in sim.strikes],
+        "omega_after_rad_s": [s.omega_after for s in sim.strikes],
+        "phi_ref_before_rad": [s.phi_ref_before for s in sim.strikes],
+        "foot_x_m": [s.x_m for s in sim.strikes],
+    })
+    periods = sim.step_periods()
+    last = periods[-LAST_STEPS:]
+    step_period = float(last.mean()) if last.size else None
+    cv = float(last.std() / last.mean()) if last.size >= 2 else None
+    omega = sim.ctrl.omega_ref
+    sim_steps = int(round(sim.time / sim.dt))
+    summary = {
+        "fell": sim.fell,
+        "fall_time_s": sim.fall_time,
+        "fall_reason": sim.fall_reason or None,
+        "sim_time_s": sim.time,
+        "cpg_start_s": sim.t_cpg,
+        "n_steps": len(sim.strikes),
+        "step_period_s": step_period,
+        "step_period_cv": cv,
+        "omega_final_rad_s": omega,
+        "pi_over_omega_s": math.pi / omega,
+        "entrainment_error": (abs(math.pi / omega - step_period) / step_period) if step_period else None,
+        "mean_speed_m_s": sim.forward_speed(),
+        "distance_m": float(sim.d.qpos[0]) - (sim.x_cpg or 0.0),
+        "wall_time_s": wall,
+        "sim_steps_per_s": sim_steps / wall if wall > 0 else None,
+        "phase_reset": cfg.cpg.phase_reset,
+        "adaptation": cfg.cpg.adaptation,
+        "adaptation_gain": cfg.cpg.adaptation_gain,
+        "seed": cfg.seed,
+        "assumptions": assumptions(cfg),
+    }
+    return WalkResult(sim, ts, steps, summary)
+
+
+def qpos_rows(ts: pd.DataFrame, z0: float) -> np.ndarray:
+    """Recorded generalized positions (n, 7) from the timeseries."""
+    return np.column_stack([ts["torso_x"], ts["torso_z"] - z0, ts["torso_pitch"],
+                            ts["q_L_HIP"], ts["q_L_KNEE"], ts["q_R_HIP"], ts["q_R_KNEE"]])
+
+
+def filmstrip_window(steps: pd.DataFrame, ts: pd.DataFrame) -> tuple[float, float]:
+    """The last complete step (between the last two heel strikes), else the last 0.4 s."""
+    t = steps["time_s"].to_numpy()
+    if t.size >= 3:
+        return float(t[-2]), float(t[-1])
+    end = float(ts["time_s"].iloc[-1])
+    return max(0.0, end - 0.4), end
+
+
+def artefacts(result: WalkResult) -> dict[str, bytes]:
+    """walk.rrd, filmstrip.png, walk.png, as bytes (written atomically by the caller)."""
+    from .filmstrip import filmstrip_png, frame_times
+    from .plots import walk_figure
+    from .recording import write_rrd
+    from .robot import skeleton
+
+    sim, ts, steps = result.sim, result.timeseries, result.steps
+    q = qpos_rows(ts, sim.z0)
+    points = skeleton(sim.m, q)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "walk.rrd"
+        write_rrd(path, ts, points, steps)
+        rrd = path.read_bytes()
+    a, b = filmstrip_window(steps, ts)
+    times = frame_times(a, b)
+    idx = np.clip(np.searchsorted(ts["time_s"].to_numpy(), times), 0, len(ts) - 1)
+    png, how = filmstrip_png(sim.m, ts["time_s"].to_numpy()[idx], q[idx], points[idx],
+                             f"one step at 15 fps ({a:.2f}-{b:.2f} s)")
+    result.summary["filmstrip_renderer"] = how
+    return {"walk.rrd": rrd, "filmstrip.png": png, "walk.png": walk_figure(ts, steps)}

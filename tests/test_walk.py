@@ -1,0 +1,154 @@
+"""`biped walk`: the closed loop in MuJoCo, end to end and against the paper's entrainment claims."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from bipedcli.cli import app
+from bipedcli.config import load_config
+from bipedcli.demonstration import load_demonstration
+from bipedcli.learn import learn
+from bipedcli.simulation import LOG_COLUMNS, WalkSimulation
+from bipedcli.walk import run_walk
+
+from conftest import BUNDLED_DEMO
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def weights():
+    cfg = load_config()
+    return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+
+
+def _walk(weights, duration, *sets):
+    cfg = load_config(None, list(sets))
+    return run_walk(cfg, weights, duration=duration).summary
+
+
+def test_walks_60_s_from_standing(weights):
+    s = _walk(weights, 60.0)
+    assert not s["fell"] and s["fall_time_s"] is None
+    assert s["n_steps"] >= 100
+    assert s["mean_speed_m_s"] >= 0.2
+    assert s["step_period_cv"] <= 0.02
+    assert s["cpg_start_s"] is not None and s["cpg_start_s"] < 2.0
+
+
+@pytest.mark.parametrize("gain", [0.2, 0.8])
+def test_frequency_entrains_to_the_stepping_rhythm(weights, gain):
+    """From omega0 = 4.83 rad/s, omega converges and pi/omega matches the stepping period (Section 4.2)."""
+    s = _walk(weights, 60.0, f"cpg.adaptation_gain={gain}")
+    assert not s["fell"]
+    assert abs(s["pi_over_omega_s"] - s["step_period_s"]) / s["step_period_s"] <= 0.02
+    assert s["omega_final_rad_s"] > 6.0  # it moved far from 4.83
+
+
+def test_perturbed_initial_postures_still_walk(weights):
+    """The gait is an attractor: at least 8 of 10 perturbed starts walk on (20 s each)."""
+    ok = 0
+    for seed in range(1, 11):
+        s = _walk(weights, 20.0, f"seed={seed}")
+        ok += (not s["fell"]) and s["mean_speed_m_s"] > 0.2
+    assert ok >= 8
+
+
+def test_fused_loop_equals_reference_controller(weights):
+    """The fast inner loop is CPGController.step fused: identical trajectories, bit for bit."""
+    cfg = load_config()
+    a, b = WalkSimulation(cfg, weights), WalkSimulation(cfg, weights)
+    a.run(4.0, log_every=7)
+    b.run(4.0, log_every=7, reference=True)
+    assert len(a.strikes) >= 6
+    assert np.array_equal(a.log_array(), b.log_array(), equal_nan=True)
+    assert np.array_equal(a.d.qpos, b.d.qpos)
+
+
+def test_snapshot_forks_bit_for_bit(weights):
+    cfg = load_config()
+    sim = WalkSimulation(cfg, weights)
+    sim.run(5.0)
+    snap = sim.snapshot()
+    sim.run(1.5)
+    first = (sim.d.qpos.copy(), sim.ctrl.get_state(), [s.time_s for s in sim.strikes])
+    sim.restore(snap)
+    sim.run(1.5)
+    assert np.array_equal(first[0], sim.d.qpos)
+    assert first[1] == sim.ctrl.get_state()
+    assert first[2] == [s.time_s for s in sim.strikes]
+
+
+def test_phase_reset_resets_reference_phase(weights):
+    """At each heel strike after the first, phi_ref jumps to phi_robot + alpha (eq 17, 20)."""
+    cfg = load_config()
+    sim = WalkSimulation(cfg, weights)
+    sim.run(10.0)
+    alpha = cfg.cpg.reset_offset_rad
+    after = [s for s in sim.strikes[1:]]
+    assert len(after) > 10
+    # the logged strike rows hold phi_ref before the reset; after it the phase is phi_robot + alpha
+    before = np.array([s.phi_ref_before for s in after])
+    target = np.array([(0.0 if s.leg == "L" else np.pi) + alpha for s in after])
+    d = np.mod(before - target + np.pi, 2 * np.pi) - np.pi
+    assert np.all(np.abs(d) < 0.6)  # entrained: each reset is a small correction
+    legs = [s.leg for s in sim.strikes]
+    assert all(x != y for x, y in zip(legs, legs[1:]))  # strikes alternate
+
+
+def test_walk_cli_outputs(tmp_path):
+    from rerun.chunk import RrdReader
+
+    out = tmp_path / "walk"
+    res = runner.invoke(app, ["walk", "--duration", "6", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("fell", "fall_time_s", "sim_time_s", "n_steps", "step_period_s", "step_period_cv",
+                "omega_final_rad_s", "mean_speed_m_s", "wall_time_s", "sim_steps_per_s"):
+        assert key in s
+    assert s["sim_time_s"] == pytest.approx(6.0, abs=0.01) and not s["fell"]
+    assert "boom_pitch" in s["assumptions"] and "provenance" in s
+    ts = pd.read_parquet(out / "timeseries.parquet")
+    assert list(ts.columns) == list(LOG_COLUMNS)
+    assert ts["cpg_on"].any() and (ts["touch_L"] > 0).any()
+    steps = pd.read_parquet(out / "steps.parquet")
+    assert len(steps) == s["n_steps"] and set(steps["leg"]) == {"L", "R"}
+    # the rerun stream holds the robot's geometry and the joint signals
+    entities = {}
+    for chunk in RrdReader(str(out / "walk.rrd")).stream().to_chunks():
+        entities.setdefault(chunk.entity_path, []).extend(chunk.to_record_batch().schema.names)
+    assert "LineStrips3D:strips" in entities["/robot/links"]
+    assert "Points3D:positions" in entities["/robot/joints"]
+    assert "Scalars:scalars" in entities["/signals/L_HIP/actual"]
+    assert "Scalars:scalars" in entities["/cpg/omega_ref"]
+    assert any(p.startswith("/events/heel_strike") for p in entities)
+    # the filmstrip shows something (not a blank image)
+    import matplotlib.image as mpimg
+
+    img = mpimg.imread(out / "filmstrip.png")
+    assert img.shape[1] > 3 * img.shape[0] and img[..., :3].std() > 0.05
+
+
+def test_a_fall_is_reported_not_a_crash(tmp_path):
+    out = tmp_path / "fall"
+    res = runner.invoke(app, ["walk", "--duration", "5", "--set", "pd.kp_knee=1", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "FELL" in res.output
+    s = json.loads((out / "summary.json").read_text())
+    assert s["fell"] is True and s["fall_time_s"] < 5.0
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--weights", "nope.json"], "weight file not found"),
+    (["--set", "cpg.amplitude_r0=-1"], "cpg.amplitude_r0"),
+    (["--set", "robot.boom_pitch_stifness=3"], "unknown config key"),
+    (["--duration", "-2"], "sim.duration_s"),
+])
+def test_walk_bad_input(tmp_path, args, message):
+    out = tmp_path / "o"
+    res = runner.invoke(app, ["walk", *args, "--out", str(out)])
+    assert res.exit_code == 2 and message in res.output and "Traceback" not in res.output
+    assert not out.exists()
