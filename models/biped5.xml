@@ -14,6 +14,7 @@
   <option timestep="0.001" integrator="implicitfast" gravity="0 0 -9.81"/>
   <visual>
     <global offwidth="960" offheight="540"/>
+    <headlight ambient="0.45 0.45 0.45" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1"/>
   </visual>
   <default>
     <joint damping="0.01" armature="0.0005"/>
@@ -25,6 +26,7 @@
   </default>
 
   <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.93 0.95 1.0" rgb2="0.75 0.8 0.9" width="64" height="64"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.85 0.85 0.85" rgb2="0.7 0.7 0.7" width="256" height="256"/>
     <material name="grid" texture="grid" texrepeat="20 20" reflectance="0.05"/>
   </asset>
