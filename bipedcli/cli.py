@@ -132,12 +132,21 @@ def _weights_for(weights: Path | None, cfg):
     return run_learn(cfg, load_demonstration(path, cfg.demo)).weights, f"learned from {path}"
 
 
+def _rich_progress(*columns):
+    """A transient rich progress bar on stderr, shown only on a terminal."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    console = Console(stderr=True)
+    return Progress(*columns, console=console, transient=True, disable=not console.is_terminal)
+
+
 def _progress(total: float, label: str):
     """A rich progress bar over simulated seconds; returns (context manager, callback)."""
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import BarColumn, TextColumn, TimeRemainingColumn
 
-    prog = Progress(TextColumn(label), BarColumn(), TextColumn("{task.completed:.1f}/{task.total:.0f} s sim"),
-                    TimeRemainingColumn(), transient=True)
+    prog = _rich_progress(TextColumn(label), BarColumn(), TextColumn("{task.completed:.1f}/{task.total:.0f} s sim"),
+                          TimeRemainingColumn())
     task = prog.add_task(label, total=total)
     return prog, lambda t: prog.update(task, completed=min(t, total))
 
@@ -204,6 +213,90 @@ def walk(
                    f"omega {s['omega_final_rad_s']:.3f} rad/s, pi/omega {s['pi_over_omega_s']:.4f} s")
     typer.echo(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
     typer.echo(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")
+
+
+perturb_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
+                          help="Perturbation experiments (the paper's push test).")
+app.add_typer(perturb_app, name="perturb")
+
+
+def _executor(workers: int | None, scheduler: str | None):
+    """A Dask executor for --scheduler, else None (the sweep makes its own process pool)."""
+    if scheduler is None:
+        return None
+    try:
+        from distributed import Client
+    except ImportError:
+        raise BipedError("--scheduler needs dask: pip install \".[dask]\"") from None
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        raise BipedError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    return client
+
+
+@perturb_app.command("sweep")
+@user_errors
+def perturb_sweep(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    weights: Annotated[Optional[Path], typer.Option(help="weights.json from `biped learn`; default: learn from the "
+                                                         "bundled demo now.")] = None,
+    workers: Annotated[Optional[int], typer.Option(min=1, help="Worker processes (default: one per core).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option(help="Run on an existing Dask cluster, e.g. tcp://HOST:8786.")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder (also the resumable results store).")] = Path("results/sweep"),
+) -> None:
+    """Push the walking robot at every reference phase, forward and backward, with and without phase resetting.
+
+    Every trial forks from one snapshot of the converged gait; per phase the largest
+    tolerated force is found by a coarse scan and bisection. Finished series are
+    committed as they complete: re-running the same command resumes (or does
+    nothing), a killed sweep loses at most the series in flight. Writes sweep.parquet,
+    summary.json, sweep.png and config.yaml.
+    """
+    import os
+
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
+
+    from .outputs import provenance, to_json, write_all
+    from .plots import sweep_figure
+    from .sweep import Store, run_sweep, table
+
+    cfg = load_config(config, list(set_ or []))
+    w, source = _weights_for(weights, cfg)
+    n_workers = workers or os.cpu_count() or 1
+    client = _executor(workers, scheduler)
+    executor = client.get_executor() if client is not None else None
+    prog = _rich_progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TextColumn("series"),
+                          TextColumn("{task.fields[rate]}"), TimeRemainingColumn())
+    task = prog.add_task("sweep", total=None, rate="")
+    t0 = time.perf_counter()
+
+    def update(done: int, total: int, trials: int) -> None:
+        rate = trials / max(time.perf_counter() - t0, 1e-9)
+        prog.update(task, completed=done, total=total, rate=f"{rate:.1f} trials/s")
+
+    try:
+        with prog:
+            summary = run_sweep(cfg, w, out, executor=executor, workers=n_workers, progress=update)
+    finally:
+        if client is not None:
+            client.close()
+    df = table(list(Store(out).done().values()))
+    summary["workers"] = "dask " + scheduler if scheduler else n_workers
+    summary["provenance"] = provenance({"weights": source, "demo": w.provenance.get("inputs", {}).get("demo")})
+    write_all(out, {"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
+                    "sweep.png": sweep_figure(df)})
+    typer.echo(f"sweep    {summary['series']} series, {summary['trials_run']} trials computed now "
+               f"({summary['trials_total']} pushes in the table), {summary['wall_time_s']:.1f} s wall")
+    survives = summary.get("unpushed_survives") or {}
+    if not all(survives.values()):
+        typer.echo(f"warning  without a push the robot does not keep walking in: "
+                   f"{', '.join(k for k, v in survives.items() if not v)}")
+    for key, r in summary["results"].items():
+        typer.echo(f"{key:<26} max {r['max_force_n']:+6.1f} N at {r['max_at_phase_rad'][:3]}, "
+                   f"min {r['min_force_n']:+6.1f} N at {r['min_at_phase_rad'][:3]}")
+    typer.echo(f"wrote    {out}/sweep.parquet, summary.json, sweep.png, config.yaml (series/ is the store)")
 
 
 @app.command()

@@ -178,6 +178,34 @@ class SimConfig(_Strict):
     init_noise_rad: float = Field(0.02, ge=0, le=0.2, description="std of the initial-posture perturbation for seed > 0")
 
 
+class SweepConfig(_Strict):
+    """The push test of the paper's Section 5: force on the torso for 0.1 s at each reference phase."""
+
+    phase_step_rad: float = Field(0.1, gt=0, le=3.2, description="phases 0, step, 2 step, ... < 2 pi (paper: 0.1)")
+    push_duration_s: float = Field(0.1, gt=0, le=2, description="push length (paper: 0.1 s)")
+    force_max_n: float = Field(20.0, gt=0, le=500, description="largest force tried")
+    coarse_step_n: float = Field(2.0, gt=0, description="coarse scan step before bisection")
+    resolution_n: float = Field(0.1, gt=0, description="bisection resolution (N)")
+    scan_past_failure: int = Field(2, ge=0, le=100, description="coarse forces tried past the first failure "
+                                   "(a later survivor flags the series as non-monotonic)")
+    judge_s: float = Field(2.0, gt=0, le=30, description="time after the push start over which survival is judged")
+    progress_window_s: float = Field(1.5, gt=0, description="survival: forward progress over the last this many s")
+    min_progress_m: float = Field(0.3, ge=0, description="survival: at least this much forward progress in that window")
+    warmup_s: float = Field(20.0, gt=0, le=600, description="walk this long before the snapshot (gait converged)")
+    directions: list[Literal["forward", "backward"]] = ["forward", "backward"]
+    conditions: list[Literal["phase_reset", "no_phase_reset"]] = ["phase_reset", "no_phase_reset"]
+
+    @model_validator(mode="after")
+    def _windows(self) -> "SweepConfig":
+        if self.progress_window_s > self.judge_s:
+            raise ValueError("sweep.progress_window_s must not exceed sweep.judge_s")
+        if self.resolution_n > self.coarse_step_n:
+            raise ValueError("sweep.resolution_n must not exceed sweep.coarse_step_n")
+        if not self.directions or not self.conditions:
+            raise ValueError("sweep.directions and sweep.conditions must not be empty")
+        return self
+
+
 class Config(_Strict):
     """The whole pipeline's configuration (one YAML file, one section per stage)."""
 
@@ -192,6 +220,7 @@ class Config(_Strict):
     heel_strike: HeelStrikeConfig = HeelStrikeConfig()
     first_step: FirstStepConfig = FirstStepConfig()
     sim: SimConfig = SimConfig()
+    sweep: SweepConfig = SweepConfig()
 
 
 # --------------------------------------------------------------------------- loading

@@ -118,3 +118,35 @@ def walk_figure(ts, steps) -> bytes:
     ax[2, 0].set_title("stepping period and CPG frequency (cf. Fig. 5)")
     fig.tight_layout()
     return to_png(fig)
+
+
+PAPER_PUSH = {  # Nakanishi et al. (2004), Section 5
+    ("phase_reset", "forward"): [(1.1, 9.1), (2.7, 2.2)],
+    ("phase_reset", "backward"): [(4.9, -2.4), (0.4, -1.0), (0.5, -1.0)],
+    ("no_phase_reset", "forward"): [(1.1, 3.9)],
+}
+
+
+def sweep_figure(df) -> bytes:
+    """Tolerated push force against reference phase: forward/backward, with/without phase resetting."""
+    fig, ax = plt.subplots(figsize=(9, 5))
+    styles = {("phase_reset", "forward"): ("tab:red", "-"), ("no_phase_reset", "forward"): ("tab:red", "--"),
+              ("phase_reset", "backward"): ("tab:blue", "-"), ("no_phase_reset", "backward"): ("tab:blue", "--")}
+    for (cond, d), (color, ls) in styles.items():
+        sel = df[(df["phase_reset"] == (cond == "phase_reset")) & (df["direction"] == d)].sort_values("phase_rad")
+        if len(sel):
+            label = f"{d}, {'with' if cond == 'phase_reset' else 'without'} phase resetting"
+            ax.plot(sel["phase_rad"], sel["max_force_n"], ls, color=color, lw=1.5, label=label)
+            nm = sel[~sel["monotonic"]]
+            ax.plot(nm["phase_rad"], nm["max_force_n"], "o", mfc="none", color=color, ms=5)
+        for k, (ph, f) in enumerate(PAPER_PUSH.get((cond, d), [])):
+            ax.plot(ph, f, "*" if cond == "phase_reset" else "x", color=color, ms=11, mec="k",
+                    label=f"paper, {d} {'with' if cond == 'phase_reset' else 'without'} reset" if k == 0 else None)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("reference phase at push (rad)")
+    ax.set_ylabel("largest tolerated force (N); backward < 0")
+    ax.set_xlim(0, 2 * np.pi)
+    ax.set_title("push test (0.1 s on the torso); open circles: a larger force also survived")
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return to_png(fig)

@@ -127,8 +127,10 @@ class WalkSimulation:
 
     # ------------------------------------------------------------------ the loop
     def run(self, duration: float, log_every: int | None = None, stop_on_fall: bool = True,
-            progress=None, reference: bool = False) -> None:
+            progress=None, reference: bool = False, stop_at_phase: float | None = None) -> None:
         """Advance ``duration`` seconds (or until a fall); log a row every ``log_every`` steps.
+
+        ``stop_at_phase``: stop as soon as phi_ref reaches this phase (mod 2 pi, the next time).
 
         The CPG update is ``CPGController.step`` fused into this loop with its state in
         local variables (the same arithmetic in the same order; a test checks that
@@ -183,6 +185,11 @@ class WalkSimulation:
         (p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3, z0, z1, z2, z3) = load()
         yd0, yd1, yd2, yd3 = ctrl.yd
         cpg_on = self.cpg_on
+        stop_pr = None
+        if stop_at_phase is not None:
+            stop_pr = pr + (stop_at_phase - pr) % TWO_PI
+            if stop_pr - pr < 1e-9:
+                stop_pr += TWO_PI
         dtw = dt * w0
         dtwaz = dtw * az
         t = d.time
@@ -286,6 +293,8 @@ class WalkSimulation:
                     break
             if progress is not None and k % report_every == 0:
                 progress(d.time)
+            if stop_pr is not None and (ctrl.phi_ref if reference else pr) >= stop_pr:
+                break
         if cpg_on and not reference:
             store((p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3, z0, z1, z2, z3, yd0, yd1, yd2, yd3))
         if pushing:

@@ -1,0 +1,320 @@
+"""The push test of the paper's Section 5: the largest tolerated push at every reference phase.
+
+Every trial forks from one snapshot of the converged gait (physics with
+``mjSTATE_INTEGRATION``, bit-exact, plus controller and detector state): it walks on
+until phi_ref reaches the target phase, pushes the torso horizontally for
+``push_duration_s`` and is judged over ``judge_s`` from the push start.
+
+Survival (our definition, the paper gives none): not fallen, and at least
+``min_progress_m`` of forward progress over the last ``progress_window_s`` of the
+judge window, i.e. the robot keeps walking forward (stepping in place or backward
+after a hard push is not survival). "Without phase resetting" switches phase
+resetting and frequency adaptation off from the snapshot on.
+
+Per (phase, direction, condition) series: a coarse scan in ``coarse_step_n`` steps
+(continued ``scan_past_failure`` steps past the first failure), then bisection to
+``resolution_n`` between the last survivor and the first failure. ``max_force_n`` is
+the largest force below which every tried force survived (negative backward);
+``monotonic`` is false when a larger tried force survived too.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import Config
+from .simulation import WalkSimulation
+from .weights import WeightFile
+
+# one simulation per worker process, keyed by the payload's hash
+_WORKER: dict[str, tuple] = {}
+
+
+@dataclass(frozen=True)
+class Series:
+    phase_index: int
+    direction: str  # forward | backward
+    condition: str  # phase_reset | no_phase_reset
+
+    @property
+    def key(self) -> str:
+        return f"{self.phase_index:03d}_{self.direction}_{self.condition}"
+
+
+def phases(cfg: Config) -> np.ndarray:
+    n = int(math.floor(2 * math.pi / cfg.sweep.phase_step_rad - 1e-9)) + 1
+    return np.round(np.arange(n) * cfg.sweep.phase_step_rad, 10)
+
+
+def all_series(cfg: Config) -> list[Series]:
+    return [Series(i, d, c) for c in cfg.sweep.conditions for d in cfg.sweep.directions
+            for i in range(len(phases(cfg)))]
+
+
+def payload_hash(cfg_json: str, weights_json: str) -> str:
+    return hashlib.sha256((cfg_json + "\n" + weights_json).encode()).hexdigest()[:16]
+
+
+def make_snapshot(cfg: Config, weights: WeightFile) -> dict:
+    """Walk ``sweep.warmup_s`` from standing and snapshot the converged gait."""
+    sim = WalkSimulation(cfg, weights)
+    sim.run(cfg.sweep.warmup_s)
+    if sim.fell:
+        from .errors import BipedError
+
+        raise BipedError(f"the robot fell during the sweep's warm-up walk (t = {sim.fall_time:.2f} s): "
+                         "nothing to push; check the walk config with `biped walk` first")
+    return sim.snapshot()
+
+
+def _worker_sim(cfg_json: str, weights_json: str, snap: dict) -> tuple[WalkSimulation, dict, Config]:
+    h = payload_hash(cfg_json, weights_json)
+    if h not in _WORKER:
+        cfg = Config.model_validate_json(cfg_json)
+        weights = WeightFile.model_validate_json(weights_json)
+        _WORKER.clear()
+        _WORKER[h] = (WalkSimulation(cfg, weights), cfg)
+    sim, cfg = _WORKER[h]
+    return sim, snap, cfg
+
+
+def trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, force: float, condition: str) -> bool:
+    """One push: does the robot keep walking forward?"""
+    sw = cfg.sweep
+    sim.restore(snap)
+    on = condition == "phase_reset"
+    sim.ctrl.phase_reset = on
+    sim.ctrl.adaptation = on
+    sim.push = (0.0, 0.0, 0.0)
+    sim.run(2.0 * math.pi / max(sim.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=phase)
+    if sim.fell:
+        return False
+    t0 = sim.time
+    sim.push = (t0, t0 + sw.push_duration_s, force)
+    sim.run(sw.judge_s - sw.progress_window_s)
+    if sim.fell:
+        return False
+    x1 = float(sim.d.qpos[0])
+    sim.run(sw.progress_window_s)
+    sim.push = (0.0, 0.0, 0.0)
+    return (not sim.fell) and float(sim.d.qpos[0]) - x1 >= sw.min_progress_m
+
+
+def search_force(test, cfg: Config) -> tuple[float, bool, int, list]:
+    """Coarse scan + bisection on a monotone-in-general test(force) -> bool; forces are magnitudes."""
+    sw = cfg.sweep
+    tried: list[tuple[float, bool]] = []
+
+    def run(f: float) -> bool:
+        ok = test(f)
+        tried.append((round(f, 6), ok))
+        return ok
+
+    coarse = np.round(np.arange(1, int(math.floor(sw.force_max_n / sw.coarse_step_n + 1e-9)) + 1) * sw.coarse_step_n, 6)
+    ok_force, fail_force, past = 0.0, None, 0
+    for f in coarse:
+        ok = run(float(f))
+        if fail_force is None:
+            if ok:
+                ok_force = float(f)
+            else:
+                fail_force = float(f)
+        else:
+            past += 1
+        if fail_force is not None and past >= sw.scan_past_failure:
+            break
+    if fail_force is None:  # survived everything up to force_max
+        return ok_force, True, len(tried), tried
+    lo, hi = ok_force, fail_force
+    while hi - lo > sw.resolution_n + 1e-9:
+        mid = round(0.5 * (lo + hi), 6)
+        if run(mid):
+            lo = mid
+        else:
+            hi = mid
+    monotonic = not any(ok and f > lo + 1e-9 for f, ok in tried)
+    return lo, monotonic, len(tried), tried
+
+
+def run_series(cfg_json: str, weights_json: str, snap: dict, series: Series) -> dict:
+    """Executor task: one (phase, direction, condition) force search. Self-contained and picklable."""
+    sim, snap, cfg = _worker_sim(cfg_json, weights_json, snap)
+    phase = float(phases(cfg)[series.phase_index])
+    sign = 1.0 if series.direction == "forward" else -1.0
+    f, monotonic, n, tried = search_force(lambda mag: trial(sim, snap, cfg, phase, sign * mag, series.condition), cfg)
+    return {"key": series.key, "phase_rad": phase, "direction": series.direction,
+            "phase_reset": series.condition == "phase_reset", "max_force_n": sign * f, "monotonic": monotonic,
+            "n_trials": n, "tried": [[sign * x, ok] for x, ok in tried]}
+
+
+def unpushed_survival(cfg_json: str, weights_json: str, snap: dict, condition: str) -> bool:
+    """Does the robot keep walking from the snapshot without any push (sanity check of a condition)?"""
+    sim, snap, cfg = _worker_sim(cfg_json, weights_json, snap)
+    return trial(sim, snap, cfg, 0.0, 0.0, condition)
+
+
+def summarise(rows: list[dict], cfg: Config) -> dict:
+    """The paper's way of reporting: largest and smallest tolerated force per condition and direction."""
+    out = {}
+    for cond in cfg.sweep.conditions:
+        for d in cfg.sweep.directions:
+            sel = [r for r in rows if r["direction"] == d and r["phase_reset"] == (cond == "phase_reset")]
+            if not sel:
+                continue
+            mags = np.array([abs(r["max_force_n"]) for r in sel])
+            ph = np.array([r["phase_rad"] for r in sel])
+            sign = 1.0 if d == "forward" else -1.0
+            hi, lo = mags.max(), mags.min()
+            out[f"{cond}.{d}"] = {
+                "max_force_n": sign * float(hi), "max_at_phase_rad": ph[np.isclose(mags, hi)].tolist(),
+                "min_force_n": sign * float(lo), "min_at_phase_rad": ph[np.isclose(mags, lo)].tolist(),
+                "mean_force_n": sign * float(mags.mean()), "n_phases": len(sel),
+                "non_monotonic_phases_rad": [r["phase_rad"] for r in sel if not r["monotonic"]],
+            }
+    return out
+
+
+# --------------------------------------------------------------------------- the results store
+STORE_VERSION = 1
+COLUMNS = ["phase_rad", "direction", "phase_reset", "max_force_n", "monotonic", "n_trials"]
+
+
+def fingerprint(cfg: Config, weights: WeightFile) -> str:
+    """What the results depend on: the config (less run-length and logging keys) and the weights' numbers."""
+    c = cfg.model_dump(mode="json")
+    c["sim"].pop("duration_s", None)
+    c["sim"].pop("log_every", None)
+    w = weights.model_dump(mode="json")
+    w.pop("provenance", None)
+    return hashlib.sha256(json.dumps([c, w], sort_keys=True).encode()).hexdigest()[:16]
+
+
+class Store:
+    """One JSON file per finished series under DIR/series (each written atomically), plus store.json."""
+
+    def __init__(self, out):
+        from pathlib import Path
+
+        self.out = Path(out)
+        self.series_dir = self.out / "series"
+        self.meta_path = self.out / "store.json"
+
+    def open(self, fp: str) -> dict:
+        from .errors import BipedError
+        from .outputs import prepare_dir, to_json, write_atomic
+
+        prepare_dir(self.series_dir)
+        for tmp in self.series_dir.glob(".*.tmp"):
+            tmp.unlink(missing_ok=True)  # left by a killed run: never a finished series
+        meta = {}
+        if self.meta_path.is_file():
+            try:
+                meta = json.loads(self.meta_path.read_text())
+            except json.JSONDecodeError:
+                raise BipedError(f"{self.meta_path} is corrupt; remove {self.out} or choose another --out") from None
+            if meta.get("fingerprint") != fp:
+                raise BipedError(
+                    f"{self.out} holds sweep results for a different config or weights (fingerprint "
+                    f"{meta.get('fingerprint')}, now {fp}); choose another --out or remove {self.series_dir}")
+        elif any(self.series_dir.glob("*.json")):
+            raise BipedError(f"{self.series_dir} holds results without a store.json; choose another --out")
+        else:
+            meta = {"version": STORE_VERSION, "fingerprint": fp}
+            write_atomic(self.meta_path, to_json(meta))
+        return meta
+
+    def update_meta(self, meta: dict) -> None:
+        from .outputs import to_json, write_atomic
+
+        write_atomic(self.meta_path, to_json(meta))
+
+    def done(self) -> dict[str, dict]:
+        rows = {}
+        for p in sorted(self.series_dir.glob("[0-9]*.json")):
+            try:
+                r = json.loads(p.read_text())
+            except json.JSONDecodeError:
+                continue  # cannot happen with atomic writes; a damaged file is recomputed
+            rows[r["key"]] = r
+        return rows
+
+    def commit(self, row: dict) -> None:
+        from .outputs import to_json, write_atomic
+
+        write_atomic(self.series_dir / f"{row['key']}.json", to_json(row))
+
+
+def table(rows: list[dict]):
+    import pandas as pd
+
+    df = pd.DataFrame([{k: r[k] for k in COLUMNS} for r in rows], columns=COLUMNS)
+    df["direction"] = df["direction"].astype("str")
+    df = df.sort_values(["phase_reset", "direction", "phase_rad"], ascending=[False, False, True])
+    return df.reset_index(drop=True)
+
+
+def parquet_bytes(df) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    df.to_parquet(buf, index=False)
+    return buf.getvalue()
+
+
+def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None) -> dict:
+    """Run (or resume) the sweep into ``out``; returns the summary. ``executor``: any concurrent.futures.Executor."""
+    import time
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from .outputs import write_atomic
+
+    t0 = time.perf_counter()
+    store = Store(out)
+    meta = store.open(fingerprint(cfg, weights))
+    done = store.done()
+    series = all_series(cfg)
+    todo = [s for s in series if s.key not in done]
+    trials_run = 0
+    if todo:
+        cfg_json, weights_json = cfg.model_dump_json(), weights.model_dump_json()
+        snap = make_snapshot(cfg, weights)
+        if "unpushed_survives" not in meta:
+            meta["unpushed_survives"] = {c: unpushed_survival(cfg_json, weights_json, snap, c) for c in cfg.sweep.conditions}
+            trials_run += len(cfg.sweep.conditions)
+            store.update_meta(meta)
+        own = executor is None
+        ex = ProcessPoolExecutor(max_workers=workers) if own else executor
+        try:
+            futures = [ex.submit(run_series, cfg_json, weights_json, snap, s) for s in todo]
+            for fut in as_completed(futures):
+                row = fut.result()
+                store.commit(row)
+                done[row["key"]] = row
+                trials_run += row["n_trials"]
+                write_atomic(store.out / "sweep.parquet", parquet_bytes(table(list(done.values()))))
+                if progress is not None:
+                    progress(len(done), len(series), trials_run)
+        finally:
+            if own:
+                ex.shutdown(wait=True, cancel_futures=True)
+    rows = list(done.values())
+    write_atomic(store.out / "sweep.parquet", parquet_bytes(table(rows)))
+    sw = cfg.sweep
+    return {
+        "trials_run": trials_run,
+        "wall_time_s": time.perf_counter() - t0,
+        "series": len(rows),
+        "trials_total": int(sum(r["n_trials"] for r in rows)),
+        "unpushed_survives": meta.get("unpushed_survives"),
+        "results": summarise(rows, cfg),
+        "survival_definition": (f"not fallen and >= {sw.min_progress_m:g} m forward progress in the last "
+                                f"{sw.progress_window_s:g} s of {sw.judge_s:g} s from the push start"),
+        "push": f"horizontal force on the torso for {sw.push_duration_s:g} s at phi_ref = 0, {sw.phase_step_rad:g}, ... rad",
+        "search": f"coarse {sw.coarse_step_n:g} N steps to {sw.force_max_n:g} N, then bisection to {sw.resolution_n:g} N",
+        "fingerprint": meta["fingerprint"],
+    }

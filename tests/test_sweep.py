@@ -1,0 +1,111 @@
+"""`biped perturb sweep`: force search, forked trials, resumable store, process pool vs Dask."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from bipedcli.cli import app
+from bipedcli.config import load_config
+from bipedcli.sweep import phases, search_force
+
+runner = CliRunner()
+SMALL = ["--set", "sweep.phase_step_rad=2.0", "--set", "sweep.warmup_s=8", "--set", "sweep.judge_s=1.5",
+         "--set", "sweep.progress_window_s=1.0", "--set", "sweep.min_progress_m=0.2", "--set", "sweep.force_max_n=12",
+         "--set", "sweep.coarse_step_n=3", "--set", "sweep.resolution_n=0.5"]
+
+
+def sweep(out, *extra):
+    res = runner.invoke(app, ["perturb", "sweep", *SMALL, *extra, "--workers", "2", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    return json.loads((out / "summary.json").read_text()), pd.read_parquet(out / "sweep.parquet")
+
+
+def test_phase_grid_is_the_papers():
+    p = phases(load_config())
+    assert len(p) == 63 and p[0] == 0.0 and p[-1] == pytest.approx(6.2)
+
+
+def test_force_search_finds_threshold_and_flags_non_monotonic():
+    cfg = load_config(None, ["sweep.force_max_n=20", "sweep.coarse_step_n=2", "sweep.resolution_n=0.1",
+                             "sweep.scan_past_failure=3"])
+    f, mono, n, _ = search_force(lambda x: x <= 7.33, cfg)
+    assert 7.23 <= f <= 7.33 and mono
+    # survival returns at 10-12 N (another gait): flagged, threshold still the first failure's
+    f, mono, _, _ = search_force(lambda x: x <= 5.0 or 10 <= x <= 12, cfg)
+    assert 4.9 <= f <= 5.0 and not mono
+    f, mono, _, _ = search_force(lambda x: True, cfg)
+    assert f == 20 and mono
+
+
+def test_small_sweep_outputs_resume_and_determinism(tmp_path):
+    a = tmp_path / "a"
+    s, df = sweep(a)
+    assert len(df) == 4 * 2 * 2 and list(df.columns)[:6] == ["phase_rad", "direction", "phase_reset",
+                                                             "max_force_n", "monotonic", "n_trials"]
+    assert (df.loc[df["direction"] == "forward", "max_force_n"] >= 0).all()
+    assert (df.loc[df["direction"] == "backward", "max_force_n"] <= 0).all()
+    assert s["trials_run"] > 0 and s["unpushed_survives"] == {"phase_reset": True, "no_phase_reset": True}
+    for key in ("phase_reset.forward", "no_phase_reset.backward"):
+        assert {"max_force_n", "max_at_phase_rad", "min_force_n", "min_at_phase_rad"} <= set(s["results"][key])
+    for name in ("sweep.png", "config.yaml"):
+        assert (a / name).stat().st_size > 0
+    # resume of a finished sweep computes nothing and keeps the table
+    s2, df2 = sweep(a)
+    assert s2["trials_run"] == 0
+    pd.testing.assert_frame_equal(df, df2)
+    # the same config elsewhere gives the identical table
+    _, df3 = sweep(tmp_path / "b")
+    pd.testing.assert_frame_equal(df, df3)
+    # a changed config is refused, not mixed in
+    res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--set", "sweep.push_duration_s=0.2", "--out", str(a)])
+    assert res.exit_code == 2 and "different config" in res.output
+
+
+def test_sigkill_then_resume_gives_the_same_table(tmp_path):
+    ref = tmp_path / "ref"
+    _, df_ref = sweep(ref)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "bipedcli", "perturb", "sweep", *SMALL, "--workers", "1", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    series = out / "series"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if series.exists() and len(list(series.glob("[0-9]*.json"))) >= 3:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    n_done = len(list(series.glob("[0-9]*.json")))
+    assert 0 < n_done < 16
+    # what is there is readable
+    partial = pd.read_parquet(out / "sweep.parquet")
+    assert 0 < len(partial) <= n_done
+    s, df = sweep(out)
+    assert 0 < s["trials_run"]
+    pd.testing.assert_frame_equal(df, df_ref)
+
+
+def test_dask_cluster_gives_the_process_pool_table(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    _, df_pool = sweep(tmp_path / "pool")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--scheduler", cluster.scheduler_address,
+                                  "--out", str(tmp_path / "dask")])
+    assert res.exit_code == 0, res.output
+    df_dask = pd.read_parquet(tmp_path / "dask" / "sweep.parquet")
+    pd.testing.assert_frame_equal(df_pool, df_dask)
+
+
+def test_unreachable_scheduler_is_a_clear_error(tmp_path):
+    pytest.importorskip("distributed")
+    res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--scheduler", "tcp://127.0.0.1:9", "--out",
+                              str(tmp_path / "o")])
+    assert res.exit_code == 2 and "Dask scheduler" in res.output
