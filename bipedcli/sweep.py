@@ -274,6 +274,7 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
     from .outputs import write_atomic
 
     t0 = time.perf_counter()
+    trial_wall = 0.0
     store = Store(out)
     meta = store.open(fingerprint(cfg, weights))
     done = store.done()
@@ -288,6 +289,7 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
             trials_run += len(cfg.sweep.conditions)
             store.update_meta(meta)
         own = executor is None
+        t_trials = time.perf_counter()
         ex = ProcessPoolExecutor(max_workers=workers) if own else executor
         try:
             futures = [ex.submit(run_series, cfg_json, weights_json, snap, s) for s in todo]
@@ -302,12 +304,16 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
         finally:
             if own:
                 ex.shutdown(wait=True, cancel_futures=True)
+        trial_wall = time.perf_counter() - t_trials
+    else:
+        trial_wall = 0.0
     rows = list(done.values())
     write_atomic(store.out / "sweep.parquet", parquet_bytes(table(rows)))
     sw = cfg.sweep
     return {
         "trials_run": trials_run,
         "wall_time_s": time.perf_counter() - t0,
+        "trial_wall_time_s": trial_wall,
         "series": len(rows),
         "trials_total": int(sum(r["n_trials"] for r in rows)),
         "unpushed_survives": meta.get("unpushed_survives"),
