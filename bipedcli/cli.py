@@ -82,30 +82,14 @@ def learn(
     autocorrelation), fits one DMP per joint (hip, knee) by locally weighted
     regression and writes weights.json, summary.json, config.yaml and learn.png.
     """
-    from .demonstration import load_demonstration
-    from .learn import learn as run_learn
-    from .outputs import to_json, write_all
-    from .paths import DEFAULT_DEMO
-    from .plots import learn_figure
+    from .stages import demo_path, learn_stage
 
     overrides = list(set_ or [])
     if demo is not None:
         overrides.append(f"demo.path={demo}")
     cfg = load_config(config, overrides)
-    path = Path(cfg.demo.path) if cfg.demo.path else DEFAULT_DEMO
-    t0 = time.perf_counter()
-    result = run_learn(cfg, load_demonstration(path, cfg.demo))
-    summary = dict(result.summary)
-    summary["wall_time_s"] = time.perf_counter() - t0
-    summary["provenance"] = {k: v for k, v in result.weights.provenance.items() if k != "config"}
-    files = {
-        "weights.json": result.weights.model_dump_json(indent=1) + "\n",
-        "summary.json": to_json(summary),
-        "config.yaml": config_to_yaml(cfg),
-        "learn.png": learn_figure(result),
-    }
-    write_all(out, files)
-    s = result.summary
+    path = demo_path(cfg)
+    s = learn_stage(cfg, out)
     pe = s["period_estimates"]
     ref = f", heel-strike reference {s['reference_stride_s']:.3f} s" if s["reference_stride_s"] else ""
     typer.echo(f"demo     {path} ({s['demo']['format']}, {s['demo']['duration_s']:.2f} s at {s['demo']['rate_hz']:.0f} Hz, "
@@ -119,17 +103,20 @@ def learn(
 
 
 def _weights_for(weights: Path | None, cfg):
-    """The weight file given, or weights learned now from the bundled demo (or demo.path)."""
+    """The weight file given, or weights learned now from the bundled demo (or demo.path); and the input hashes."""
+    from .stages import demo_path, file_hash
     from .weights import load_weights
 
     if weights is not None:
-        return load_weights(weights), str(weights)
+        w = load_weights(weights)
+        return w, {"weights": str(weights), "weights_sha256": file_hash(weights),
+                   "demo_sha256": w.provenance.get("inputs", {}).get("demo")}
     from .demonstration import load_demonstration
     from .learn import learn as run_learn
-    from .paths import DEFAULT_DEMO
 
-    path = Path(cfg.demo.path) if cfg.demo.path else DEFAULT_DEMO
-    return run_learn(cfg, load_demonstration(path, cfg.demo)).weights, f"learned from {path}"
+    path = demo_path(cfg)
+    w = run_learn(cfg, load_demonstration(path, cfg.demo)).weights
+    return w, {"weights": f"learned from {path}", "demo_sha256": w.provenance["inputs"]["demo"]}
 
 
 def _rich_progress(*columns):
@@ -172,10 +159,7 @@ def walk(
     timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
     filmstrip.png, walk.png and config.yaml.
     """
-    import io
-
-    from .outputs import provenance, to_json, write_all
-    from .walk import artefacts, run_walk
+    from .stages import walk_stage
 
     overrides = list(set_ or [])
     if duration is not None:
@@ -185,24 +169,10 @@ def walk(
     if no_phase_reset:
         overrides += ["cpg.phase_reset=false", "cpg.adaptation=false"]
     cfg = load_config(config, overrides)
-    w, source = _weights_for(weights, cfg)
+    w, inputs = _weights_for(weights, cfg)
     prog, update = _progress(cfg.sim.duration_s, "walking")
     with prog:
-        result = run_walk(cfg, w, progress=update)
-    files = artefacts(result)
-    s = result.summary
-    inputs = {"weights": source, "demo": w.provenance.get("inputs", {}).get("demo")}
-    if weights is not None:
-        from .demonstration import file_sha256
-
-        inputs["weights_sha256"] = file_sha256(weights)
-    s["provenance"] = provenance(inputs)
-    buf_ts, buf_steps = io.BytesIO(), io.BytesIO()
-    result.timeseries.to_parquet(buf_ts, index=False)
-    result.steps.to_parquet(buf_steps, index=False)
-    files.update({"summary.json": to_json(s), "config.yaml": config_to_yaml(cfg),
-                  "timeseries.parquet": buf_ts.getvalue(), "steps.parquet": buf_steps.getvalue()})
-    write_all(out, files)
+        s = walk_stage(cfg, w, inputs, out, progress=update)
     if s["fell"]:
         typer.echo(f"FELL     at t = {s['fall_time_s']:.2f} s ({s['fall_reason']}) after {s['n_steps']} steps")
     else:
@@ -213,6 +183,22 @@ def walk(
                    f"omega {s['omega_final_rad_s']:.3f} rad/s, pi/omega {s['pi_over_omega_s']:.4f} s")
     typer.echo(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
     typer.echo(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")
+
+
+def _sweep_progress():
+    """Series done, trials per second and time left."""
+    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
+
+    prog = _rich_progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TextColumn("series"),
+                          TextColumn("{task.fields[rate]}"), TimeRemainingColumn())
+    task = prog.add_task("sweep", total=None, rate="")
+    t0 = time.perf_counter()
+
+    def update(done: int, total: int, trials: int) -> None:
+        rate = trials / max(time.perf_counter() - t0, 1e-9)
+        prog.update(task, completed=done, total=total, rate=f"{rate:.1f} trials/s")
+
+    return prog, update
 
 
 perturb_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
@@ -256,37 +242,20 @@ def perturb_sweep(
     """
     import os
 
-    from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeRemainingColumn
-
-    from .outputs import provenance, to_json, write_all
-    from .plots import sweep_figure
-    from .sweep import Store, run_sweep, table
+    from .stages import sweep_stage
 
     cfg = load_config(config, list(set_ or []))
-    w, source = _weights_for(weights, cfg)
+    w, inputs = _weights_for(weights, cfg)
     n_workers = workers or os.cpu_count() or 1
     client = _executor(workers, scheduler)
-    executor = client.get_executor() if client is not None else None
-    prog = _rich_progress(TextColumn("sweep"), BarColumn(), MofNCompleteColumn(), TextColumn("series"),
-                          TextColumn("{task.fields[rate]}"), TimeRemainingColumn())
-    task = prog.add_task("sweep", total=None, rate="")
-    t0 = time.perf_counter()
-
-    def update(done: int, total: int, trials: int) -> None:
-        rate = trials / max(time.perf_counter() - t0, 1e-9)
-        prog.update(task, completed=done, total=total, rate=f"{rate:.1f} trials/s")
-
+    prog, update = _sweep_progress()
     try:
         with prog:
-            summary = run_sweep(cfg, w, out, executor=executor, workers=n_workers, progress=update)
+            summary = sweep_stage(cfg, w, inputs, out, executor=client.get_executor() if client else None,
+                                  workers=n_workers, progress=update, label=f"dask {scheduler}" if client else None)
     finally:
         if client is not None:
             client.close()
-    df = table(list(Store(out).done().values()))
-    summary["workers"] = "dask " + scheduler if scheduler else n_workers
-    summary["provenance"] = provenance({"weights": source, "demo": w.provenance.get("inputs", {}).get("demo")})
-    write_all(out, {"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
-                    "sweep.png": sweep_figure(df)})
     typer.echo(f"sweep    {summary['series']} series, {summary['trials_run']} trials computed now "
                f"({summary['trials_total']} pushes in the table), {summary['wall_time_s']:.1f} s wall")
     survives = summary.get("unpushed_survives") or {}
@@ -297,6 +266,57 @@ def perturb_sweep(
         typer.echo(f"{key:<26} max {r['max_force_n']:+6.1f} N at {r['max_at_phase_rad'][:3]}, "
                    f"min {r['min_force_n']:+6.1f} N at {r['min_at_phase_rad'][:3]}")
     typer.echo(f"wrote    {out}/sweep.parquet, summary.json, sweep.png, config.yaml (series/ is the store)")
+
+
+@app.command()
+@user_errors
+def report(
+    results: Annotated[Path, typer.Option(help="Folder holding the stage outputs (learn/, walk_K*/, sweep/).")] = Path("results"),
+    out: Annotated[Optional[Path], typer.Option(help="Output folder (default: RESULTS/report).")] = None,
+) -> None:
+    """Build report.html (self-contained, figures embedded) and the figures as PNG from finished outputs.
+
+    Runs no simulation. Puts every number of the paper's Section 5 beside ours, with
+    Fig. 2-5, the push-tolerance curves, the assumptions read from the configs used
+    and provenance. With only some stages present it builds a partial report that
+    says what is missing.
+    """
+    from .stages import report_stage
+
+    out = out or results / "report"
+    data = report_stage(results, out)
+    typer.echo(f"report   {out / 'report.html'}")
+    if data["missing"]:
+        typer.echo("partial  missing: " + "; ".join(data["missing"]))
+    for row in data["paper_vs_ours"]:
+        ours = row["ours"]
+        typer.echo(f"  {row['quantity']:<48} paper {row['paper']:>7}  ours "
+                   f"{'n/a' if ours is None else f'{ours:.3f}':>8}  ratio {row['ratio']}")
+
+
+@app.command()
+@user_errors
+def reproduce(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    quick: Annotated[bool, typer.Option("--quick", help="40 s walks and a 0.5 rad push grid (a few minutes at most) "
+                                        "instead of 60 s walks and the paper's 0.1 rad grid.")] = False,
+    workers: Annotated[Optional[int], typer.Option(min=1, help="Sweep worker processes (default: one per core).")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder: one subfolder per stage.")] = Path("results/reproduce"),
+) -> None:
+    """The paper's Section 5 in one command: learn, walk with K = 0.2, 0.5, 0.8, push sweep, report.
+
+    Each stage writes its own folder under OUT; a stage whose config and inputs have
+    not changed since its last run is not recomputed.
+    """
+    import os
+
+    from .stages import FULL, QUICK, reproduce as run_reproduce
+
+    cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
+    res = run_reproduce(cfg, out, quick, workers or os.cpu_count() or 1, echo=typer.echo,
+                        progress_factory=_progress)
+    typer.echo(f"done     in {res['wall_time_s']:.1f} s: open {out / 'report' / 'report.html'}")
 
 
 @app.command()

@@ -1,0 +1,93 @@
+"""`biped report` and `biped reproduce`: sections, figures and the paper-vs-ours table; missing inputs."""
+
+import json
+import re
+import shutil
+
+import pytest
+from typer.testing import CliRunner
+
+from bipedcli.cli import app
+
+runner = CliRunner()
+TINY_SWEEP = ["--set", "sweep.phase_step_rad=3.0", "--set", "sweep.warmup_s=8", "--set", "sweep.judge_s=1.5",
+              "--set", "sweep.progress_window_s=1.0", "--set", "sweep.min_progress_m=0.2",
+              "--set", "sweep.force_max_n=9", "--set", "sweep.coarse_step_n=3", "--set", "sweep.resolution_n=1"]
+
+
+def ok(*args):
+    res = runner.invoke(app, [str(a) for a in args])
+    assert res.exit_code == 0, res.output
+    return res
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    root = tmp_path_factory.mktemp("results")
+    ok("learn", "--out", root / "learn")
+    w = root / "learn" / "weights.json"
+    for k in (0.5, 0.8):
+        ok("walk", "--weights", w, "--duration", "8", "--set", f"cpg.adaptation_gain={k}", "--out", root / f"walk_K{k}")
+    ok("perturb", "sweep", "--weights", w, *TINY_SWEEP, "--workers", "2", "--out", root / "sweep")
+    return root
+
+
+def test_report_sections_figures_and_table(results, tmp_path):
+    out = tmp_path / "rep"
+    res = ok("report", "--results", results, "--out", out)
+    doc = (out / "report.html").read_text()
+    for title in ("The paper's Section 5 beside ours", "1. Demonstration, power spectrum and DMP fit",
+                  "2. Walking (Fig. 2-5)", "3. Push test", "Assumptions where the paper is silent", "Provenance"):
+        assert f">{title}<" in doc
+    # images are embedded, nothing is linked from outside
+    imgs = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,', doc)
+    assert {"demonstration, spectrum and fit", "Fig. 2", "Fig. 3", "Fig. 4 filmstrip", "Fig. 5",
+            "push tolerance"} <= set(imgs)
+    assert "src=\"http" not in doc and "href=\"http" not in doc
+    for png in ("fig_demo.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png", "push.png"):
+        assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # every number of the paper's Section 5 sits in the table beside ours
+    table = doc[doc.index('id="paper-vs-ours"'):doc.index("</table>", doc.index('id="paper-vs-ours"'))]
+    for number in ("1.170", "0.855", "0.387", "8.120", "9.100", "2.200", "-2.400", "-1.000", "3.900"):
+        assert f"<td>{number}</td>" in table, number
+    data = json.loads((out / "report.json").read_text())
+    assert data["missing"] == []
+    by_q = {r["quantity"]: r for r in data["paper_vs_ours"]}
+    s = json.loads((results / "walk_K0.5" / "summary.json").read_text())
+    assert by_q["stepping period, K = 0.5 (s)"]["ours"] == pytest.approx(s["step_period_s"])
+    assert "boom_pitch" in data["assumptions"] and "push_survival" in data["assumptions"]
+    prov = doc[doc.index('id="provenance"'):]
+    assert prov.count("<tr>") >= 1 + 4  # header + learn, two walks, sweep
+    assert "paper" in res.output and "ratio" in res.output
+
+
+def test_partial_report_says_what_is_missing(results, tmp_path):
+    part = tmp_path / "part"
+    shutil.copytree(results / "learn", part / "learn")
+    res = ok("report", "--results", part)
+    doc = (part / "report" / "report.html").read_text()
+    assert "Partial report, missing" in doc and "biped walk" in doc and "biped perturb sweep" in doc
+    assert "missing" in res.output
+
+
+def test_missing_inputs_name_what_to_run_first(tmp_path):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    res = runner.invoke(app, ["report", "--results", str(empty)])
+    assert res.exit_code == 2 and "biped reproduce" in res.output and "Traceback" not in res.output
+    res = runner.invoke(app, ["report", "--results", str(tmp_path / "nope")])
+    assert res.exit_code == 2 and "results folder not found" in res.output
+
+
+def test_reproduce_skips_unchanged_stages(tmp_path):
+    """The chain runs once, then only the report is rebuilt; a changed walk key re-runs the walks only."""
+    out = tmp_path / "rep"
+    fast = ["--set", "sim.duration_s=6", *TINY_SWEEP]
+    res = ok("reproduce", "--quick", *fast, "--workers", "2", "--out", out)
+    assert res.output.count("computed") == 5
+    assert (out / "report" / "report.html").is_file()
+    res = ok("reproduce", "--quick", *fast, "--workers", "2", "--out", out)
+    assert res.output.count("up to date") == 5
+    res = ok("reproduce", "--quick", *fast, "--set", "sim.duration_s=5", "--workers", "2", "--out", out)
+    assert "learn      up to date" in res.output and res.output.count("walk K=") == 3
+    assert "sweep      up to date" in res.output
