@@ -105,3 +105,20 @@ sim:
   fall_height_m: 0.25
   fall_pitch_rad: 1.2
   init_noise_rad: 0.02
+sweep:
+  phase_step_rad: 0.1
+  push_duration_s: 0.1
+  force_max_n: 20.0
+  coarse_step_n: 2.0
+  resolution_n: 0.1
+  scan_past_failure: 2
+  judge_s: 2.0
+  progress_window_s: 1.5
+  min_progress_m: 0.3
+  warmup_s: 20.0
+  directions:
+  - forward
+  - backward
+  conditions:
+  - phase_reset
+  - no_phase_reset

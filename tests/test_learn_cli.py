@@ -239,3 +239,10 @@ def test_console_script_exit_code_and_stderr(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == f"error: demonstration file not found: {tmp_path / 'missing.csv'}"
     assert proc.stdout == ""
+
+
+def test_bundled_default_config_is_the_models_defaults():
+    from bipedcli.config import Config, load_config
+    from bipedcli.paths import DEFAULT_CONFIG
+
+    assert load_config(DEFAULT_CONFIG) == Config()
