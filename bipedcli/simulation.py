@@ -7,7 +7,10 @@ restored, so that perturbation trials fork from one steady gait.
 
 from __future__ import annotations
 
+import ctypes
+import glob
 import math
+import os
 from dataclasses import dataclass, field
 
 import mujoco
@@ -22,6 +25,59 @@ from .robot import Biped, build_model
 from .weights import WeightFile
 
 STATE_SIG = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def _load_kernel():
+    """The C kernel of the loop (bipedcli/_cpgloop.c) and mj_step's address, or None (pure Python)."""
+    if os.environ.get("BIPEDCLI_PURE_PYTHON"):
+        return None
+    try:
+        from . import _cpgloop  # noqa: F401  (built by pip install; optional)
+
+        lib = ctypes.CDLL(_cpgloop.__file__)
+        libs = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*")))
+        step = ctypes.cast(ctypes.CDLL(libs[0]).mj_step, ctypes.c_void_p).value
+    except (ImportError, OSError, IndexError, AttributeError):
+        return None
+    fn = lib.biped_cpg_run
+    dp = ctypes.POINTER(ctypes.c_double)
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p, dp, dp, dp, dp, dp, dp, dp, dp, dp,
+                   ctypes.c_long, ctypes.c_long, ctypes.POINTER(ctypes.c_long)]
+    fn.restype = ctypes.c_int
+    return fn, step
+
+
+KERNEL = _load_kernel()
+K_DONE, K_EVENT, K_FALL_LOW, K_FALL_PITCH, K_STOP = range(5)
+
+
+class _KernelCall:
+    """Arguments of one run() for the C kernel: parameters, state buffer, tables, pointers."""
+
+    def __init__(self, sim: "WalkSimulation", stop_pr: float | None, log_every: int | None):
+        c, bot, d, m = sim.ctrl, sim.bot, sim.d, sim.m
+        cfg = sim.cfg
+        ck, cd = [float(x) for x in bot.ctrl_kp], [float(x) for x in bot.ctrl_kd]
+        p_start, p_end, _ = sim.push
+        params = [c.dt, c.dt * c.kappa, c.dt * c.k_ref, c.mu, c.r0, c.alpha_z, c.beta_z,
+                  *(c.beta_z * y for y in c.y_m), *ck, *cd, c.table_n / TWO_PI,
+                  cfg.heel_strike.on_threshold_n, cfg.heel_strike.off_threshold_n, sim.z0,
+                  cfg.sim.fall_height_m, cfg.sim.fall_pitch_rad, p_start, p_end,
+                  0.0 if stop_pr is None else stop_pr, 0.0 if stop_pr is None else 1.0,
+                  float(bot.touch_adr[0]), float(bot.touch_adr[1]), float(log_every or 0)]
+        dp = ctypes.POINTER(ctypes.c_double)
+        self.arrays = [np.array(params, float), np.zeros(24)] + [np.array(g, float) for g in c.g]
+        self.S = self.arrays[1]
+        ptr = [a.ctypes.data_as(dp) for a in self.arrays]
+        self.ptr = [d.qpos.ctypes.data_as(dp), d.sensordata.ctypes.data_as(dp), d.ctrl.ctypes.data_as(dp)] + ptr
+        self.done = ctypes.c_long(0)
+        self.done_ref = ctypes.byref(self.done)
+        self.fn, self.step = KERNEL
+        self.m, self.d = m._address, d._address
+
+    def __call__(self, k0: int, n: int) -> tuple[int, int]:
+        code = self.fn(self.step, self.m, self.d, *self.ptr, k0, n, self.done_ref)
+        return code, self.done.value
 
 LOG_COLUMNS = (
     ["time_s", "cpg_on", "phi_ref", "omega_ref"]
@@ -193,7 +249,34 @@ class WalkSimulation:
         dtw = dt * w0
         dtwaz = dtw * az
         t = d.time
-        for k in range(n_steps):
+        fast = KERNEL is not None and not reference
+        if fast:
+            kern = _KernelCall(self, stop_pr, log_every)
+        k = 0
+        while k < n_steps:
+            if fast and cpg_on:
+                # the C kernel runs the iterations in which nothing but the CPG happens (see _cpgloop.c)
+                chunk = n_steps - k if progress is None else min(n_steps - k, report_every - k % report_every)
+                kern.S[:] = (p0, p1, p2, p3, w0, pr, wr, r, y0, y1, y2, y3, z0, z1, z2, z3, yd0, yd1, yd2, yd3,
+                             t, contact[0], contact[1], pushing)
+                code, n_done = kern(k, chunk)
+                (p0, p1, p2, p3, _, pr, _, r, y0, y1, y2, y3, z0, z1, z2, z3, yd0, yd1, yd2, yd3,
+                 t_kernel) = kern.S.tolist()[0:21]
+                k += n_done
+                t = d.time
+                if code == K_FALL_LOW or code == K_FALL_PITCH:
+                    self._fall(t_kernel, "torso too low" if code == K_FALL_LOW else "torso pitched over")
+                    if stop_on_fall:
+                        break
+                    continue
+                if code == K_STOP:
+                    break
+                if code == K_DONE:
+                    if progress is not None:
+                        progress(d.time)
+                    continue
+                if k >= n_steps:
+                    break
             q = qpos.tolist()
             touch = sens.tolist()
             f_l = touch[ta]
@@ -288,11 +371,12 @@ class WalkSimulation:
             t = d.time
             z = q[1] + z_off
             if z < fall_h or q[2] > fall_p or q[2] < -fall_p or z != z:
-                self._fall(t, "torso too low" if z >= fall_h or z != z else "torso fell")
+                self._fall(t, "torso too low" if z < fall_h or z != z else "torso pitched over")
                 if stop_on_fall:
                     break
             if progress is not None and k % report_every == 0:
                 progress(d.time)
+            k += 1
             if stop_pr is not None and (ctrl.phi_ref if reference else pr) >= stop_pr:
                 break
         if cpg_on and not reference:

@@ -152,3 +152,27 @@ def test_walk_bad_input(tmp_path, args, message):
     res = runner.invoke(app, ["walk", *args, "--out", str(out)])
     assert res.exit_code == 2 and message in res.output and "Traceback" not in res.output
     assert not out.exists()
+
+
+def test_c_kernel_equals_the_python_loop(weights, monkeypatch):
+    """The optional C kernel of the loop (bipedcli/_cpgloop.c) gives the Python loop's trajectories exactly."""
+    import bipedcli.simulation as simulation
+
+    if simulation.KERNEL is None:
+        pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
+    cfg = load_config()
+    runs = []
+    for kernel in (simulation.KERNEL, None):
+        monkeypatch.setattr(simulation, "KERNEL", kernel)
+        sim = WalkSimulation(cfg, weights)
+        sim.run(8.0, log_every=5)
+        sim.push = (sim.time + 0.2, sim.time + 0.3, 6.0)  # a push, and a stop at a phase
+        sim.run(2.0, log_every=3)
+        sim.run(1.0, stop_at_phase=2.0)
+        runs.append(sim)
+    a, b = runs
+    assert len(a.strikes) > 15
+    assert np.array_equal(a.log_array(), b.log_array(), equal_nan=True)
+    assert np.array_equal(a.d.qpos, b.d.qpos) and a.time == b.time
+    assert a.ctrl.get_state() == b.ctrl.get_state()
+    assert [s.time_s for s in a.strikes] == [s.time_s for s in b.strikes]
