@@ -213,19 +213,14 @@ def build(root: Path) -> tuple[str, dict[str, bytes], dict]:
             v = r.get(key, {}).get(field_)
             return ", ".join(f"{p:g}" for p in v[:4]) if v else "n/a"
 
+        for label, pkey, skey, which in (("push, forward, with reset: max (N)", "fwd_max", "phase_reset.forward", "max"),
+                                         ("push, forward, with reset: min (N)", "fwd_min", "phase_reset.forward", "min"),
+                                         ("push, backward, with reset: max (N)", "bwd_max", "phase_reset.backward", "max"),
+                                         ("push, backward, with reset: min (N)", "bwd_min", "phase_reset.backward", "min")):
+            ours = get(skey, f"{which}_force_n")
+            rows.append((label, PAPER[pkey][0], ours, _ratio(ours, PAPER[pkey][0]),
+                         f"paper at phi = {PAPER[pkey][1]}; ours at {at(skey, f'{which}_at_phase_rad')}"))
         rows += [
-            ("push, forward, with reset: max (N)", PAPER["fwd_max"][0], get("phase_reset.forward", "max_force_n"),
-             _ratio(get("phase_reset.forward", "max_force_n"), PAPER["fwd_max"][0]),
-             f"paper at phi = {PAPER['fwd_max'][1]}; ours at {at('phase_reset.forward', 'max_at_phase_rad')}"),
-            ("push, forward, with reset: min (N)", PAPER["fwd_min"][0], get("phase_reset.forward", "min_force_n"),
-             _ratio(get("phase_reset.forward", "min_force_n"), PAPER["fwd_min"][0]),
-             f"paper at phi = {PAPER['fwd_min'][1]}; ours at {at('phase_reset.forward', 'min_at_phase_rad')}"),
-            ("push, backward, with reset: max (N)", PAPER["bwd_max"][0], get("phase_reset.backward", "max_force_n"),
-             _ratio(get("phase_reset.backward", "max_force_n"), PAPER["bwd_max"][0]),
-             f"paper at phi = {PAPER['bwd_max'][1]}; ours at {at('phase_reset.backward', 'max_at_phase_rad')}"),
-            ("push, backward, with reset: min (N)", PAPER["bwd_min"][0], get("phase_reset.backward", "min_force_n"),
-             _ratio(get("phase_reset.backward", "min_force_n"), PAPER["bwd_min"][0]),
-             f"paper at phi = {PAPER['bwd_min'][1]}; ours at {at('phase_reset.backward', 'min_at_phase_rad')}"),
             ("push, forward, without reset, at phi = 1.1 (N)", PAPER["no_reset_fwd"][0],
              _sweep_value_at(df, False, "forward", 1.1),
              _ratio(_sweep_value_at(df, False, "forward", 1.1), PAPER["no_reset_fwd"][0]),

@@ -181,6 +181,7 @@ def summarise(rows: list[dict], cfg: Config) -> dict:
 
 # --------------------------------------------------------------------------- the results store
 STORE_VERSION = 1
+TABLE_EVERY_S = 1.0  # sweep.parquet is rewritten at most this often while a sweep runs (and at its end)
 COLUMNS = ["phase_rad", "direction", "phase_reset", "max_force_n", "monotonic", "n_trials"]
 
 
@@ -293,12 +294,15 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
         ex = ProcessPoolExecutor(max_workers=workers) if own else executor
         try:
             futures = [ex.submit(run_series, cfg_json, weights_json, snap, s) for s in todo]
+            last_table = 0.0
             for fut in as_completed(futures):
                 row = fut.result()
-                store.commit(row)
+                store.commit(row)  # the store: every finished series, at once
                 done[row["key"]] = row
                 trials_run += row["n_trials"]
-                write_atomic(store.out / "sweep.parquet", parquet_bytes(table(list(done.values()))))
+                if time.perf_counter() - last_table > TABLE_EVERY_S:  # the readable table, at most once a second
+                    write_atomic(store.out / "sweep.parquet", parquet_bytes(table(list(done.values()))))
+                    last_table = time.perf_counter()
                 if progress is not None:
                     progress(len(done), len(series), trials_run)
         finally:
