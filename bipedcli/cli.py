@@ -16,7 +16,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .config import config_to_yaml, load_config
+from .config import load_config
 from .errors import BipedError
 
 app = typer.Typer(
@@ -206,8 +206,8 @@ perturb_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None,
 app.add_typer(perturb_app, name="perturb")
 
 
-def _executor(workers: int | None, scheduler: str | None):
-    """A Dask executor for --scheduler, else None (the sweep makes its own process pool)."""
+def _dask_client(scheduler: str | None):
+    """A Dask client for --scheduler, else None (the sweep then makes its own process pool)."""
     if scheduler is None:
         return None
     try:
@@ -247,7 +247,7 @@ def perturb_sweep(
     cfg = load_config(config, list(set_ or []))
     w, inputs = _weights_for(weights, cfg)
     n_workers = workers or os.cpu_count() or 1
-    client = _executor(workers, scheduler)
+    client = _dask_client(scheduler)
     prog, update = _sweep_progress()
     try:
         with prog:

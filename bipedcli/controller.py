@@ -22,7 +22,7 @@ import numpy as np
 
 from .config import Config
 from .dmp import TWO_PI, steady_state_tables
-from .oscillators import C, REFERENCE_OFFSETS
+from .oscillators import REFERENCE_OFFSETS
 from .phase_reset import adapt_frequency, adaptation_gain, reset_phase
 from .weights import WeightFile
 
@@ -76,7 +76,6 @@ class CPGController:
         self.kd = [cfg.pd.kd_hip, cfg.pd.kd_knee, cfg.pd.kd_hip, cfg.pd.kd_knee]
         self.limit = [float(x) for x in torque_limit]
         self.kappa, self.k_ref = c.coupling_gain, c.reference_gain
-        self.coupling = [[float(C[i, j]) for j in range(4)] for i in range(4)]
         self.offsets = [float(x) for x in REFERENCE_OFFSETS]
         self.g = [self.tables.g[k] for k in JOINT_KIND]
         self.table_n = TABLE_SIZE

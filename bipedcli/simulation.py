@@ -235,8 +235,9 @@ class WalkSimulation:
 
         def store(st):
             c = ctrl
-            c.phi = list(st[0:4]); c.omega = list(st[4:8]); c.phi_ref, c.omega_ref, c.r = st[8:11]
-            c.y = list(st[11:15]); c.z = list(st[15:19]); c.yd = list(st[19:23])
+            c.phi, c.omega = list(st[0:4]), list(st[4:8])
+            c.phi_ref, c.omega_ref, c.r = st[8:11]
+            c.y, c.z, c.yd = list(st[11:15]), list(st[15:19]), list(st[19:23])
 
         (p0, p1, p2, p3, w0, w1, w2, w3, pr, wr, r, y0, y1, y2, y3, z0, z1, z2, z3) = load()
         yd0, yd1, yd2, yd3 = ctrl.yd

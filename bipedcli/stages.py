@@ -146,7 +146,6 @@ def _stage_fp(stage: str, cfg: Config, inputs: dict) -> str:
 
 def reproduce(cfg: Config, out: Path, quick: bool, workers: int, echo=print, progress_factory=None) -> dict:
     """learn -> walk with K = 0.2, 0.5, 0.8 -> push sweep -> report, skipping stages that are up to date."""
-    from .config import load_config  # noqa: F401  (cfg is already resolved by the caller)
     from .weights import load_weights
 
     t_all = time.perf_counter()
