@@ -179,7 +179,8 @@ def walk(
         typer.echo(f"walked   {s['sim_time_s']:.1f} s without falling: {s['n_steps']} steps, "
                    f"{s['mean_speed_m_s']:.3f} m/s, {s['distance_m']:.2f} m")
     if s["step_period_s"]:
-        typer.echo(f"gait     step period {s['step_period_s']:.4f} s (cv {s['step_period_cv']:.4f}), "
+        cv = "" if s["step_period_cv"] is None else f" (cv {s['step_period_cv']:.4f})"
+        typer.echo(f"gait     step period {s['step_period_s']:.4f} s{cv}, "
                    f"omega {s['omega_final_rad_s']:.3f} rad/s, pi/omega {s['pi_over_omega_s']:.4f} s")
     typer.echo(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
     typer.echo(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")

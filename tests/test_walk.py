@@ -132,6 +132,17 @@ def test_walk_cli_outputs(tmp_path):
     assert img.shape[1] > 3 * img.shape[0] and img[..., :3].std() > 0.05
 
 
+def test_a_fall_after_a_few_steps_is_reported(tmp_path):
+    """Seed 3 falls after its first steps: one step period, no cv; still a clean report."""
+    out = tmp_path / "fall3"
+    res = runner.invoke(app, ["walk", "--duration", "6", "--seed", "3", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    s = json.loads((out / "summary.json").read_text())
+    if s["fell"]:
+        assert "FELL" in res.output and s["n_steps"] >= 1
+    assert (out / "filmstrip.png").is_file() and (out / "walk.rrd").is_file()
+
+
 def test_a_fall_is_reported_not_a_crash(tmp_path):
     out = tmp_path / "fall"
     res = runner.invoke(app, ["walk", "--duration", "5", "--set", "pd.kp_knee=1", "--out", str(out)])
