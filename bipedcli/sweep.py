@@ -282,6 +282,8 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
     series = all_series(cfg)
     todo = [s for s in series if s.key not in done]
     trials_run = 0
+    if progress is not None:
+        progress(len(done), len(series), 0)
     if todo:
         cfg_json, weights_json = cfg.model_dump_json(), weights.model_dump_json()
         snap = make_snapshot(cfg, weights)
