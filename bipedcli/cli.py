@@ -301,7 +301,7 @@ def reproduce(
     config: ConfigOpt = None,
     set_: SetOpt = None,
     quick: Annotated[bool, typer.Option("--quick", help="40 s walks and a 0.5 rad push grid (a few minutes at most) "
-                                        "instead of 60 s walks and the paper's 0.1 rad grid.")] = False,
+                                        "instead of 150 s walks and the paper's 0.1 rad grid.")] = False,
     workers: Annotated[Optional[int], typer.Option(min=1, help="Sweep worker processes (default: one per core).")] = None,
     out: Annotated[Path, typer.Option(help="Output folder: one subfolder per stage.")] = Path("results/reproduce"),
 ) -> None:

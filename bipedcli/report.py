@@ -92,6 +92,14 @@ def _ratio(ours, paper) -> str:
     return f"{ours / paper:.2f}"
 
 
+def _converging(summary: dict) -> str:
+    """A warning where omega still moved by more than 0.5% over the last 20 steps."""
+    d = summary.get("omega_change_last_steps")
+    if d is None or abs(d) <= 0.005:
+        return ""
+    return f"; still converging: omega changed {100 * d:+.1f}% over the last 20 steps (run longer)"
+
+
 def _sweep_value_at(df: pd.DataFrame, reset: bool, direction: str, phase: float) -> float | None:
     sel = df[(df["phase_reset"] == reset) & (df["direction"] == direction)]
     if not len(sel):
@@ -183,7 +191,7 @@ def build(root: Path) -> tuple[str, dict[str, bytes], dict]:
                       "fell" if sx.get("fell") else f"mean of the last 20 steps; cv {_fmt(sx.get('step_period_cv'), 4)}"),
                      (f"CPG frequency omega, K = {k:g} (rad/s)", PAPER["omega_rad_s"], sx.get("omega_final_rad_s"),
                       _ratio(sx.get("omega_final_rad_s"), PAPER["omega_rad_s"]),
-                      f"pi/omega = {_fmt(sx.get('pi_over_omega_s'), 4)} s")]
+                      f"pi/omega = {_fmt(sx.get('pi_over_omega_s'), 4)} s" + _converging(sx))]
         walk_rows = "".join(
             f"<tr><td>{html.escape(x[0].name)}</td><td>{x[1].get('adaptation_gain')}</td><td>{x[1].get('fell')}</td>"
             f"<td>{_fmt(x[1].get('sim_time_s'), 1)}</td><td>{x[1].get('n_steps')}</td>"

@@ -125,7 +125,7 @@ def report_stage(results: Path, out: Path) -> dict:
 
 # --------------------------------------------------------------------------- reproduce
 GAINS = (0.2, 0.5, 0.8)  # the paper's K of Fig. 5
-FULL = ["sim.duration_s=60"]
+FULL = ["sim.duration_s=150"]  # K = 0.2 needs about 250 steps to converge
 QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5"]
 SECTIONS = {"learn": ("demo", "period", "dmp", "lwr"), "walk": None, "sweep": None}
 

@@ -68,6 +68,8 @@ def run_walk(cfg: Config, weights: WeightFile, duration: float | None = None, pr
     step_period = float(last.mean()) if last.size else None
     cv = float(last.std() / last.mean()) if last.size >= 2 else None
     omega = sim.ctrl.omega_ref
+    omegas = [st.omega_after for st in sim.strikes]
+    drift = (omegas[-1] - omegas[-LAST_STEPS - 1]) / omegas[-1] if len(omegas) > LAST_STEPS else None
     sim_steps = int(round(sim.time / sim.dt))
     summary = {
         "fell": sim.fell,
@@ -80,6 +82,7 @@ def run_walk(cfg: Config, weights: WeightFile, duration: float | None = None, pr
         "step_period_cv": cv,
         "omega_final_rad_s": omega,
         "pi_over_omega_s": math.pi / omega,
+        "omega_change_last_steps": drift,  # relative change of omega over the last 20 steps: ~0 once converged
         "entrainment_error": (abs(math.pi / omega - step_period) / step_period) if step_period else None,
         "mean_speed_m_s": sim.forward_speed(),
         "distance_m": float(sim.d.qpos[0]) - (sim.x_cpg or 0.0),

@@ -39,13 +39,18 @@ def test_walks_60_s_from_standing(weights):
     assert s["cpg_start_s"] is not None and s["cpg_start_s"] < 2.0
 
 
-@pytest.mark.parametrize("gain", [0.2, 0.8])
-def test_frequency_entrains_to_the_stepping_rhythm(weights, gain):
-    """From omega0 = 4.83 rad/s, omega converges and pi/omega matches the stepping period (Section 4.2)."""
-    s = _walk(weights, 60.0, f"cpg.adaptation_gain={gain}")
+@pytest.mark.parametrize("gain,duration", [(0.2, 150.0), (0.8, 60.0)])
+def test_frequency_entrains_to_the_stepping_rhythm(weights, gain, duration):
+    """From omega0 = 4.83 rad/s, omega converges and pi/omega matches the stepping period (Section 4.2).
+
+    The robot's stepping follows the CPG, so omega creeps up at a fraction of K per step:
+    K = 0.2 needs about 250 steps (150 s), K = 0.8 about 60.
+    """
+    s = _walk(weights, duration, f"cpg.adaptation_gain={gain}")
     assert not s["fell"]
     assert abs(s["pi_over_omega_s"] - s["step_period_s"]) / s["step_period_s"] <= 0.02
     assert s["omega_final_rad_s"] > 6.0  # it moved far from 4.83
+    assert abs(s["omega_change_last_steps"]) < 0.005  # converged
 
 
 def test_perturbed_initial_postures_still_walk(weights):
@@ -107,7 +112,7 @@ def test_walk_cli_outputs(tmp_path):
     assert res.exit_code == 0, res.output
     s = json.loads((out / "summary.json").read_text())
     for key in ("fell", "fall_time_s", "sim_time_s", "n_steps", "step_period_s", "step_period_cv",
-                "omega_final_rad_s", "mean_speed_m_s", "wall_time_s", "sim_steps_per_s"):
+                "omega_final_rad_s", "mean_speed_m_s", "wall_time_s", "sim_steps_per_s", "omega_change_last_steps"):
         assert key in s
     assert s["sim_time_s"] == pytest.approx(6.0, abs=0.01) and not s["fell"]
     assert "boom_pitch" in s["assumptions"] and "provenance" in s
