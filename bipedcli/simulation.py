@@ -191,6 +191,8 @@ class WalkSimulation:
         The CPG update is ``CPGController.step`` fused into this loop with its state in
         local variables (the same arithmetic in the same order; a test checks that
         ``reference=True``, which calls ``CPGController.step``, gives identical results).
+        Where the C kernel is built (``_cpgloop.c``) it runs the iterations in which only
+        the CPG and the physics act; this loop runs the others (tested bit-identical).
         """
         m, d, ctrl, bot = self.m, self.d, self.ctrl, self.bot
         cfg = self.cfg
@@ -222,7 +224,6 @@ class WalkSimulation:
         dt = ctrl.dt
         kap, kref, mu, rr0 = ctrl.kappa, ctrl.k_ref, ctrl.mu, ctrl.r0
         az, bz = ctrl.alpha_z, ctrl.beta_z
-        ym0, ym1, ym2, ym3 = ctrl.y_m
         g0, g1, g2, g3 = ctrl.g
         scale = ctrl.table_n / TWO_PI
         pi = math.pi
