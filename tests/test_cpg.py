@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 
 from bipedcli.oscillators import C, integrate, phase_velocity, wrap
-from bipedcli.phase_reset import (adapt_frequency, adaptation_gain, entrained_frequency, measured_frequency,
-                                  reset_phase)
+from bipedcli.phase_reset import (
+    adapt_frequency,
+    adaptation_gain,
+    entrained_frequency,
+    measured_frequency,
+    reset_phase,
+)
 
 
 def test_coupling_matrix_is_eq11():

@@ -3,8 +3,17 @@
 import numpy as np
 import pytest
 
-from bipedcli.dmp import (TWO_PI, FourierCycle, RhythmicDMP, activations, basis, forcing, forcing_target,
-                          kernel_centres, kernel_widths)
+from bipedcli.dmp import (
+    TWO_PI,
+    FourierCycle,
+    RhythmicDMP,
+    activations,
+    basis,
+    forcing,
+    forcing_target,
+    kernel_centres,
+    kernel_widths,
+)
 
 
 def test_kernels_are_eq7_on_the_circle():

@@ -5,11 +5,10 @@ import json
 import numpy as np
 import pytest
 import yaml
+from conftest import BUNDLED_DEMO, gait_signals, shared, write_csv
 from typer.testing import CliRunner
 
 from bipedcli.cli import app
-
-from conftest import BUNDLED_DEMO, gait_signals, shared, write_csv
 
 runner = CliRunner()
 OUTPUTS = ("weights.json", "summary.json", "config.yaml", "learn.png")

@@ -60,11 +60,11 @@ def test_forgetting_factor_tracks_a_changed_target():
 
 @pytest.mark.parametrize("method", ["batch", "incremental"])
 def test_learned_primitive_fits_bundled_demo(method):
+    from conftest import BUNDLED_DEMO
+
     from bipedcli.config import Config
     from bipedcli.demonstration import load_demonstration
     from bipedcli.learn import learn
-
-    from conftest import BUNDLED_DEMO
 
     cfg = Config()
     cfg.dmp.n_kernels = 25

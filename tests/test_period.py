@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
+from conftest import gait_signals
 
 from bipedcli.config import PeriodConfig
 from bipedcli.errors import BipedError
 from bipedcli.period import estimate_period
-
-from conftest import gait_signals
 
 
 @pytest.mark.parametrize("period,cycles,noise,drift,rate,seed", [

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import BUNDLED_DEMO
 from typer.testing import CliRunner
 
 from bipedcli.cli import app
@@ -13,8 +14,6 @@ from bipedcli.demonstration import load_demonstration
 from bipedcli.learn import learn
 from bipedcli.simulation import LOG_COLUMNS, WalkSimulation
 from bipedcli.walk import run_walk
-
-from conftest import BUNDLED_DEMO
 
 runner = CliRunner()
 
@@ -192,3 +191,25 @@ def test_c_kernel_equals_the_python_loop(weights, monkeypatch):
     assert np.array_equal(a.d.qpos, b.d.qpos) and a.time == b.time
     assert a.ctrl.get_state() == b.ctrl.get_state()
     assert [s.time_s for s in a.strikes] == [s.time_s for s in b.strikes]
+
+
+def test_filmstrip_falls_back_to_stick_figures_without_opengl(weights, monkeypatch):
+    """Where no OpenGL context exists the same recorded states are drawn as stick figures."""
+    import io
+
+    import matplotlib.image as mpimg
+
+    from bipedcli import filmstrip
+    from bipedcli.robot import skeleton
+    from bipedcli.walk import qpos_rows
+
+    def no_gl(*a, **k):
+        raise RuntimeError("no OpenGL here")
+
+    monkeypatch.setattr(filmstrip, "_render", no_gl)
+    res = run_walk(load_config(), weights, duration=3.0)
+    q = qpos_rows(res.timeseries, res.sim.z0)[-6:]
+    png, how = filmstrip.filmstrip_png(res.sim.m, np.arange(6) / 15, q, skeleton(res.sim.m, q), "test")
+    assert how == "stick figure"
+    img = mpimg.imread(io.BytesIO(png))
+    assert img.shape[1] > 3 * img.shape[0] and img[..., :3].std() > 0.05
