@@ -218,7 +218,10 @@ class Store:
                 meta = json.loads(self.meta_path.read_text())
             except json.JSONDecodeError:
                 raise BipedError(f"{self.meta_path} is corrupt; remove {self.out} or choose another --out") from None
-            if meta.get("fingerprint") != fp:
+            if meta.get("fingerprint") != fp and not any(self.series_dir.glob("[0-9]*.json")):
+                meta = {"version": STORE_VERSION, "fingerprint": fp}  # nothing was finished: start afresh
+                write_atomic(self.meta_path, to_json(meta))
+            elif meta.get("fingerprint") != fp:
                 raise BipedError(
                     f"{self.out} holds sweep results for a different config or weights (fingerprint "
                     f"{meta.get('fingerprint')}, now {fp}); choose another --out or remove {self.series_dir}")

@@ -104,6 +104,15 @@ def test_dask_cluster_gives_the_process_pool_table(tmp_path):
     pd.testing.assert_frame_equal(df_pool, df_dask)
 
 
+def test_a_store_without_finished_series_takes_a_new_config(tmp_path):
+    """A sweep that failed before finishing any series does not lock its folder to its config."""
+    out = tmp_path / "o"
+    res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--set", "pd.kp_knee=1", "--out", str(out)])
+    assert res.exit_code == 2 and "fell during the sweep's warm-up" in res.output
+    s, df = sweep(out)
+    assert len(df) == 16 and s["trials_run"] > 0
+
+
 def test_unreachable_scheduler_is_a_clear_error(tmp_path):
     pytest.importorskip("distributed")
     res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--scheduler", "tcp://127.0.0.1:9", "--out",
