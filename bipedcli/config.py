@@ -64,6 +64,10 @@ class DemoConfig(_Strict):
     min_cycles: float = Field(2.0, ge=1.0, description="refuse recordings with fewer gait cycles than this")
     heel_strike: Literal["auto", "force", "heel_marker", "kinematic"] = Field(
         "auto", description="where phase 0 comes from: force plate, heel marker (Zeni et al. 2008) or joint angles; auto = best available")
+    kinematic_delay_cycle: float = Field(
+        0.048, ge=-0.2, le=0.2, description="kinematic heel strikes (heel marker or angles) are moved this fraction of a "
+        "cycle later: on the bundled recording, the only one here with both, they precede the force-plate strikes by "
+        "0.057 s = 4.8% of the cycle (our calibration; 0 = the raw kinematic rule)")
 
 
 class PeriodConfig(_Strict):

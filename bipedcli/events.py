@@ -6,6 +6,9 @@ Sources, best first:
   (Zeni, Richards & Higginson 2008, heel strike = most anterior heel);
 - ``kinematic`` (joint angles only): the same rule on the planar leg with equal
   thigh and shank, heel forward ~ sin(hip) + sin(hip - knee), trunk upright.
+
+Both kinematic rules come early: on the bundled recording (force plate and markers) by
+0.057 s, 4.8% of the cycle, for either rule; ``demo.kinematic_delay_cycle`` corrects it.
 """
 
 from __future__ import annotations
@@ -43,8 +46,12 @@ def forward_maxima(t: np.ndarray, x: np.ndarray, min_interval_s: float) -> np.nd
     return np.array(out)
 
 
-def heel_strikes(demo: Demonstration, period_s: float, source: str, force_fraction: float) -> tuple[np.ndarray, str]:
-    """Heel-strike times of the demonstrated leg and the source used."""
+def heel_strikes(demo: Demonstration, period_s: float, source: str, force_fraction: float,
+                 kinematic_delay_cycle: float = 0.0) -> tuple[np.ndarray, str]:
+    """Heel-strike times of the demonstrated leg and the source used.
+
+    Kinematic estimates (heel marker, angles) are moved ``kinematic_delay_cycle`` periods later.
+    """
     min_iv = 0.6 * period_s
     order = {"auto": ["force", "heel_marker", "kinematic"]}.get(source, [source])
     for src in order:
@@ -59,6 +66,8 @@ def heel_strikes(demo: Demonstration, period_s: float, source: str, force_fracti
                 raise BipedError(f"demo.heel_strike = {source}, but the recording has no such channel")
             continue
         if ev.size:
+            if src != "force":
+                ev = ev + kinematic_delay_cycle * period_s
             return ev, src
         if source != "auto":
             raise BipedError(f"no heel strike found from {src}")

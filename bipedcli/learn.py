@@ -71,7 +71,8 @@ def learn(cfg: Config, demo: Demonstration) -> LearnResult:
     if cycles < cfg.demo.min_cycles:
         raise BipedError(f"{demo.path}: only {cycles:.2f} gait cycles (period {period:.3f} s over "
                          f"{demo.duration_s:.2f} s); need at least {cfg.demo.min_cycles:g}")
-    strikes, source = heel_strikes(demo, period, cfg.demo.heel_strike, cfg.demo.markers.force_threshold)
+    strikes, source = heel_strikes(demo, period, cfg.demo.heel_strike, cfg.demo.markers.force_threshold,
+                                   cfg.demo.kinematic_delay_cycle)
     phase = sample_phase(demo.t, strikes, period)
 
     k = cfg.dmp.n_kernels

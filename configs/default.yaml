@@ -34,6 +34,7 @@ demo:
   lowpass_hz: 6.0
   min_cycles: 2.0
   heel_strike: auto
+  kinematic_delay_cycle: 0.048
 period:
   min_period_s: 0.4
   max_period_s: 3.0

@@ -245,3 +245,21 @@ def test_bundled_default_config_is_the_models_defaults():
     from bipedcli.paths import DEFAULT_CONFIG
 
     assert load_config(DEFAULT_CONFIG) == Config()
+
+
+def test_kinematic_heel_strikes_agree_with_the_force_plate():
+    """On the bundled recording (both kinds of events) the delayed kinematic rules land within 15 ms."""
+    import numpy as np
+
+    from bipedcli.config import Config
+    from bipedcli.demonstration import load_demonstration
+    from bipedcli.events import heel_strikes
+
+    cfg = Config()
+    demo = load_demonstration(BUNDLED_DEMO, cfg.demo)
+    force, _ = heel_strikes(demo, 1.19, "force", 0.1)
+    for src in ("heel_marker", "kinematic"):
+        raw, _ = heel_strikes(demo, 1.19, src, 0.1)
+        fixed, _ = heel_strikes(demo, 1.19, src, 0.1, cfg.demo.kinematic_delay_cycle)
+        assert np.all(raw < force)  # the raw rule comes early
+        assert np.max(np.abs(fixed - force)) < 0.015

@@ -213,3 +213,15 @@ def test_filmstrip_falls_back_to_stick_figures_without_opengl(weights, monkeypat
     assert how == "stick figure"
     img = mpimg.imread(io.BytesIO(png))
     assert img.shape[1] > 3 * img.shape[0] and img[..., :3].std() > 0.05
+
+
+@pytest.mark.parametrize("name", ["opensim-subject01/subject01_walk1_15s_angles.csv",
+                                  "opensim-subject01/subject01_walk1_ik.mot"])
+def test_walks_on_weights_from_another_recording(name):
+    """Weights learned from a recording the defaults were not tuned on (no force plate) still walk."""
+    from conftest import shared
+
+    cfg = load_config()
+    w = learn(cfg, load_demonstration(shared(name), cfg.demo)).weights
+    s = run_walk(cfg, w, duration=40.0).summary
+    assert not s["fell"] and s["mean_speed_m_s"] > 0.15 and s["step_period_cv"] < 0.02
