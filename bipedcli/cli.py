@@ -102,23 +102,6 @@ def learn(
     typer.echo(f"wrote    {out}/weights.json, summary.json, config.yaml, learn.png")
 
 
-def _weights_for(weights: Path | None, cfg):
-    """The weight file given, or weights learned now from the bundled demo (or demo.path); and the input hashes."""
-    from .stages import demo_path, file_hash
-    from .weights import load_weights
-
-    if weights is not None:
-        w = load_weights(weights)
-        return w, {"weights": str(weights), "weights_sha256": file_hash(weights),
-                   "demo_sha256": w.provenance.get("inputs", {}).get("demo")}
-    from .demonstration import load_demonstration
-    from .learn import learn as run_learn
-
-    path = demo_path(cfg)
-    w = run_learn(cfg, load_demonstration(path, cfg.demo)).weights
-    return w, {"weights": f"learned from {path}", "demo_sha256": w.provenance["inputs"]["demo"]}
-
-
 def _rich_progress(*columns):
     """A transient rich progress bar on stderr, shown only on a terminal."""
     from rich.console import Console
@@ -159,7 +142,7 @@ def walk(
     timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
     filmstrip.png, walk.png and config.yaml.
     """
-    from .stages import walk_stage
+    from .stages import walk_stage, weights_and_inputs
 
     overrides = list(set_ or [])
     if duration is not None:
@@ -169,7 +152,7 @@ def walk(
     if no_phase_reset:
         overrides += ["cpg.phase_reset=false", "cpg.adaptation=false"]
     cfg = load_config(config, overrides)
-    w, inputs = _weights_for(weights, cfg)
+    w, inputs = weights_and_inputs(weights, cfg)
     prog, update = _progress(cfg.sim.duration_s, "walking")
     with prog:
         s = walk_stage(cfg, w, inputs, out, progress=update)
@@ -243,10 +226,10 @@ def perturb_sweep(
     """
     import os
 
-    from .stages import sweep_stage
+    from .stages import sweep_stage, weights_and_inputs
 
     cfg = load_config(config, list(set_ or []))
-    w, inputs = _weights_for(weights, cfg)
+    w, inputs = weights_and_inputs(weights, cfg)
     n_workers = workers or os.cpu_count() or 1
     client = _dask_client(scheduler)
     prog, update = _sweep_progress()
@@ -315,7 +298,7 @@ def reproduce(
     from .stages import FULL, QUICK, reproduce as run_reproduce
 
     cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
-    res = run_reproduce(cfg, out, quick, workers or os.cpu_count() or 1, echo=typer.echo,
+    res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=typer.echo,
                         progress_factory=_progress)
     typer.echo(f"done     in {res['wall_time_s']:.1f} s: open {out / 'report' / 'report.html'}")
 

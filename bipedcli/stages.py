@@ -14,15 +14,11 @@ import time
 from pathlib import Path
 
 from .config import Config, config_to_yaml
+from .demonstration import file_sha256
 from .outputs import provenance, to_json, write_all, write_atomic
 from .weights import WeightFile
 
 STAGE_FILE = "stage.json"
-
-
-def fingerprint(stage: str, cfg: Config, inputs: dict[str, str]) -> str:
-    blob = json.dumps([stage, cfg.model_dump(mode="json"), inputs], sort_keys=True)
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
 def is_current(out: Path, fp: str, required: list[str]) -> bool:
@@ -37,12 +33,6 @@ def mark(out: Path, fp: str) -> None:
     write_atomic(out / STAGE_FILE, to_json({"fingerprint": fp}))
 
 
-def file_hash(path: Path) -> str:
-    from .demonstration import file_sha256
-
-    return file_sha256(path)
-
-
 # --------------------------------------------------------------------------- learn
 LEARN_FILES = ["weights.json", "summary.json", "config.yaml", "learn.png"]
 
@@ -51,6 +41,22 @@ def demo_path(cfg: Config) -> Path:
     from .paths import DEFAULT_DEMO
 
     return Path(cfg.demo.path) if cfg.demo.path else DEFAULT_DEMO
+
+
+def weights_and_inputs(path: Path | None, cfg: Config) -> tuple[WeightFile, dict]:
+    """The weight file at ``path`` (or weights learned now from the config's demo) and the input hashes."""
+    from .weights import load_weights
+
+    if path is not None:
+        w = load_weights(path)
+        return w, {"weights": str(path), "weights_sha256": file_sha256(path),
+                   "demo_sha256": w.provenance.get("inputs", {}).get("demo")}
+    from .demonstration import load_demonstration
+    from .learn import learn
+
+    demo = demo_path(cfg)
+    w = learn(cfg, load_demonstration(demo, cfg.demo)).weights
+    return w, {"weights": f"learned from {demo}", "demo_sha256": w.provenance["inputs"]["demo"]}
 
 
 def learn_stage(cfg: Config, out: Path) -> dict:
@@ -127,26 +133,23 @@ def report_stage(results: Path, out: Path) -> dict:
 GAINS = (0.2, 0.5, 0.8)  # the paper's K of Fig. 5
 FULL = ["sim.duration_s=150"]  # K = 0.2 needs about 250 steps to converge
 QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5"]
-SECTIONS = {"learn": ("demo", "period", "dmp", "lwr"), "walk": None, "sweep": None}
+LEARN_SECTIONS = ("demo", "period", "dmp", "lwr")
 
 
 def _stage_fp(stage: str, cfg: Config, inputs: dict) -> str:
-    keep = SECTIONS.get(stage)
+    """What a learn or walk stage depends on (the sweep's is ``sweep.fingerprint``)."""
     dump = cfg.model_dump(mode="json")
-    if keep:
-        dump = {k: dump[k] for k in keep}
-    elif stage == "walk":
+    if stage == "learn":
+        dump = {k: dump[k] for k in LEARN_SECTIONS}
+    else:
         dump.pop("sweep", None)
-    elif stage == "sweep":  # the run length and logging of a walk do not change a sweep (cf. sweep.fingerprint)
-        dump["sim"].pop("duration_s", None)
-        dump["sim"].pop("log_every", None)
     blob = json.dumps([stage, dump, inputs], sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def reproduce(cfg: Config, out: Path, quick: bool, workers: int, echo=print, progress_factory=None) -> dict:
+def reproduce(cfg: Config, out: Path, workers: int, echo=print, progress_factory=None) -> dict:
     """learn -> walk with K = 0.2, 0.5, 0.8 -> push sweep -> report, skipping stages that are up to date."""
-    from .weights import load_weights
+    from .sweep import fingerprint as sweep_fingerprint
 
     t_all = time.perf_counter()
     done: dict[str, str] = {}
@@ -163,12 +166,10 @@ def reproduce(cfg: Config, out: Path, quick: bool, workers: int, echo=print, pro
         echo(f"{name:<10} {done[name]} ({folder})")
 
     learn_dir = out / "learn"
-    run("learn", learn_dir, _stage_fp("learn", cfg, {"demo": file_hash(demo_path(cfg))}), LEARN_FILES,
+    run("learn", learn_dir, _stage_fp("learn", cfg, {"demo": file_sha256(demo_path(cfg))}), LEARN_FILES,
         lambda: learn_stage(cfg, learn_dir))
-    weights = load_weights(learn_dir / "weights.json")
-    wsha = file_hash(learn_dir / "weights.json")
-    inputs = {"weights": str(learn_dir / "weights.json"), "weights_sha256": wsha,
-              "demo_sha256": weights.provenance.get("inputs", {}).get("demo")}
+    weights, inputs = weights_and_inputs(learn_dir / "weights.json", cfg)
+    wsha = inputs["weights_sha256"]
     for k in GAINS:
         ck = cfg.model_copy(deep=True)
         ck.cpg.adaptation_gain = k
@@ -184,7 +185,7 @@ def reproduce(cfg: Config, out: Path, quick: bool, workers: int, echo=print, pro
 
         run(f"walk K={k:g}", folder, _stage_fp("walk", ck, {"weights": wsha}), WALK_FILES, go)
     sweep_dir = out / "sweep"
-    run("sweep", sweep_dir, _stage_fp("sweep", cfg, {"weights": wsha}), SWEEP_FILES,
+    run("sweep", sweep_dir, sweep_fingerprint(cfg, weights), SWEEP_FILES,
         lambda: sweep_stage(cfg, weights, inputs, sweep_dir, workers=workers))
     t0 = time.perf_counter()
     data = report_stage(out, out / "report")
