@@ -32,7 +32,7 @@ def main() -> None:
     rates = {}
     for n in (1, args.workers):
         with tempfile.TemporaryDirectory() as tmp:
-            s = run_sweep(cfg, weights, tmp, workers=n)
+            s, _ = run_sweep(cfg, weights, tmp, workers=n)
         rates[n] = s["trials_run"] / s["trial_wall_time_s"]
         print(f"{n} worker(s): {s['trials_run']} trials in {s['trial_wall_time_s']:.1f} s = {rates[n]:.1f} trials/s")
     eff = rates[args.workers] / (args.workers * rates[1])

@@ -78,6 +78,7 @@ class CPGController:
         self.kappa, self.k_ref = c.coupling_gain, c.reference_gain
         self.offsets = [float(x) for x in REFERENCE_OFFSETS]
         self.g = [self.tables.g[k] for k in JOINT_KIND]
+        self.g_arrays = [np.array(g, float) for g in self.g]  # the same tables for the C kernel
         self.table_n = TABLE_SIZE
         # state
         self.phi = [0.0] * 4

@@ -66,7 +66,7 @@ class _KernelCall:
                   0.0 if stop_pr is None else stop_pr, 0.0 if stop_pr is None else 1.0,
                   float(bot.touch_adr[0]), float(bot.touch_adr[1]), float(log_every or 0)]
         dp = ctypes.POINTER(ctypes.c_double)
-        self.arrays = [np.array(params, float), np.zeros(24)] + [np.array(g, float) for g in c.g]
+        self.arrays = [np.array(params, float), np.zeros(24)] + c.g_arrays
         self.S = self.arrays[1]
         ptr = [a.ctypes.data_as(dp) for a in self.arrays]
         self.ptr = [d.qpos.ctypes.data_as(dp), d.sensordata.ctypes.data_as(dp), d.ctrl.ctypes.data_as(dp)] + ptr

@@ -106,12 +106,11 @@ SWEEP_FILES = ["summary.json", "config.yaml", "sweep.parquet", "sweep.png"]
 def sweep_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, executor=None, workers: int = 1,
                 progress=None, label: str | None = None) -> dict:
     from .plots import sweep_figure
-    from .sweep import Store, run_sweep, table
+    from .sweep import run_sweep
 
-    summary = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress)
+    summary, df = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress)
     summary["workers"] = label or workers
     summary["provenance"] = provenance(inputs)
-    df = table(list(Store(out).done().values()))
     write_all(out, {"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
                     "sweep.png": sweep_figure(df)})
     return summary

@@ -270,8 +270,8 @@ def parquet_bytes(df) -> bytes:
     return buf.getvalue()
 
 
-def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None) -> dict:
-    """Run (or resume) the sweep into ``out``; returns the summary. ``executor``: any concurrent.futures.Executor."""
+def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None):
+    """Run (or resume) the sweep into ``out``; returns (summary, table). ``executor``: any concurrent.futures.Executor."""
     import time
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -317,9 +317,10 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
     else:
         trial_wall = 0.0
     rows = list(done.values())
-    write_atomic(store.out / "sweep.parquet", parquet_bytes(table(rows)))
+    df = table(rows)
+    write_atomic(store.out / "sweep.parquet", parquet_bytes(df))
     sw = cfg.sweep
-    return {
+    summary = {
         "trials_run": trials_run,
         "wall_time_s": time.perf_counter() - t0,
         "trial_wall_time_s": trial_wall,
@@ -333,3 +334,4 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
         "search": f"coarse {sw.coarse_step_n:g} N steps to {sw.force_max_n:g} N, then bisection to {sw.resolution_n:g} N",
         "fingerprint": meta["fingerprint"],
     }
+    return summary, df
