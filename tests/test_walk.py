@@ -225,3 +225,21 @@ def test_walks_on_weights_from_another_recording(name):
     w = learn(cfg, load_demonstration(shared(name), cfg.demo)).weights
     s = run_walk(cfg, w, duration=40.0).summary
     assert not s["fell"] and s["mean_speed_m_s"] > 0.15 and s["step_period_cv"] < 0.02
+
+
+def test_controller_phase_update_is_eq10_with_reference_coupling(weights):
+    """One CPGController.step advances the phases by dt * phase_velocity (eq 10-11 + reference coupling)."""
+    from bipedcli.controller import CPGController
+    from bipedcli.oscillators import phase_velocity
+
+    cfg = load_config()
+    c = CPGController(cfg, weights, np.array([1.5, 3.0, 1.5, 3.0]), dt=1e-3)
+    c.start(1.0)
+    c.phi = [1.3, 0.9, 4.0, 4.4]  # off the locked relations, so every coupling term acts
+    c.omega = [7.0] * 4
+    phi0, ref0 = np.array(c.phi), c.phi_ref
+    c.step()
+    expected = phi0 + 1e-3 * phase_velocity(phi0, np.full(4, 7.0), cfg.cpg.coupling_gain, ref0,
+                                            cfg.cpg.reference_gain)
+    assert np.allclose(c.phi, expected, rtol=0, atol=1e-12)
+    assert c.phi_ref == pytest.approx(ref0 + 1e-3 * c.omega_ref)
