@@ -247,27 +247,27 @@ class HeelStrikeConfig(_Strict):
 class FirstStepConfig(_Strict):
     """The hand-designed first step from standing (paper, Section 5; its shape is not given)."""
 
-    front_hip_rad: Float = Field(0.4385, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
+    front_hip_rad: Float = Field(0.11, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
         json_schema_extra={"assumption": "the paper's first step is hand-designed and not given: the front hip of the initial posture"})
-    front_knee_rad: Float = Field(0.4122, ge=0, le=1.0, description="initial front knee",
+    front_knee_rad: Float = Field(0.08, ge=0, le=1.0, description="initial front knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the front knee of the initial posture"})
-    rear_hip_rad: Float = Field(-0.0479, ge=-0.8, le=0.8, description="initial rear (right) hip",
+    rear_hip_rad: Float = Field(-0.03, ge=-0.8, le=0.8, description="initial rear (right) hip",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip of the initial posture"})
-    rear_knee_rad: Float = Field(0.4126, ge=0, le=1.0, description="initial rear knee",
+    rear_knee_rad: Float = Field(0.086, ge=0, le=1.0, description="initial rear knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee of the initial posture"})
-    settle_s: Float = Field(0.421, le=10, ge=0, description="hold the initial posture",
+    settle_s: Float = Field(0.1, le=10, ge=0, description="hold the initial posture",
         json_schema_extra={"assumption": "the paper's first step is not given: how long the initial posture is held"})
-    shift_front_hip_rad: Float = Field(-0.1854, ge=-0.8, le=0.8, description="front hip at the end of the shift",
+    shift_front_hip_rad: Float = Field(-0.12, ge=-0.8, le=0.8, description="front hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the front hip after the weight shift"})
-    shift_rear_hip_rad: Float = Field(-0.2673, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
+    shift_rear_hip_rad: Float = Field(-0.03, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip after the weight shift"})
-    shift_rear_knee_rad: Float = Field(0.0369, ge=0, le=1.0, description="rear knee at the end of the shift (push)",
-        json_schema_extra={"assumption": "the paper's first step is not given: the rear knee's push during the weight shift"})
-    shift_s: Float = Field(0.1692, le=10, gt=0, description="move the body forward over the front foot (double support)",
+    shift_rear_knee_rad: Float = Field(0.63, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
+        json_schema_extra={"assumption": "the paper's first step is not given: the rear knee's flexion during the weight shift"})
+    shift_s: Float = Field(0.27, le=10, gt=0, description="roll the body forward over the front foot while the rear foot lifts",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the weight shift"})
-    swing_s: Float = Field(0.1181, le=10, gt=0, description="swing the rear leg forward into the CPG's hand-over posture",
+    swing_s: Float = Field(0.11, le=10, gt=0, description="swing the rear leg forward into the CPG's hand-over posture",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the rear leg's swing"})
-    swing_knee_rad: Float = Field(0.7616, ge=0, le=2.0, description="peak knee flexion of the swing leg",
+    swing_knee_rad: Float = Field(0.68, ge=0, le=2.0, description="peak knee flexion of the swing leg",
         json_schema_extra={"assumption": "the paper's first step is not given: the swing knee's peak flexion"})
     timeout_s: Float = Field(1.0, le=10, gt=0, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})

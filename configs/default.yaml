@@ -93,17 +93,17 @@ heel_strike:
   refractory_s: 0.12
   must_lead: true
 first_step:
-  front_hip_rad: 0.4385
-  front_knee_rad: 0.4122
-  rear_hip_rad: -0.0479
-  rear_knee_rad: 0.4126
-  settle_s: 0.421
-  shift_front_hip_rad: -0.1854
-  shift_rear_hip_rad: -0.2673
-  shift_rear_knee_rad: 0.0369
-  shift_s: 0.1692
-  swing_s: 0.1181
-  swing_knee_rad: 0.7616
+  front_hip_rad: 0.11
+  front_knee_rad: 0.08
+  rear_hip_rad: -0.03
+  rear_knee_rad: 0.086
+  settle_s: 0.1
+  shift_front_hip_rad: -0.12
+  shift_rear_hip_rad: -0.03
+  shift_rear_knee_rad: 0.63
+  shift_s: 0.27
+  swing_s: 0.11
+  swing_knee_rad: 0.68
   timeout_s: 1.0
 sim:
   duration_s: 20.0

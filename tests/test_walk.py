@@ -131,13 +131,13 @@ def test_walk_cli_outputs(tmp_path):
 
 
 def test_a_fall_after_a_few_steps_is_reported(tmp_path):
-    """With no reset offset (alpha = 0) the robot falls after its first steps (at about 4.9 s): a short step
-    list, no cv; still a clean report."""
+    """With the hips' offset moved forward (0.4 rad) the robot falls after its first steps (at about 1.7 s): a
+    short step list, no cv; still a clean report."""
     out = tmp_path / "fall3"
-    res = runner.invoke(app, ["walk", "--duration", "6", "--set", "cpg.reset_offset_rad=0", "--out", str(out)])
+    res = runner.invoke(app, ["walk", "--duration", "6", "--set", "cpg.hip_offset_rad=0.4", "--out", str(out)])
     assert res.exit_code == 0, res.output
     s = json.loads((out / "summary.json").read_text())
-    assert s["fell"] is True, "alpha = 0 is expected to fall; pick another setting if the gait changed"
+    assert s["fell"] is True, "a hip offset of 0.4 rad is expected to fall; pick another setting if the gait changed"
     assert "FELL" in res.output
     assert 1 <= s["n_steps"] <= 3 and s["step_period_cv"] is None
     assert s["fall_reason"] in ("torso too low", "torso pitched over") and 1.0 < s["fall_time_s"] < 6.0
