@@ -66,7 +66,9 @@ def study(
     override). Without one: `--set KEY=a,b,c` (a comma list) makes a grid axis, a
     single value a fixed override. Every point runs in its own folder under OUT,
     cached by fingerprint; all walks and push series share one pool (or one Dask
-    cluster). Re-running resumes. Writes study.parquet, study.png, summary.json.
+    cluster). Re-running resumes. Writes study.parquet, study.png, summary.json; a study
+    that varies the terrain (configs/studies/terrain.yaml) also terrain_table.md and .json
+    (what walks, the slope and step limits) and terrain.png.
     """
     from .study import STAGES, load_study, study_from_options, StudyRunner
     from .config import parse_override
@@ -124,6 +126,15 @@ def study(
             say(f"  {m:<22} {st['min']:.4g} .. {st['max']:.4g} (mean {st['mean']:.4g}, sd {st['std']:.3g}, "
                 f"n {st['n']})")
     say(f"wrote    {out}/study.parquet, study.png, summary.json")
+    terrain = out / "terrain_table.json"
+    if terrain.is_file():
+        import json
+
+        from .terrain_study import limits_line
+
+        for label, res in json.loads(terrain.read_text())["conditions"].items():
+            say(f"terrain  {label}: {limits_line(res)}")
+        say(f"wrote    {out}/terrain_table.md, terrain_table.json, terrain.png")
     say.result(summary)
 
 

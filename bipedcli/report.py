@@ -62,7 +62,7 @@ REPORT_FILES = ["report.html", "report.json", "fig_demo.png", "fig2.png", "fig3.
                 "push.png", "stability_floquet.png", "stability_prc.png"]
 ANALYSIS_FILES = ("floquet.json", "prc.json", "gsn.json")
 #: figures named after the study or calibration they show (``study.report_section``)
-STUDY_FIGURE_PREFIXES = ("study_", "assumptions_", "calibration_")
+STUDY_FIGURE_PREFIXES = ("study_", "assumptions_", "calibration_", "terrain_")
 
 
 def is_report_file(name: str) -> bool:
@@ -536,6 +536,22 @@ def stability_section(data: ReportData) -> Section | None:
                    figures=[Figure(name, name, lambda png=png: png) for name, png in pngs.items()])
 
 
+def terrain_section(data: ReportData) -> Section | None:
+    """Terrain (Section 6): every terrain study under the results folder (``biped study
+    configs/studies/terrain.yaml``), where there is one."""
+    from . import terrain_study
+
+    text, pngs = terrain_study.report_section(data.root)
+    if not text:
+        return None
+    intro = ("<p>The paper walked the real robot over carpet, a 3 mm cork sheet and a seesaw-like metal plate (2 mm, "
+             "centre 7 mm high), with phase resetting. Here every surface, the seesaw, slopes and steps are walked "
+             "in simulation from several seeds, with and without phase resetting; the surfaces' friction and "
+             "softness are our estimates (<code>bipedcli/terrain.py</code>).</p>")
+    return Section("Terrain (Section 6)", intro + text,
+                   figures=[Figure(name, name, lambda png=png: png) for name, png in pngs.items()])
+
+
 def studies_section(data: ReportData) -> Section | None:
     """What the silent assumptions do: every study and calibration under the results folder (``biped study``,
     ``biped calibrate``), where there is one."""
@@ -569,7 +585,8 @@ def provenance_section(data: ReportData) -> Section:
 
 #: the report's sections, in page order (see the module docstring to add one)
 SECTIONS: list[Callable[[ReportData], Section | None]] = [demo_section, walk_section, sweep_section,
-                                                    experiment_section, stability_section, studies_section,
+                                                    experiment_section, terrain_section, stability_section,
+                                                    studies_section,
                                                     assumptions_section, provenance_section]
 
 

@@ -115,6 +115,8 @@ def learn_stage(cfg: Config, out: Path, stage_fp: str | None = None) -> dict:
 # --------------------------------------------------------------------------- walk
 WALK_FILES = ["summary.json", "config.yaml", "timeseries.parquet", "steps.parquet", "walk.rrd", "filmstrip.png"]
 WALK_KNOWN = WALK_FILES + ["walk.png", STAGE_FILE]
+#: a study's walk with ``walk_files: summary`` (a subset of WALK_FILES)
+WALK_SUMMARY_FILES = ["summary.json", "config.yaml", "steps.parquet"]
 
 
 def _parquet(df) -> bytes:

@@ -43,7 +43,8 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import Field, ValidationError, model_validator
 
-from .config import Config, Int, _Strict, format_validation_error, load_config, read_yaml_file
+from . import terrain_study
+from .config import Config, Int, _Strict, bundled_config, format_validation_error, load_config, read_yaml_file
 from .errors import BipedError
 
 STUDY_VERSION = 1
@@ -94,6 +95,10 @@ class StudyFile(_Strict):
     stages: list[Literal["walk", "sweep", "floquet", "prc"]] = ["walk", "sweep"]
     design: Design | None = None
     seeds: Int | list[Int] | None = None
+    walk_files: Literal["all", "summary"] = Field("all", description="what each walk keeps: all (timeseries, "
+                                                  "steps, walk.rrd, filmstrip, figure) or summary (summary.json, "
+                                                  "config.yaml, steps.parquet: for studies of many walks, several "
+                                                  "times faster)")
 
     @model_validator(mode="after")
     def _check(self) -> "StudyFile":
@@ -125,7 +130,9 @@ def design_keys(study: StudyFile) -> list[str]:
 
 def load_named_file(path: Path, model, what: str, shape: str):
     """A study or calibration file: YAML (no aliases) validated by ``model``, one-line errors; its ``name``
-    defaults to the file's stem and a relative ``config`` is taken from the file's folder."""
+    defaults to the file's stem and a relative ``config`` is taken from the file's folder. A bundled file is
+    found by name from any folder (``studies/terrain.yaml``, ``calibrate.yaml``: ``config.bundled_config``)."""
+    path = bundled_config(path)
     raw = read_yaml_file(Path(path), what)
     if not isinstance(raw, dict):
         raise BipedError(f"{what} {path} must hold a mapping{shape}")
@@ -288,19 +295,18 @@ def study_fingerprint(study: StudyFile, points: list[Point]) -> str:
 
 
 # --------------------------------------------------------------------------- worker tasks (picklable, self-contained)
-def walk_task(cfg_json: str, weights_json: str) -> tuple[dict, dict]:
-    """A walk stage's files (bytes) and summary, computed in a worker; the caller writes them."""
-    from .stages import _parquet
-    from .walk import artefacts, run_walk
+def walk_task(cfg_json: str, weights_json: str, keep: str = "all") -> tuple[dict, dict]:
+    """A walk stage's files (bytes) and summary, computed in a worker; the caller writes them.
+    ``keep``: the study's ``walk_files`` (summary: the steps table only, no recording or figures)."""
+    from .walk import STEPS_FIELDS, artefacts, parquet_bytes, run_walk
     from .weights import WeightFile
 
     cfg = Config.model_validate_json(cfg_json)
     weights = WeightFile.model_validate_json(weights_json)
     result = run_walk(cfg, weights)
-    files = dict(artefacts(result))
-    files.setdefault("timeseries.parquet", _parquet(result.timeseries))
-    files.setdefault("steps.parquet", _parquet(result.steps))
-    return files, result.summary
+    if keep == "summary":
+        return {"steps.parquet": parquet_bytes(result.steps, STEPS_FIELDS)}, result.summary
+    return dict(artefacts(result)), result.summary
 
 
 def sweep_figure_task(rows: list[dict]) -> bytes:
@@ -362,7 +368,8 @@ class StudyRunner:
                                  f"{meta.get('fingerprint')}, now {self.fp}): its points differ; choose another "
                                  f"--out or remove {self.out}")
         else:
-            allowed = {"study.json", "learn", "walks", "sweeps", "floquet", "prc", "failed", *TABLE_FILES}
+            allowed = {"study.json", "learn", "walks", "sweeps", "floquet", "prc", "failed", *TABLE_FILES,
+                       *terrain_study.FILES}
             from .outputs import is_debris
 
             foreign = [p.name for p in self.out.iterdir() if p.name not in allowed and not is_debris(p.name)]
@@ -396,6 +403,13 @@ class StudyRunner:
             p.walk_fp = _stage_fp("walk", cfg, {"weights": wkey})
             p.sweep_fp = sweep_fp(cfg, w)
             _ = LEARN_SECTIONS
+
+    @property
+    def walk_files(self) -> list[str]:
+        """The files a finished walk of this study holds (``StudyFile.walk_files``)."""
+        from .stages import WALK_FILES, WALK_SUMMARY_FILES
+
+        return WALK_SUMMARY_FILES if self.study.walk_files == "summary" else WALK_FILES
 
     def walk_dir(self, p: Point) -> Path:
         return self.out / "walks" / p.walk_fp
@@ -456,7 +470,7 @@ class StudyRunner:
     def _execute(self) -> None:
         from concurrent.futures import FIRST_COMPLETED, wait
 
-        from .stages import WALK_FILES, is_current
+        from .stages import is_current
         from .sweep import Store, all_series, process_pool
 
         stages = self.study.stages
@@ -469,7 +483,7 @@ class StudyRunner:
                 sweeps[p.sweep_fp] = p
         todo_walks = []
         for wfp, p in walks.items():
-            if is_current(self.walk_dir(p), wfp, WALK_FILES):
+            if is_current(self.walk_dir(p), wfp, self.walk_files):
                 self.counts["walks_reused"] += 1
             else:
                 todo_walks.append(p)
@@ -511,7 +525,8 @@ class StudyRunner:
                     wj = self._weights_json(j.cfg)
                     pending[ex.submit(_snapshot, j.cfg.model_dump_json(), wj)] = ("snapshot", j)
             for p in todo_walks:
-                pending[ex.submit(walk_task, p.cfg.model_dump_json(), self._weights_json(p.cfg))] = ("walk", p)
+                pending[ex.submit(walk_task, p.cfg.model_dump_json(), self._weights_json(p.cfg),
+                                  self.study.walk_files)] = ("walk", p)
             while pending:
                 done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
                 for fut in done:
@@ -547,7 +562,7 @@ class StudyRunner:
     def _handle(self, ex, pending, kind: str, obj, fut) -> None:
         from .outputs import provenance, stage_guard, to_json, write_atomic, write_set
         from .config import config_to_yaml
-        from .stages import SWEEP_FILES, SWEEP_STORE, STAGE_FILE, WALK_FILES, WALK_KNOWN, _with_record
+        from .stages import SWEEP_FILES, SWEEP_STORE, STAGE_FILE, WALK_KNOWN, _with_record
         from .sweep import run_series, sweep_summary, table
 
         if kind == "walk":
@@ -556,7 +571,7 @@ class StudyRunner:
             summary["provenance"] = provenance(self._inputs(p.cfg))
             files = dict(files)
             files.update({"summary.json": to_json(summary), "config.yaml": config_to_yaml(p.cfg)})
-            with stage_guard(self.walk_dir(p), p.walk_fp, expect=WALK_FILES):
+            with stage_guard(self.walk_dir(p), p.walk_fp, expect=self.walk_files):
                 write_set(self.walk_dir(p), _with_record(files, p.walk_fp), known=WALK_KNOWN)
             self.counts["walks_computed"] += 1
             self.n_units_done += 1
@@ -624,6 +639,11 @@ class StudyRunner:
         df = self.table()
         write_atomic(self.out / "study.parquet", parquet_bytes(df))
         write_atomic(self.out / "study.png", study_figure(df, self.study, design_keys(self.study)))
+        if "walk" in self.study.stages and terrain_study.is_terrain_study(design_keys(self.study)):
+            rows = [terrain_study.study_row(p.cfg, s) for p in self.points
+                    if (s := _read_json(self.walk_dir(p) / "summary.json")) is not None]
+            for name, data in terrain_study.table_files(rows).items():
+                write_atomic(self.out / name, data)
         summary = self.summary(df, wall)
         write_atomic(self.out / "summary.json", to_json(summary))
         return summary
@@ -709,6 +729,7 @@ def point_row(p: Point, walk: dict | None, sweep: dict | None, sweep_df, failed:
     for m in WALK_METRICS:
         v = (walk or {}).get(m)
         row[m] = (None if walk is None else bool(v)) if m == "fell" else (nan if v is None else float(v))
+    row["crossed_feature"] = (walk or {}).get("crossed_feature")  # None without a terrain feature
     warm = (sweep or {}).get("warmup") or {}
     row["sweep_ok"] = None if sweep is None and failed is None else failed is None
     row["sweep_failure"] = (failed or {}).get("reason", "")
@@ -768,7 +789,7 @@ def study_table(out: Path, study: StudyFile, points: list[Point]):
                     sweep_df = None
         rows.append(point_row(p, walk, sweep, sweep_df, failed, keys) | analysis_metrics(out, study, p))
     df = pd.DataFrame(rows)
-    for c in ("fell", "sweep_ok"):
+    for c in ("fell", "sweep_ok", "crossed_feature"):
         df[c] = df[c].astype("boolean")
     df["varied"] = df["varied"].astype(str)
     return df
@@ -965,6 +986,8 @@ def report_section(results_dir: Path) -> tuple[str, dict[str, bytes]]:
     figs: dict[str, bytes] = {}
     parts: list[str] = []
     for folder in find_results(results_dir, "study.parquet"):
+        if (folder / "terrain_table.json").is_file():
+            continue  # a terrain study: the report's "Terrain (Section 6)" shows it (terrain_study.report_section)
         try:
             df = pd.read_parquet(folder / "study.parquet")
             summ = json.loads((folder / "summary.json").read_text())

@@ -35,3 +35,19 @@ def test_experiment_yaml_holds_the_papers_hardware_settings():
     c = load_config("experiment.yaml").cpg
     assert (c.omega0_rad_s, c.anneal, c.anneal_k0, c.reset_offset_rad) == (
         paper.EXPERIMENT_OMEGA0_RAD_S, True, paper.EXPERIMENT_K0, paper.EXPERIMENT_RESET_OFFSET_RAD)
+
+
+def test_hardware_settings_walk_60_s_from_ten_seeds_at_about_the_papers_period():
+    """Issue 13's acceptance: experiment.yaml, seeds 1..10, 60 s each: none falls, every stepping period (the mean
+    of the last 20 steps) within 0.35-0.40 s (the paper: about 0.37 s), with omega still far below pi/T."""
+    from bipedcli.config import load_config
+    from bipedcli.stages import weights_and_inputs
+    from bipedcli.walk import run_walk
+
+    weights, _ = weights_and_inputs(None, load_config("experiment.yaml"))
+    for seed in range(1, 11):
+        s = run_walk(load_config("experiment.yaml", [f"seed={seed}", "sim.duration_s=60", "sim.log_every=50"]),
+                     weights).summary
+        assert not s["fell"] and s["n_steps"] > 140, (seed, s["fall_time_s"], s["n_steps"])
+        assert 0.35 <= s["step_period_s"] <= 0.40, (seed, s["step_period_s"])
+        assert s["pi_over_omega_s"] > 1.2 * s["step_period_s"]  # K0 ln n: omega lags (the report says why)

@@ -101,20 +101,15 @@ def test_seesaw_plate_rests_on_its_near_end_and_tilts(weights):
 
 
 def test_seesaw_ten_seeds_with_phase_resetting(weights):
-    """Seeds 1..10 walk onto, across and off the plate with phase resetting (a seed that falls in its first
-    step on flat ground too is the first step's, counted apart)."""
-    crossed, flat_falls = [], []
+    """Seeds 1..10 walk onto, across and off the plate with phase resetting (issue 13's acceptance)."""
+    crossed = []
     for seed in range(1, 11):
         sim = WalkSimulation(load_config(None, ["terrain.kind=seesaw", f"seed={seed}"]), weights)
         sim.run(20.0)
-        if sim.terrain_summary()["crossed_feature"] and not sim.fell:
+        s = sim.terrain_summary()
+        if s["crossed_feature"] and not sim.fell and s["steps_on_feature"] >= 2:
             crossed.append(seed)
-        else:
-            flat = WalkSimulation(load_config(None, [f"seed={seed}"]), weights)
-            flat.run(20.0)
-            assert flat.fell and flat.fall_time < 4.0, f"seed {seed} walks on flat ground but not over the seesaw"
-            flat_falls.append(seed)
-    assert len(crossed) >= 9, (crossed, flat_falls)
+    assert crossed == list(range(1, 11))
 
 
 def test_fall_is_judged_above_the_ground(weights):
@@ -167,7 +162,7 @@ def test_the_terrain_study_file_and_its_table():
     from pathlib import Path
 
     from bipedcli.study import load_study, make_points
-    from bipedcli.terrain import terrain_table
+    from bipedcli.terrain_study import terrain_table
 
     pts = make_points(load_study(Path(__file__).resolve().parents[1] / "configs" / "studies" / "terrain.yaml"))
     # flat ground is the 0 of both
@@ -195,3 +190,62 @@ def test_the_terrain_study_file_and_its_table():
     assert c["slope_limits"] == {"up": 1.0, "up_tried_to": 2.0, "down": -0.5, "down_tried_to": -0.5}
     assert c["step_limits"]["up"] == 0.002 and c["step_limits"]["down_tried_to"] is None
     assert "Largest slope walked: up 1 deg" in md
+
+
+def test_table_reads_back_from_its_json():
+    """The report renders the table from terrain_table.json (keys turned to text): the same rows as in memory."""
+    from bipedcli.terrain_study import table_rows, terrain_table
+
+    rows = [{"kind": "flat", "surface": "default", "slope_deg": 0.0, "step_height_m": 0.0, "phase_reset": pr,
+             "seed": 1, "fell": False, "fall_time_s": None, "crossed_feature": None, "step_period_s": 0.4,
+             "omega_final_rad_s": 7.8} for pr in (True, False)]
+    rows += [dict(rows[0], kind="slope", slope_deg=v, crossed_feature=v < 1.5) for v in (-1.0, 0.5, 1.5)]
+    rows += [dict(rows[1], kind="step", step_height_m=0.004, fell=True, crossed_feature=False)]
+    res, md = terrain_table(rows)
+    back = json.loads(json.dumps(res, default=str))
+    assert table_rows(back) == table_rows(res)
+    header, body = table_rows(res)
+    assert [r[0] for r in body] == ["flat, default", "slope +0.5 deg", "slope +1.5 deg", "slope -1 deg",
+                                    "step +4 mm"]
+    assert body[2][1] == "0/1" and body[4][4] == "0/1" and body[4][1] == "-"
+    assert res["conditions"]["with phase resetting"]["slope_limits"]["up"] == 0.5
+
+
+def test_terrain_study_end_to_end(tmp_path):
+    """`biped study` on a small terrain study (its walks keep summaries only) writes the terrain table; the
+    report on the results folder has "Terrain (Section 6)" with the table and figure; a rerun reuses every walk."""
+    study = tmp_path / "terrain.yaml"
+    study.write_text(
+        "name: terrain-small\ndescription: seesaw and a slope\nbase: {sim.duration_s: 20, sim.log_every: 20}\n"
+        "stages: [walk]\nwalk_files: summary\nseeds: 2\ndesign:\n  kind: grid\n  keys:\n    terrain:\n"
+        "      - {kind: flat}\n      - {kind: seesaw}\n      - {kind: slope, slope_deg: 1.0}\n"
+        "      - {kind: slope, slope_deg: 9.0}\n    cpg:\n      - {}\n"
+        "      - {phase_reset: false, adaptation: false}\n")
+    results = tmp_path / "results"
+    res = runner.invoke(app, ["study", str(study), "--out", str(results / "terrain"), "--workers", "2"])
+    assert res.exit_code == 0, res.output
+    assert "terrain  with phase resetting: Largest slope walked: up 1 deg (tried to 9)" in res.output
+    out = json.loads((results / "terrain" / "terrain_table.json").read_text())
+    with_reset = out["conditions"]["with phase resetting"]
+    assert with_reset["seeds_walking_flat"] == [1, 2] and with_reset["seesaw"]["crossed"] == 2
+    assert set(out["conditions"]) == {"with phase resetting", "without phase resetting"}
+    walks = sorted(p for p in (results / "terrain" / "walks").iterdir() if p.is_dir() and not p.name.startswith("."))
+    assert len(walks) == 16
+    assert {p.name for p in walks[0].iterdir()} == {"summary.json", "config.yaml", "steps.parquet", "stage.json"}
+    res = runner.invoke(app, ["study", str(study), "--out", str(results / "terrain"), "--json"])
+    assert res.exit_code == 0 and json.loads(res.stdout)["computed_now"]["walks_reused"] == 16
+    # reproducible: computed again elsewhere on one worker, the same table to the byte
+    res = runner.invoke(app, ["study", str(study), "--out", str(tmp_path / "again"), "--workers", "1", "-q"])
+    assert res.exit_code == 0, res.output
+    for name in ("terrain_table.json", "terrain_table.md"):
+        assert (tmp_path / "again" / name).read_bytes() == (results / "terrain" / name).read_bytes()
+    # the report: its Terrain section (the study is not repeated among the assumption studies)
+    res = runner.invoke(app, ["walk", "--duration", "3", "--out", str(results / "walk_K0.5")])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(app, ["report", "--results", str(results)])
+    assert res.exit_code == 0, res.output
+    page = (results / "report" / "report.html").read_text()
+    assert "<h2>Terrain (Section 6)</h2>" in page and "seesaw (plate on a pivot)" in page
+    assert "data:image/png;base64" in page.split("Terrain (Section 6)")[1].split("<h2>")[0]
+    assert (results / "report" / "terrain_terrain.png").is_file()
+    assert "What the silent assumptions do" not in page

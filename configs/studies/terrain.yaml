@@ -1,16 +1,18 @@
-# The terrain study (issue 13): what the robot walks over, with and without phase resetting.
-#   biped study configs/studies/terrain.yaml --out results/studies/terrain     (the walks; needs the study
-#       table to accept section-valued keys, see bipedcli.terrain)
-#   python -m bipedcli.terrain configs/studies/terrain.yaml --out results/terrain  (walks + the table)
+# The terrain study (the paper's Section 6): what the robot walks over, with and without phase resetting.
+#   biped study configs/studies/terrain.yaml --out results/reproduce/terrain     (~5 min on 2 cores)
+#   biped report --results results/reproduce                                     (adds "Terrain (Section 6)")
+# The study folder holds terrain_table.md / .json (what walks, the slope and step limits, the period
+# change on each surface) and terrain.png beside the study's own table (bipedcli/terrain_study.py).
 # Surfaces on flat ground (the period change on each), the seesaw plate, slopes in 0.5 degree steps
-# (a 2 m ramp, then level), steps in 2 mm; each point a whole terrain section, seeds 1..5, 40 s walks (omega converged for the period).
-# 'Without phase resetting' is the sweep's no_phase_reset: resetting and frequency adaptation off.
+# (a 2 m ramp, then level), steps in 2 mm; each point a whole terrain section, seeds 1..5, 40 s walks
+# (omega converged for the period). 'Without phase resetting': resetting and frequency adaptation off.
 name: terrain
 description: surfaces, seesaw, slopes (0.5 deg) and steps (2 mm), with and without phase resetting -> what walks, the slope and step limits, the period change on each surface
 base:
   sim.duration_s: 40
   sim.log_every: 20
 stages: [walk]
+walk_files: summary   # 730 walks: keep their summaries and steps, not recordings and filmstrips
 design:
   kind: grid
   keys:
