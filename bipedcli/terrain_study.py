@@ -214,22 +214,23 @@ def report_section(results_dir: Path) -> tuple[str, dict[str, bytes]]:
         except (OSError, ValueError) as exc:
             parts.append(f"<p>terrain study {html.escape(rel)}: unreadable ({html.escape(str(exc))}), skipped</p>")
             continue
-        if not isinstance(res, dict) or not isinstance(res.get("conditions"), dict):
+        try:
+            header, body = table_rows(res)
+            limits = [(label, limits_line(r), r.get("seeds_falling_on_flat")) for label, r in res["conditions"].items()]
+            seeds = summ.get("seeds") or []
+        except (AttributeError, KeyError, TypeError, ValueError):
             parts.append(f"<p>terrain study {html.escape(rel)}: not a terrain table, skipped</p>")
             continue
         name = "terrain_" + (rel.replace("/", "_").strip(".") or "study") + ".png"
         figs[name] = png
-        header, body = table_rows(res)
-        seeds = summ.get("seeds") or []
         parts.append(
             f"<h3>{html.escape(str(summ.get('study', rel)))} ({html.escape(rel)})</h3>"
             f"<p>{html.escape(str(summ.get('description', '')))}; seeds {html.escape(str(seeds))}. A terrain is walked "
             "when the walk does not fall and gets over its feature; each condition counts the seeds that walk flat "
             "ground under it. 'Without phase resetting': resetting and frequency adaptation off.</p>"
-            + "".join(f"<p><b>{html.escape(label)}</b>: {html.escape(limits_line(r))}"
-                      + (f" Seeds falling on flat ground too (left out): {r['seeds_falling_on_flat']}."
-                         if r.get("seeds_falling_on_flat") else "") + "</p>"
-                      for label, r in res["conditions"].items())
+            + "".join(f"<p><b>{html.escape(label)}</b>: {html.escape(line)}"
+                      + (f" Seeds falling on flat ground too (left out): {html.escape(str(bad))}." if bad else "")
+                      + "</p>" for label, line, bad in limits)
             + f'<img src="{name}" style="max-width:100%">'
             + "<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>"
             + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in body)

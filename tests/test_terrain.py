@@ -249,3 +249,18 @@ def test_terrain_study_end_to_end(tmp_path):
     assert "data:image/png;base64" in page.split("Terrain (Section 6)")[1].split("<h2>")[0]
     assert (results / "report" / "terrain_terrain.png").is_file()
     assert "What the silent assumptions do" not in page
+
+
+@pytest.mark.parametrize("content", ["{not json", "[1, 2]", '{"conditions": {"with phase resetting": {"surfaces": 3}}}',
+                                     '{"conditions": []}'])
+def test_report_skips_a_damaged_terrain_table(tmp_path, content):
+    """A terrain study folder whose table is damaged is named as skipped in the report, never a traceback."""
+    from bipedcli.terrain_study import report_section
+
+    folder = tmp_path / "terrain"
+    folder.mkdir()
+    (folder / "terrain_table.json").write_text(content)
+    (folder / "summary.json").write_text('{"study": "terrain", "seeds": [1]}')
+    (folder / "terrain.png").write_bytes(b"\x89PNG")
+    text, figs = report_section(tmp_path)
+    assert "terrain study terrain:" in text and "skipped" in text and figs == {}
