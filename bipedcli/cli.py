@@ -381,6 +381,8 @@ def perturb_sweep(
 def report(
     results: Annotated[Path, typer.Option(help="Folder holding the stage outputs (learn/, walk_K*/, sweep/).")] = Path("results"),
     out: Annotated[Optional[Path], typer.Option(help="Output folder (default: RESULTS/report).")] = None,
+    as_json: JsonOpt = False,
+    quiet: QuietOpt = False,
 ) -> None:
     """Build report.html (self-contained, figures embedded) and the figures as PNG from finished outputs.
 
@@ -394,13 +396,16 @@ def report(
     out = out or results / "report"
     _check_out(out, ["report.html", "report.json"])
     data = report_stage(results, out)
-    typer.echo(f"report   {out / 'report.html'}")
+    say = Echo(as_json, quiet)
+    say(f"report   {out / 'report.html'}")
     if data["missing"]:
-        typer.echo("partial  missing: " + "; ".join(data["missing"]))
+        say("partial  missing: " + "; ".join(data["missing"]))
     for row in data["paper_vs_ours"]:
         ours = row["ours"]
-        typer.echo(f"  {row['quantity']:<48} paper {row['paper']:>7}  ours "
-                   f"{'n/a' if ours is None else f'{ours:.3f}':>8}  ratio {row['ratio']}")
+        say(f"  {row['quantity']:<48} paper {row['paper']:>7}  ours "
+            f"{'n/a' if ours is None else f'{ours:.3f}':>8}  ratio {row['ratio']}")
+    say.result({"report": str(out / "report.html"), "missing": data["missing"], "skipped": data.get("skipped", []),
+                "paper_vs_ours": data["paper_vs_ours"]})
 
 
 @app.command()

@@ -69,6 +69,7 @@ def is_report_file(name: str) -> bool:
     """A file a report writes: a fixed one, or a study's or calibration's figure."""
     return name in REPORT_FILES or (name.endswith(".png") and name.startswith(STUDY_FIGURE_PREFIXES))
 STAGE_MARKERS = ("weights.json", "summary.json", "steps.parquet", "timeseries.parquet", "sweep.parquet")
+STUDY_MARKERS = ("study.json", "calibration.parquet")
 MAIN_GAIN = paper.ADAPTATION_GAINS[1]  # the walk of Fig. 2-4 (the paper shows one run; ours: K = 0.5)
 
 
@@ -167,6 +168,8 @@ def discover(root: Path) -> Results:
     for d in sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith(".")):
         if not any((d / m).exists() for m in STAGE_MARKERS):
             continue  # not a stage folder (the report's own, for one)
+        if any((d / m).exists() for m in STUDY_MARKERS):
+            continue  # a study or calibration: its own sections find it (studies_section, terrain_section)
         try:
             kind, got = _load(d)
         except Skip as why:

@@ -242,8 +242,9 @@ def test_terrain_study_end_to_end(tmp_path):
     # the report: its Terrain section (the study is not repeated among the assumption studies)
     res = runner.invoke(app, ["walk", "--duration", "3", "--out", str(results / "walk_K0.5")])
     assert res.exit_code == 0, res.output
-    res = runner.invoke(app, ["report", "--results", str(results)])
+    res = runner.invoke(app, ["report", "--results", str(results), "--json"])
     assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["skipped"] == []  # the study folder is a study, not a damaged stage folder
     page = (results / "report" / "report.html").read_text()
     assert "<h2>Terrain (Section 6)</h2>" in page and "seesaw (plate on a pivot)" in page
     assert "data:image/png;base64" in page.split("Terrain (Section 6)")[1].split("<h2>")[0]
