@@ -53,6 +53,9 @@ def study(
     stages: Annotated[Optional[str], typer.Option(help="Shorthand: stages to run, e.g. walk,sweep.")] = None,
     seeds: Annotated[Optional[int], typer.Option(min=1, help="Seeds 1..N of the initial-posture perturbation for "
                                                  "every point (default: the config's seed).")] = None,
+    walk_files: Annotated[Optional[str], typer.Option(help="What each walk keeps: all (timeseries, recording, "
+                                                      "filmstrip) or summary (summary.json, steps; for hundreds of "
+                                                      "walks). Default: the study file's, else all.")] = None,
     workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None,
     out: Annotated[Optional[Path], typer.Option(help="Output folder (also the resumable store); default "
@@ -94,6 +97,10 @@ def study(
             raise BipedError("give a STUDY.yaml, or --set KEY=a,b,c (and --stages, --seeds); see biped study -h")
         s = study_from_options(list(set_ or []), stages, seeds, config)
     _ = STAGES
+    if walk_files is not None:
+        if walk_files not in ("all", "summary"):
+            raise BipedError(f"--walk-files must be all or summary, not {walk_files!r}")
+        s.walk_files = walk_files
     out = out or Path("results/studies") / (s.name or "study")
     _check_out(out, ["study.parquet", "study.png", "summary.json", "study.json"])
     n_workers = workers or os.cpu_count() or 1
@@ -126,14 +133,9 @@ def study(
             say(f"  {m:<22} {st['min']:.4g} .. {st['max']:.4g} (mean {st['mean']:.4g}, sd {st['std']:.3g}, "
                 f"n {st['n']})")
     say(f"wrote    {out}/study.parquet, study.png, summary.json")
-    terrain = out / "terrain_table.json"
-    if terrain.is_file():
-        import json
-
-        from .terrain_study import limits_line
-
-        for label, res in json.loads(terrain.read_text())["conditions"].items():
-            say(f"terrain  {label}: {limits_line(res)}")
+    for label, t in (summary.get("terrain") or {}).items():
+        say(f"terrain  {label}: {t['limits']}")
+    if summary.get("terrain"):
         say(f"wrote    {out}/terrain_table.md, terrain_table.json, terrain.png")
     say.result(summary)
 

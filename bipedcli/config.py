@@ -510,7 +510,7 @@ def bundled_config(path: str | Path) -> Path:
     from .paths import CONFIGS
 
     p = Path(path)
-    if p.exists():
+    if p.exists() or p.is_absolute():  # an absolute path is the user's file, found or not
         return p
     parts = p.parts
     if len(parts) == 1 or (len(parts) >= 2 and parts[-2] in ("configs", "studies")):

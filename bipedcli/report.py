@@ -184,7 +184,8 @@ def discover(root: Path) -> Results:
         else:
             continue
         res.loaded[d] = got
-    if res.learn is None and not res.walks and res.sweep is None:
+    if res.learn is None and not res.walks and res.sweep is None and not any(
+            next(root.rglob(m), None) for m in STUDY_MARKERS):  # studies alone make a report of their sections
         skipped = "; skipped " + "; ".join(f"{n}: {w}" for n, w in res.skipped) if res.skipped else ""
         raise BipedError(f"no finished results in {root}{skipped}: run `biped reproduce --out {root}` (or `biped "
                          f"learn`, `biped walk`, `biped perturb sweep` with --out {root}/<stage>) first")
@@ -544,7 +545,8 @@ def terrain_section(data: ReportData) -> Section | None:
     configs/studies/terrain.yaml``), where there is one."""
     from . import terrain_study
 
-    text, pngs = terrain_study.report_section(data.root)
+    text, pngs, skipped = terrain_study.report_section(data.root)
+    data.results.skipped.extend(skipped)
     if not text:
         return None
     intro = ("<p>The paper walked the real robot over carpet, a 3 mm cork sheet and a seesaw-like metal plate (2 mm, "

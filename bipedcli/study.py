@@ -639,12 +639,19 @@ class StudyRunner:
         df = self.table()
         write_atomic(self.out / "study.parquet", parquet_bytes(df))
         write_atomic(self.out / "study.png", study_figure(df, self.study, design_keys(self.study)))
+        terrain = None
         if "walk" in self.study.stages and terrain_study.is_terrain_study(design_keys(self.study)):
-            rows = [terrain_study.study_row(p.cfg, s) for p in self.points
+            rows = [terrain_study.study_row(p.cfg, s, p.values) for p in self.points
                     if (s := _read_json(self.walk_dir(p) / "summary.json")) is not None]
-            for name, data in terrain_study.table_files(rows).items():
+            files, terrain = terrain_study.table_files(rows)
+            for name, data in files.items():
                 write_atomic(self.out / name, data)
+        else:  # not this study's (the folder's earlier content): never left to pass for its table
+            for name in terrain_study.FILES:
+                (self.out / name).unlink(missing_ok=True)
         summary = self.summary(df, wall)
+        if terrain is not None:
+            summary["terrain"] = terrain_study.headline(terrain)
         write_atomic(self.out / "summary.json", to_json(summary))
         return summary
 

@@ -174,9 +174,9 @@ def test_the_terrain_study_file_and_its_table():
     assert {p.cfg.cpg.phase_reset for p in pts} == {True, False} and any(p.cfg.terrain.kind == "seesaw" for p in pts)
 
     def row(kind, seed, ok, **kw):
-        r = {"kind": kind, "surface": "default", "slope_deg": 0.0, "step_height_m": 0.0, "phase_reset": True,
-             "seed": seed, "fell": not ok, "fall_time_s": None, "crossed_feature": None if kind == "flat" else ok,
-             "step_period_s": 0.4, "omega_final_rad_s": 7.8}
+        r = {"kind": kind, "surface": "default", "slope_deg": 0.0, "step_height_m": 0.0, "rough": None,
+             "condition": "with phase resetting", "seed": seed, "fell": not ok, "fall_time_s": None,
+             "crossed_feature": None if kind == "flat" else ok, "step_period_s": 0.4}
         r.update(kw)
         return r
 
@@ -196,9 +196,9 @@ def test_table_reads_back_from_its_json():
     """The report renders the table from terrain_table.json (keys turned to text): the same rows as in memory."""
     from bipedcli.terrain_study import table_rows, terrain_table
 
-    rows = [{"kind": "flat", "surface": "default", "slope_deg": 0.0, "step_height_m": 0.0, "phase_reset": pr,
-             "seed": 1, "fell": False, "fall_time_s": None, "crossed_feature": None, "step_period_s": 0.4,
-             "omega_final_rad_s": 7.8} for pr in (True, False)]
+    rows = [{"kind": "flat", "surface": "default", "slope_deg": 0.0, "step_height_m": 0.0, "rough": None,
+             "condition": c, "seed": 1, "fell": False, "fall_time_s": None, "crossed_feature": None,
+             "step_period_s": 0.4} for c in ("with phase resetting", "without phase resetting")]
     rows += [dict(rows[0], kind="slope", slope_deg=v, crossed_feature=v < 1.5) for v in (-1.0, 0.5, 1.5)]
     rows += [dict(rows[1], kind="step", step_height_m=0.004, fell=True, crossed_feature=False)]
     res, md = terrain_table(rows)
@@ -207,7 +207,8 @@ def test_table_reads_back_from_its_json():
     header, body = table_rows(res)
     assert [r[0] for r in body] == ["flat, default", "slope +0.5 deg", "slope +1.5 deg", "slope -1 deg",
                                     "step +4 mm"]
-    assert body[2][1] == "0/1" and body[4][4] == "0/1" and body[4][1] == "-"
+    # slope 1.5: not fallen, not over it by the end: counted apart; the step: fell
+    assert body[2][1] == "0/1 (1 not over it in time)" and body[4][4] == "0/1" and body[4][1] == "-"
     assert res["conditions"]["with phase resetting"]["slope_limits"]["up"] == 0.5
 
 
@@ -227,13 +228,16 @@ def test_terrain_study_end_to_end(tmp_path):
     assert "terrain  with phase resetting: Largest slope walked: up 1 deg (tried to 9)" in res.output
     out = json.loads((results / "terrain" / "terrain_table.json").read_text())
     with_reset = out["conditions"]["with phase resetting"]
-    assert with_reset["seeds_walking_flat"] == [1, 2] and with_reset["seesaw"]["crossed"] == 2
+    assert with_reset["seeds_walking_flat"] == [1, 2] and with_reset["seesaw"]["walked"] == 2
     assert set(out["conditions"]) == {"with phase resetting", "without phase resetting"}
     walks = sorted(p for p in (results / "terrain" / "walks").iterdir() if p.is_dir() and not p.name.startswith("."))
     assert len(walks) == 16
     assert {p.name for p in walks[0].iterdir()} == {"summary.json", "config.yaml", "steps.parquet", "stage.json"}
     res = runner.invoke(app, ["study", str(study), "--out", str(results / "terrain"), "--json"])
-    assert res.exit_code == 0 and json.loads(res.stdout)["computed_now"]["walks_reused"] == 16
+    assert res.exit_code == 0
+    summary = json.loads(res.stdout)
+    assert summary["computed_now"]["walks_reused"] == 16
+    assert summary["terrain"]["with phase resetting"]["slope_limits"]["up"] == 1.0
     # reproducible: computed again elsewhere on one worker, the same table to the byte
     res = runner.invoke(app, ["study", str(study), "--out", str(tmp_path / "again"), "--workers", "1", "-q"])
     assert res.exit_code == 0, res.output
@@ -255,13 +259,58 @@ def test_terrain_study_end_to_end(tmp_path):
 @pytest.mark.parametrize("content", ["{not json", "[1, 2]", '{"conditions": {"with phase resetting": {"surfaces": 3}}}',
                                      '{"conditions": []}'])
 def test_report_skips_a_damaged_terrain_table(tmp_path, content):
-    """A terrain study folder whose table is damaged is named as skipped in the report, never a traceback."""
+    """A terrain study folder whose table is damaged is named as skipped (the report lists it with the skipped
+    folders), never a traceback; the figure is drawn from the table, so no terrain.png is needed."""
     from bipedcli.terrain_study import report_section
 
     folder = tmp_path / "terrain"
     folder.mkdir()
     (folder / "terrain_table.json").write_text(content)
     (folder / "summary.json").write_text('{"study": "terrain", "seeds": [1]}')
-    (folder / "terrain.png").write_bytes(b"\x89PNG")
-    text, figs = report_section(tmp_path)
-    assert "terrain study terrain:" in text and "skipped" in text and figs == {}
+    text, figs, skipped = report_section(tmp_path)
+    assert text == "" and figs == {} and [name for name, _ in skipped] == ["terrain"]
+    assert "terrain" in skipped[0][1]
+
+
+def test_table_separates_conditions_surfaces_and_rough_ground():
+    """Other design keys make conditions of their own; features on another surface and rough ground get rows of
+    their own; a condition in which no seed walks flat ground has no limits (not a measured 0)."""
+    from bipedcli.terrain_study import condition_of, table_rows, terrain_table
+
+    assert condition_of(load_config()) == "with phase resetting"
+    assert condition_of(load_config(None, ["cpg.phase_reset=false", "cpg.adaptation=false"]),
+                        {"cpg": {"phase_reset": False, "adaptation": False}, "terrain": {"kind": "seesaw"}}) \
+        == "without phase resetting"
+    assert condition_of(load_config(None, ["cpg.phase_reset=false"])) == "without phase resetting (adaptation on)"
+    assert condition_of(load_config(None, ["cpg.hip_offset_rad=0.4"]), {"cpg.hip_offset_rad": 0.4,
+                                                                       "terrain.kind": "flat"}) \
+        == "with phase resetting, cpg.hip_offset_rad=0.4"
+
+    a, b = "with phase resetting", "with phase resetting, cpg.hip_offset_rad=0.4"
+
+    def row(cond, kind, seed, fell, crossed=None, **kw):
+        r = {"kind": kind, "surface": "default", "slope_deg": 0.0, "step_height_m": 0.0, "rough": None,
+             "condition": cond, "seed": seed, "fell": fell, "fall_time_s": None, "crossed_feature": crossed,
+             "step_period_s": 0.4}
+        r.update(kw)
+        return r
+
+    rows = [row(a, "flat", s, False) for s in (1, 2)] + [row(b, "flat", s, True) for s in (1, 2)]
+    rows += [row(a, "seesaw", s, False, True) for s in (1, 2)] + [row(b, "seesaw", s, True, False) for s in (1, 2)]
+    rows += [row(a, "slope", 1, False, True, slope_deg=1.0, surface="cork"),
+             row(a, "slope", 2, True, False, slope_deg=1.0, surface="cork"),
+             row(a, "rough", 1, False, True, rough="3 mm rms, 5 cm, seed 0"),
+             row(a, "rough", 2, False, True, rough="3 mm rms, 5 cm, seed 0")]
+    res, md = terrain_table(rows)
+    assert list(res["conditions"]) == [a, b]
+    ca, cb = res["conditions"][a], res["conditions"][b]
+    assert ca["seeds_walking_flat"] == [1, 2] and ca["seesaw"]["walked"] == 2 and ca["slopes"] == {}
+    assert ca["other_surfaces"]["cork"]["slopes"][1.0] == {"walked": 1, "of": 2, "fell": 1, "not_over": 0}
+    assert ca["rough"]["3 mm rms, 5 cm, seed 0"]["walked"] == 2
+    assert cb["seeds_walking_flat"] == [] and cb["seeds_falling_on_flat"] == [1, 2] and cb["slope_limits"] is None
+    assert cb["surfaces"]["default"]["walked"] == 0 and cb["surfaces"]["default"]["of"] == 2
+    assert "no seed walks flat ground under this condition: no limits" in md and "On cork: Largest slope" in md
+    header, body = table_rows(res)
+    labels = [r[0] for r in body]
+    assert labels == ["flat, default", "seesaw (plate on a pivot)", "3 mm rms, 5 cm, seed 0", "slope +1 deg (cork)"]
+    assert body[0][1] == "2/2" and body[0][4] == "0/2" and body[3][1] == "1/2" and body[3][4] == "-"

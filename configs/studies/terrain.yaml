@@ -1,5 +1,5 @@
 # The terrain study (the paper's Section 6): what the robot walks over, with and without phase resetting.
-#   biped study configs/studies/terrain.yaml --out results/reproduce/terrain     (~5 min on 2 cores)
+#   biped study configs/studies/terrain.yaml --out results/reproduce/terrain     (690 walks, ~2 min on 2 cores)
 #   biped report --results results/reproduce                                     (adds "Terrain (Section 6)")
 # The study folder holds terrain_table.md / .json (what walks, the slope and step limits, the period
 # change on each surface) and terrain.png beside the study's own table (bipedcli/terrain_study.py).
@@ -12,7 +12,7 @@ base:
   sim.duration_s: 40
   sim.log_every: 20
 stages: [walk]
-walk_files: summary   # 730 walks: keep their summaries and steps, not recordings and filmstrips
+walk_files: summary   # 690 walks: keep their summaries and steps, not recordings and filmstrips
 design:
   kind: grid
   keys:
