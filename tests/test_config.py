@@ -86,3 +86,6 @@ def test_bundled_configs_are_found_by_name_from_any_folder(tmp_path, monkeypatch
     assert load_config("experiment.yaml").seed == 4
     with pytest.raises(BipedError, match="config file not found"):
         load_config("no_such_config.yaml")
+    # an absolute path is the user's file: missing, it is an error, never the bundled file of that name
+    with pytest.raises(BipedError, match="config file not found"):
+        load_config(str(tmp_path / "elsewhere" / "configs" / "experiment.yaml"))

@@ -254,6 +254,10 @@ def test_terrain_study_end_to_end(tmp_path):
     assert "data:image/png;base64" in page.split("Terrain (Section 6)")[1].split("<h2>")[0]
     assert (results / "report" / "terrain_terrain.png").is_file()
     assert "What the silent assumptions do" not in page
+    # a study folder alone makes a report of its sections (partial: no learn, walk or sweep)
+    res = runner.invoke(app, ["report", "--results", str(results / "terrain"), "--out", str(tmp_path / "r2")])
+    assert res.exit_code == 0, res.output
+    assert "partial" in res.output and "<h2>Terrain (Section 6)</h2>" in (tmp_path / "r2" / "report.html").read_text()
 
 
 @pytest.mark.parametrize("content", ["{not json", "[1, 2]", '{"conditions": {"with phase resetting": {"surfaces": 3}}}',
@@ -314,3 +318,21 @@ def test_table_separates_conditions_surfaces_and_rough_ground():
     labels = [r[0] for r in body]
     assert labels == ["flat, default", "seesaw (plate on a pivot)", "3 mm rms, 5 cm, seed 0", "slope +1 deg (cork)"]
     assert body[0][1] == "2/2" and body[0][4] == "0/2" and body[3][1] == "1/2" and body[3][4] == "-"
+
+
+def test_stale_terrain_files_do_not_pass_for_a_study_s_own(tmp_path):
+    """A study that varies no terrain, run into a folder holding terrain files of another run, removes them (the
+    folder is one run) and says nothing of terrain; --walk-files takes all or summary only."""
+    out = tmp_path / "s"
+    out.mkdir()
+    for name in ("terrain_table.json", "terrain_table.md", "terrain.png"):
+        (out / name).write_text("{}")
+    res = runner.invoke(app, ["study", "--stages", "walk", "--set", "sim.duration_s=2", "--walk-files", "summary",
+                              "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert not any(line.startswith("terrain") for line in res.output.splitlines())
+    assert not any((out / n).exists() for n in ("terrain_table.json", "terrain_table.md", "terrain.png"))
+    res = runner.invoke(app, ["study", "--stages", "walk", "--set", "sim.duration_s=2", "--walk-files", "some",
+                              "--out", str(tmp_path / "t")])
+    assert res.exit_code == 2 and "--walk-files must be all or summary" in res.output
+    assert len(res.output.strip().splitlines()) == 1
