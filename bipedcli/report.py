@@ -549,8 +549,10 @@ def terrain_section(data: ReportData) -> Section | None:
     data.results.skipped.extend(skipped)
     if not text:
         return None
-    intro = ("<p>The paper walked the real robot over carpet, a 3 mm cork sheet and a seesaw-like metal plate (2 mm, "
-             "centre 7 mm high), with phase resetting. Here every surface, the seesaw, slopes and steps are walked "
+    intro = (f"<p>The paper walked the real robot over carpet, a {1000 * paper.CORK_SHEET_THICKNESS_M:g} mm cork sheet "
+             f"and a seesaw-like metal plate ({1000 * paper.SEESAW_PLATE_THICKNESS_M:g} mm, centre "
+             f"{1000 * paper.SEESAW_CENTRE_HEIGHT_M:g} mm high), with phase resetting. Here every surface, the seesaw, "
+             "slopes and steps are walked "
              "in simulation from several seeds, with and without phase resetting; the surfaces' friction and "
              "softness are our estimates (<code>bipedcli/terrain.py</code>).</p>")
     return Section("Terrain (Section 6)", intro + text,
