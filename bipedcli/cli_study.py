@@ -98,9 +98,15 @@ def study(
         s = study_from_options(list(set_ or []), stages, seeds, config)
     _ = STAGES
     if walk_files is not None:
-        if walk_files not in ("all", "summary"):
-            raise BipedError(f"--walk-files must be all or summary, not {walk_files!r}")
-        s.walk_files = walk_files
+        from typing import get_args
+
+        from pydantic import ValidationError
+
+        try:
+            s.walk_files = walk_files  # validated by StudyFile (its Literal is the one list of choices)
+        except ValidationError:
+            choices = get_args(type(s).model_fields["walk_files"].annotation)
+            raise BipedError(f"--walk-files must be {' or '.join(choices)}, not {walk_files!r}") from None
     out = out or Path("results/studies") / (s.name or "study")
     _check_out(out, ["study.parquet", "study.png", "summary.json", "study.json"])
     n_workers = workers or os.cpu_count() or 1

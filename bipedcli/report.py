@@ -61,7 +61,8 @@ from .errors import BipedError
 REPORT_FILES = ["report.html", "report.json", "fig_demo.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png",
                 "push.png", "stability_floquet.png", "stability_prc.png"]
 ANALYSIS_FILES = ("floquet.json", "prc.json", "gsn.json")
-#: figures named after the study or calibration they show (``study.report_section``)
+#: figures named after the study, calibration or terrain study they show (``study.report_section``,
+#: ``terrain_study.report_section``)
 STUDY_FIGURE_PREFIXES = ("study_", "assumptions_", "calibration_", "terrain_")
 
 

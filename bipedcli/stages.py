@@ -11,7 +11,6 @@ stage only when its files are exactly the ones that stage wrote.
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import time
 from pathlib import Path
@@ -119,12 +118,6 @@ WALK_KNOWN = WALK_FILES + ["walk.png", STAGE_FILE]
 WALK_SUMMARY_FILES = ["summary.json", "config.yaml", "steps.parquet"]
 
 
-def _parquet(df) -> bytes:
-    buf = io.BytesIO()
-    df.to_parquet(buf, index=False)
-    return buf.getvalue()
-
-
 def walk_fp(cfg: Config, inputs: dict) -> str:
     return _stage_fp("walk", cfg, {"weights": inputs.get("weights_sha256") or inputs.get("demo_sha256")})
 
@@ -139,11 +132,6 @@ def walk_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, progre
         files = dict(artefacts(result))
         s = result.summary
         s["provenance"] = provenance(inputs)
-        # walk.artefacts() writes the tables (with their units) once it does; until then, here
-        if "timeseries.parquet" not in files:
-            files["timeseries.parquet"] = _parquet(result.timeseries)
-        if "steps.parquet" not in files:
-            files["steps.parquet"] = _parquet(result.steps)
         files.update({"summary.json": to_json(s), "config.yaml": config_to_yaml(cfg)})
         write_set(out, _with_record(files, stage_fp), known=WALK_KNOWN)
     return s
