@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import errno
+import os
 import warnings
 from pathlib import Path
 
@@ -117,3 +119,15 @@ def lab_points(sagittal: dict, forward: str = "x", up: str = "z", lateral_mm: fl
         out[:, j, vi] = (-1 if up.startswith("-") else 1) * u * scale
         out[:, j, li] = lateral_mm * (1 + 0.1 * j) * scale / 1000.0
     return names, out
+
+
+def disk_full(monkeypatch) -> None:
+    """Until ``monkeypatch.undo()``: every ``os.write`` to a file (a descriptor above stderr) fails with ENOSPC."""
+    real = os.write
+
+    def full(fd, data):
+        if fd > 2:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(fd, data)
+
+    monkeypatch.setattr(os, "write", full)

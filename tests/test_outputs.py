@@ -13,6 +13,8 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from conftest import disk_full
+
 from bipedcli import outputs
 from bipedcli.cli import app
 from bipedcli.errors import BipedError
@@ -74,11 +76,7 @@ def test_the_exchange_fallback_is_a_set_too(old_run, monkeypatch):
 
 def test_disk_full_is_one_line_and_the_old_run_stays(old_run, monkeypatch):
     before = entries(old_run)
-
-    def full(fd, data):
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-
-    monkeypatch.setattr(os, "write", full)
+    disk_full(monkeypatch)
     with pytest.raises(BipedError, match=r"cannot write .*out: No space left on device; the previous outputs"):
         write_set(old_run, {"a.json": "new a", "b.png": b"new b"})
     with pytest.raises(BipedError, match="No space left on device; the previous file is unchanged"):
@@ -221,14 +219,7 @@ def test_walk_over_an_older_run_disk_full_and_a_blocked_path(tmp_path, weights, 
     assert ok.exit_code == 0, ok.output
     (out / ".summary.json.x1y2z3.tmp").write_text("debris of an older killed run")
     before = entries(out)
-    real = os.write
-
-    def full(fd, data):
-        if fd > 2:
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-        return real(fd, data)
-
-    monkeypatch.setattr(os, "write", full)
+    disk_full(monkeypatch)
     res = runner.invoke(app, ["walk", "--weights", str(weights), "--duration", "2", "--out", str(out)])
     monkeypatch.undo()
     assert res.exit_code == 2 and "No space left on device" in res.output and "Traceback" not in res.output

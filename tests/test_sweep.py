@@ -13,6 +13,8 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+from conftest import disk_full
+
 from bipedcli.cli import app
 from bipedcli.config import load_config
 from bipedcli.errors import BipedError
@@ -282,19 +284,10 @@ def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
 
 def test_a_full_disk_at_the_end_keeps_the_finished_sweep(tmp_path, monkeypatch):
     """ENOSPC while the final files are written: one line, exit 2, the previous files and the store intact."""
-    import errno
-
     out = tmp_path / "s"
     sweep(out)
     before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
-    real = os.write
-
-    def full(fd, data):
-        if fd > 2:
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
-        return real(fd, data)
-
-    monkeypatch.setattr(os, "write", full)
+    disk_full(monkeypatch)
     res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--workers", "2", "--out", str(out)])
     monkeypatch.undo()
     assert res.exit_code == 2 and "No space left on device" in res.output and "Traceback" not in res.output
