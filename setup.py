@@ -11,7 +11,7 @@ from setuptools.command.build_py import build_py
 from setuptools.command.sdist import sdist
 
 HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("_bipedcli_build_info", HERE / "bipedcli" / "build_info.py")
+_spec = importlib.util.spec_from_file_location("_bipedcli_build_info", HERE / "bipedcli" / "infra" / "build_info.py")
 _rule = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(_rule)  # the package's own rule, loaded without importing the package
 checkout_commit = _rule.checkout_commit

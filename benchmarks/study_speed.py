@@ -22,7 +22,8 @@ from pathlib import Path
 
 
 def study_time(workers: int, phase_step: float) -> float:
-    from bipedcli.study import StudyRunner, study_from_options
+    from bipedcli.runs.study import StudyRunner
+    from bipedcli.runs.study_design import study_from_options
 
     sets = ["robot.boom_pitch_stiffness=9,11", "cpg.adaptation_gain=0.5,0.8", f"sweep.phase_step_rad={phase_step}",
             "sim.duration_s=20", "sweep.warmup_s=20"]
@@ -34,9 +35,9 @@ def study_time(workers: int, phase_step: float) -> float:
 
 
 def full_sweep(workers: int) -> dict:
-    from bipedcli.config import load_config
-    from bipedcli.stages import weights_and_inputs
-    from bipedcli.sweep import Store, run_sweep
+    from bipedcli.experiments.sweep import Store, run_sweep
+    from bipedcli.runs.stages import weights_and_inputs
+    from bipedcli.settings.config import load_config
 
     out = {}
     stores = {}

@@ -28,12 +28,12 @@ ROOT = Path(__file__).resolve().parent.parent
 
 SIDE = textwrap.dedent("""
     import hashlib, json, sys, tempfile, time
-    from bipedcli.config import load_config
-    from bipedcli.demonstration import load_demonstration
-    from bipedcli.learn import learn
-    from bipedcli.paths import DEFAULT_DEMO
-    import bipedcli.simulation as simulation
-    from bipedcli.sweep import run_sweep
+    from bipedcli.settings.config import load_config
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+    from bipedcli.infra.paths import DEFAULT_DEMO
+    import bipedcli.sim.loop as simulation
+    from bipedcli.experiments.sweep import run_sweep
     sets, workers = json.loads(sys.argv[1]), int(sys.argv[2])
     cfg = load_config(None, sets)
     weights = learn(cfg, load_demonstration(DEFAULT_DEMO, cfg.demo)).weights
@@ -49,7 +49,7 @@ SIDE = textwrap.dedent("""
 BUILD = textwrap.dedent("""
     from setuptools import Extension, setup
     setup(name="baseline", script_args=["build_ext", "--inplace", "-q"],
-          ext_modules=[Extension("bipedcli._cpgloop", ["bipedcli/_cpgloop.c"], extra_compile_args=["-O2", "-ffp-contract=off"])])
+          ext_modules=[Extension("bipedcli.sim._cpgloop", ["bipedcli/_cpgloop.c"], extra_compile_args=["-O2", "-ffp-contract=off"])])
 """)
 
 

@@ -26,12 +26,12 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-import bipedcli.simulation as simulation
-from bipedcli.config import load_config
-from bipedcli.demonstration import load_demonstration
-from bipedcli.learn import learn
-from bipedcli.paths import DEFAULT_DEMO
-from bipedcli.simulation import WalkSimulation
+import bipedcli.sim.loop as simulation
+from bipedcli.infra.paths import DEFAULT_DEMO
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.settings.config import load_config
+from bipedcli.sim.loop import WalkSimulation
 
 FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 

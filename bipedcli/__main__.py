@@ -1,3 +1,3 @@
-from .cli import main
+from bipedcli.cli.app import main
 
 main()

@@ -1,4 +1,4 @@
-"""`biped analyze` (bipedcli.analyze): the stride map, Floquet multipliers, PRC, GSN, the report's section."""
+"""`biped analyze` (bipedcli.experiments.analyze): the stride map, Floquet multipliers, PRC, GSN, the report's section."""
 
 import json
 import math
@@ -8,20 +8,36 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from bipedcli.analyze import (CONDITIONS, PRC_COLUMNS, AnalyzeConfig, Condition, Runner, Walker, analyze_config,
-                              asymptote, converged_gaits, coordinates, left_out, parse_analyze_sets, push_force,
-                              response, stability_section)
-from bipedcli.cli import app
-from bipedcli.config import load_config
-from bipedcli.errors import BipedError
+from bipedcli.cli.app import app
+from bipedcli.experiments.stability.forks import Runner
+from bipedcli.experiments.stability.gaits import converged_gaits
+from bipedcli.experiments.stability.options import (
+    CONDITIONS,
+    AnalyzeConfig,
+    Condition,
+    analyze_config,
+    coordinates,
+    left_out,
+    parse_analyze_sets,
+)
+from bipedcli.experiments.stability.prc import (
+    PRC_COLUMNS,
+    asymptote,
+    push_force,
+    response,
+)
+from bipedcli.experiments.stability.walker import Walker
+from bipedcli.infra.errors import BipedError
+from bipedcli.report.stability import stability_html
+from bipedcli.settings.config import load_config
 
 runner = CliRunner()
 
 
 @pytest.fixture(scope="module")
 def setup():
-    from bipedcli.analyze import Payload
-    from bipedcli.stages import weights_and_inputs
+    from bipedcli.experiments.stability.forks import Payload
+    from bipedcli.runs.stages import weights_and_inputs
 
     cfg = load_config()
     w, _ = weights_and_inputs(None, cfg)
@@ -128,7 +144,7 @@ def test_floquet_command_on_the_defaults(tmp_path):
     assert r["conditions"]["phase_reset"]["eigenvectors"][0]["dominant"][0]["name"] == "omega_ref"
     assert r["unaligned_touchdowns"] == 0
     assert (out / "floquet.png").read_bytes()[:4] == b"\x89PNG" and (out / "config.yaml").is_file()
-    html, figs = stability_section(tmp_path)
+    html, figs = stability_html(tmp_path)
     assert "Floquet multipliers" in html and 'src="stability_floquet.png"' in html and "stability_floquet.png" in figs
     assert "missing" in html and "prc.json" in html
 
@@ -154,7 +170,7 @@ def test_prc_and_gsn_commands_on_a_coarse_grid(tmp_path):
     res = runner.invoke(app, ["analyze", "gsn", *opts, "--force", "0.3", "--prc", str(tmp_path / "prc"),
                               "--out", str(tmp_path / "gsn2")])
     assert res.exit_code == 2 and "another config" in res.output
-    html, figs = stability_section(tmp_path)
+    html, figs = stability_html(tmp_path)
     assert "Phase response curve" in html and "Gait sensitivity norm" in html and "stability_prc.png" in figs
 
 

@@ -5,10 +5,18 @@ from pathlib import Path
 
 import pytest
 
-from bipedcli import assumptions, paper
-from bipedcli.assumptions import leaves, marked, markdown_table, rows, show, summary, values
-from bipedcli.config import Config, load_config
-from bipedcli.walk import assumptions as walk_assumptions
+from bipedcli.experiments.walk import assumptions as walk_assumptions
+from bipedcli.settings import assumptions, paper
+from bipedcli.settings.assumptions import (
+    leaves,
+    markdown_table,
+    marked,
+    rows,
+    show,
+    summary,
+    values,
+)
+from bipedcli.settings.config import Config, load_config
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 #: every leaf of these sections is marked as the paper's or ours
@@ -84,11 +92,11 @@ def test_show(value, text):
 
 
 def test_the_readme_holds_the_current_table():
-    """Regenerate with `python -m bipedcli.assumptions` and paste it between the markers."""
+    """Regenerate with `python -m bipedcli.settings.assumptions` and paste it between the markers."""
     text = README.read_text()
     m = re.search(r"<!-- assumptions:start -->\n(.*?)<!-- assumptions:end -->", text, re.S)
     assert m, "README.md lacks the <!-- assumptions:start --> ... <!-- assumptions:end --> markers"
-    assert m.group(1) == markdown_table(), "README's assumptions table is stale: python -m bipedcli.assumptions"
+    assert m.group(1) == markdown_table(), "README's assumptions table is stale: python -m bipedcli.settings.assumptions"
     table = markdown_table().splitlines()
     assert len(table) == 2 + len(marked("assumption")) and "`robot.boom_pitch_stiffness` | `10` |" in table[2 + [
         m.key for m in marked("assumption")].index("robot.boom_pitch_stiffness")]

@@ -11,11 +11,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
-from bipedcli.config import Config, DemoConfig
-from bipedcli.demonstration import detect_format, load_demonstration
-from bipedcli.errors import BipedError
-from bipedcli.learn import learn
+from bipedcli.cli.app import app
+from bipedcli.infra.errors import BipedError
+from bipedcli.inputs.demonstration import detect_format, load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.settings.config import Config, DemoConfig
 
 runner = CliRunner()
 MARKERS = ["RSHO", "RGTRO", "RLEK", "RLM", "RHEE", "RMT5"]

@@ -7,10 +7,10 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from bipedcli.calibrate import load_calibration, needed_series
-from bipedcli.cli import app
-from bipedcli.config import load_config
-from bipedcli.errors import BipedError
+from bipedcli.cli.app import app
+from bipedcli.infra.errors import BipedError
+from bipedcli.runs.calibrate import load_calibration, needed_series
+from bipedcli.settings.config import load_config
 
 pytestmark = pytest.mark.slow  # end-to-end studies/reproduce runs: the full suite, not the fast tier
 

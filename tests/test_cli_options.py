@@ -13,10 +13,10 @@ import pytest
 from conftest import BUNDLED_DEMO
 from typer.testing import CliRunner
 
-from bipedcli import cli
-from bipedcli.cli import app
-from bipedcli.config import MAX_MESSAGE, load_config, parse_override
-from bipedcli.errors import BipedError
+from bipedcli.cli import common as cli
+from bipedcli.cli.app import app
+from bipedcli.infra.errors import BipedError
+from bipedcli.settings.config import MAX_MESSAGE, load_config, parse_override
 
 runner = CliRunner()
 
@@ -135,7 +135,7 @@ def test_an_http_server_is_not_a_scheduler(monkeypatch):
     t0 = time.perf_counter()
     try:
         with pytest.raises(BipedError, match="cannot reach a Dask scheduler"):
-            cli._dask_client(f"tcp://127.0.0.1:{server.server_address[1]}")
+            cli.dask_client(f"tcp://127.0.0.1:{server.server_address[1]}")
     finally:
         server.shutdown()
     assert time.perf_counter() - t0 < 15
@@ -151,7 +151,7 @@ def test_a_scheduler_without_workers_is_an_error(monkeypatch):
     monkeypatch.setattr(cli, "CONNECT_TIMEOUT_S", 20.0)
     try:
         with pytest.raises(BipedError, match="has no workers"):
-            cli._dask_client(f"tcp://127.0.0.1:{port}")
+            cli.dask_client(f"tcp://127.0.0.1:{port}")
     finally:
         sched.terminate()
         sched.wait(10)

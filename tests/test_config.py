@@ -6,8 +6,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bipedcli.config import MAX_MESSAGE, Config, config_to_yaml, load_config, parse_override, safe_yaml
-from bipedcli.errors import BipedError
+from bipedcli.infra.errors import BipedError
+from bipedcli.settings.config import (
+    MAX_MESSAGE,
+    Config,
+    config_to_yaml,
+    load_config,
+    parse_override,
+    safe_yaml,
+)
 
 FLOAT_KEYS = ["cpg.coupling_gain", "pd.kp_hip", "robot.foot_friction", "sweep.force_max_n", "sim.duration_s",
               "cpg.knee_offset_rad", "demo.max_gap_s", "period.max_period_s", "sweep.phase_step_rad"]

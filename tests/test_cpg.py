@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from bipedcli.oscillators import C, integrate, phase_velocity, wrap
-from bipedcli.phase_reset import (
+from bipedcli.core.oscillators import C, integrate, phase_velocity, wrap
+from bipedcli.core.phase_reset import (
     adapt_frequency,
     adaptation_gain,
     entrained_frequency,
@@ -105,10 +105,10 @@ def test_dmps_converge_to_their_steady_state():
     it they stay on it."""
     from conftest import BUNDLED_DEMO
 
-    from bipedcli.config import load_config
-    from bipedcli.controller import JOINT_KIND, CPGController
-    from bipedcli.demonstration import load_demonstration
-    from bipedcli.learn import learn
+    from bipedcli.core.controller import JOINT_KIND, CPGController
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+    from bipedcli.settings.config import load_config
 
     cfg = load_config()
     w = learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights

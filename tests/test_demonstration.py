@@ -9,11 +9,11 @@ from conftest import BUNDLED_DEMO, gait_signals, planar_walker, write_csv
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bipedcli.config import Config, DemoConfig, PeriodConfig
-from bipedcli.demonstration import load_demonstration, min_rate_hz
-from bipedcli.errors import BipedError
-from bipedcli.learn import learn
-from bipedcli.period import estimate_period
+from bipedcli.core.period import estimate_period
+from bipedcli.infra.errors import BipedError
+from bipedcli.inputs.demonstration import load_demonstration, min_rate_hz
+from bipedcli.inputs.learn import learn
+from bipedcli.settings.config import Config, DemoConfig, PeriodConfig
 
 SMALL = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 

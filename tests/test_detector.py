@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from bipedcli.config import HeelStrikeConfig
-from bipedcli.simulation import Detector
+from bipedcli.settings.config import HeelStrikeConfig
+from bipedcli.sim.loop import Detector
 
 CFG = HeelStrikeConfig(on_threshold_n=1.0, off_threshold_n=0.2, min_air_s=0.05, refractory_s=0.12, must_lead=True)
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from bipedcli.dmp import (
+from bipedcli.core.dmp import (
     TWO_PI,
     FourierCycle,
     RhythmicDMP,
@@ -64,7 +64,7 @@ def test_forcing_target_equals_integrated_z_demo_of_eq8():
 
 def _learned_dmp(y_m=0.3):
     """A DMP whose forcing term is fitted to a known cycle (through the batch LWR)."""
-    from bipedcli.lwr import fit_batch
+    from bipedcli.core.lwr import fit_batch
 
     phi = np.linspace(0, TWO_PI, 500, endpoint=False)
     cyc = FourierCycle.fit(phi, y_m + 0.25 * np.cos(phi) + 0.08 * np.sin(2 * phi), 3)
@@ -107,7 +107,7 @@ def test_fourier_cycle_derivatives(deriv):
 
 def test_steady_state_tables_match_integrated_limit_cycle():
     """The FFT limit cycle of eq 4-5 equals the output of integrating the DMP for many cycles."""
-    from bipedcli.dmp import steady_state_tables
+    from bipedcli.core.dmp import steady_state_tables
 
     dmp, _ = _learned_dmp(y_m=0.0)
     n = 512

@@ -5,8 +5,8 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
-from bipedcli.paper import EXPERIMENT_STEP_PERIOD_S
+from bipedcli.cli.app import app
+from bipedcli.settings.paper import EXPERIMENT_STEP_PERIOD_S
 
 runner = CliRunner()
 
@@ -29,8 +29,8 @@ def test_reproduce_with_the_hardware_settings(tmp_path):
 
 
 def test_experiment_yaml_holds_the_papers_hardware_settings():
-    from bipedcli import paper
-    from bipedcli.config import load_config
+    from bipedcli.settings import paper
+    from bipedcli.settings.config import load_config
 
     c = load_config("experiment.yaml").cpg
     assert (c.omega0_rad_s, c.anneal, c.anneal_k0, c.reset_offset_rad) == (
@@ -40,9 +40,9 @@ def test_experiment_yaml_holds_the_papers_hardware_settings():
 def test_hardware_settings_walk_60_s_from_ten_seeds_at_about_the_papers_period():
     """Issue 13's acceptance: experiment.yaml, seeds 1..10, 60 s each: none falls, every stepping period (the mean
     of the last 20 steps) within 0.35-0.40 s (the paper: about 0.37 s), with omega still far below pi/T."""
-    from bipedcli.config import load_config
-    from bipedcli.stages import weights_and_inputs
-    from bipedcli.walk import run_walk
+    from bipedcli.experiments.walk import run_walk
+    from bipedcli.runs.stages import weights_and_inputs
+    from bipedcli.settings.config import load_config
 
     weights, _ = weights_and_inputs(None, load_config("experiment.yaml"))
     for seed in range(1, 11):

@@ -1,16 +1,16 @@
-"""The hand-designed first step (bipedcli/first_step.py): the script itself, its standing posture,
+"""The hand-designed first step (bipedcli/core/first_step.py): the script itself, its standing posture,
 and that it starts walking from every perturbed initial posture (issue 9, item 12)."""
 
 import numpy as np
 import pytest
 from conftest import BUNDLED_DEMO
 
-from bipedcli.config import load_config
-from bipedcli.demonstration import load_demonstration
-from bipedcli.first_step import FirstStep, double_support_rear_knee
-from bipedcli.learn import learn
-from bipedcli.robot import Biped, build_model
-from bipedcli.simulation import WalkSimulation
+from bipedcli.core.first_step import FirstStep, double_support_rear_knee
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.robot.model import Biped, build_model
+from bipedcli.settings.config import load_config
+from bipedcli.sim.loop import WalkSimulation
 
 HANDOVER = [-0.0033, 0.3763, 0.3014, 0.2591]  # about the CPG's posture at phi_ref = pi + alpha
 

@@ -1,4 +1,4 @@
-"""The Floquet core (bipedcli.floquet) on systems whose multipliers are known."""
+"""The Floquet core (bipedcli.experiments.stability.numerics) on systems whose multipliers are known."""
 
 import math
 
@@ -6,8 +6,16 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from bipedcli.floquet import (dominant, eig_sorted, fixed_point, floquet, jacobian, predict, relative_error,
-                              steps)
+from bipedcli.experiments.stability.numerics import (
+    dominant,
+    eig_sorted,
+    fixed_point,
+    floquet,
+    jacobian,
+    predict,
+    relative_error,
+    steps,
+)
 
 E = math.exp(-4 * math.pi)  # the Hopf normal form's radial multiplier over one turn
 

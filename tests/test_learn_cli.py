@@ -8,7 +8,7 @@ import yaml
 from conftest import BUNDLED_DEMO, gait_signals, shared, write_csv
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
+from bipedcli.cli.app import app
 
 runner = CliRunner()
 OUTPUTS = ("weights.json", "summary.json", "config.yaml", "learn.png")
@@ -49,7 +49,7 @@ def test_same_config_same_numbers(tmp_path):
 
 def test_weights_regenerate_the_demo_cycle(tmp_path):
     """The weight file alone regenerates the trajectory (DMP module, eq 1-7)."""
-    from bipedcli.weights import load_weights
+    from bipedcli.core.weights import load_weights
 
     out = tmp_path / "w"
     assert run("learn", "--out", out).exit_code == 0
@@ -87,9 +87,9 @@ def test_mot_with_configured_columns(tmp_path):
 
 def test_opensim_recordings_period():
     """The OpenSim subject01 trial: stride time 1.23 s from the heel marker (shared data README)."""
-    from bipedcli.config import Config
-    from bipedcli.demonstration import load_demonstration
-    from bipedcli.learn import learn
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+    from bipedcli.settings.config import Config
 
     cfg = Config()
     for name in ("opensim-subject01/subject01_walk1_15s_angles.csv", "opensim-subject01/subject01_walk1_ik.mot"):
@@ -99,7 +99,7 @@ def test_opensim_recordings_period():
 
 
 def test_shared_moore_file_equals_bundled():
-    from bipedcli.demonstration import file_sha256
+    from bipedcli.inputs.demonstration import file_sha256
 
     assert file_sha256(shared("moore2015-subject7/rawdata.txt")) == file_sha256(BUNDLED_DEMO)
 
@@ -207,7 +207,7 @@ def test_failed_run_keeps_previous_outputs(tmp_path, synthetic_csv):
 
 @pytest.mark.parametrize("content,message", [
     ("{not json", "corrupt"),
-    ('{"format": "bipedcli.weights", "version": 99}', "version 99"),
+    ('{"format": "bipedcli.core.weights", "version": 99}', "version 99"),
     ('{"format": "something.else", "version": 1}', "not a bipedcli weight file"),
 ])
 def test_bad_weight_file(tmp_path, content, message):
@@ -241,8 +241,8 @@ def test_console_script_exit_code_and_stderr(tmp_path):
 
 
 def test_bundled_default_config_is_the_models_defaults():
-    from bipedcli.config import Config, load_config
-    from bipedcli.paths import DEFAULT_CONFIG
+    from bipedcli.infra.paths import DEFAULT_CONFIG
+    from bipedcli.settings.config import Config, load_config
 
     assert load_config(DEFAULT_CONFIG) == Config()
 
@@ -251,9 +251,9 @@ def test_kinematic_heel_strikes_agree_with_the_force_plate():
     """On the bundled recording (both kinds of events) the delayed kinematic rules land within 15 ms."""
     import numpy as np
 
-    from bipedcli.config import Config
-    from bipedcli.demonstration import load_demonstration
-    from bipedcli.events import heel_strikes
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.events import heel_strikes
+    from bipedcli.settings.config import Config
 
     cfg = Config()
     demo = load_demonstration(BUNDLED_DEMO, cfg.demo)

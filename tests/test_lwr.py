@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from bipedcli.dmp import basis, forcing, kernel_centres, kernel_widths
-from bipedcli.lwr import IncrementalLWR, fit_batch, fit_incremental
+from bipedcli.core.dmp import basis, forcing, kernel_centres, kernel_widths
+from bipedcli.core.lwr import IncrementalLWR, fit_batch, fit_incremental
 
 
 def _data(n=300):
@@ -62,9 +62,9 @@ def test_forgetting_factor_tracks_a_changed_target():
 def test_learned_primitive_fits_bundled_demo(method):
     from conftest import BUNDLED_DEMO
 
-    from bipedcli.config import Config
-    from bipedcli.demonstration import load_demonstration
-    from bipedcli.learn import learn
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+    from bipedcli.settings.config import Config
 
     cfg = Config()
     cfg.dmp.n_kernels = 25

@@ -11,14 +11,21 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import disk_full
 from typer.testing import CliRunner
 
-from conftest import disk_full
-
-from bipedcli import outputs
-from bipedcli.cli import app
-from bipedcli.errors import BipedError
-from bipedcli.outputs import Terminated, check_out, clean_stale, folder_lock, lock_path, write_atomic, write_set
+from bipedcli.cli.app import app
+from bipedcli.infra import outputs
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.outputs import (
+    Terminated,
+    check_out,
+    clean_stale,
+    folder_lock,
+    lock_path,
+    write_atomic,
+    write_set,
+)
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parent.parent
@@ -134,7 +141,7 @@ def test_a_kill_in_the_write_phase_leaves_the_old_run_and_the_debris_is_removed(
     before = entries(old_run)
     proc = python(f"""
         import os, signal
-        from bipedcli import outputs
+        from bipedcli.infra import outputs
         n = [0]
         real = outputs._write_file
         def write(path, raw):
@@ -196,12 +203,12 @@ def test_check_out_refuses_what_cannot_hold_outputs(tmp_path, monkeypatch):
 
 def test_walk_onto_an_existing_file_refuses_before_simulating(tmp_path, weights, monkeypatch):
     """Issue 10: `biped walk --duration 600 --out FILE` says no at once."""
-    import bipedcli.walk
+    import bipedcli.experiments.walk
 
     def no(*a, **k):
         raise AssertionError("simulated before refusing")
 
-    monkeypatch.setattr(bipedcli.walk, "run_walk", no)
+    monkeypatch.setattr(bipedcli.experiments.walk, "run_walk", no)
     f = tmp_path / "file"
     f.write_text("x")
     t0 = time.perf_counter()
@@ -252,14 +259,14 @@ def test_walk_killed_while_writing_over_an_older_run(tmp_path, weights):
     before = entries(out)
     proc = python(f"""
         import os, signal
-        from bipedcli import outputs
+        from bipedcli.infra import outputs
         real = outputs._write_file
         def write(path, raw):
             if path.name == "timeseries.parquet":
                 os.kill(os.getpid(), signal.SIGKILL)
             real(path, raw)
         outputs._write_file = write
-        from bipedcli.cli import app
+        from bipedcli.cli.app import app
         app(["walk", "--weights", {str(weights)!r}, "--duration", "2", "--out", {str(out)!r}])
     """, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     assert proc.wait(120) == -signal.SIGKILL
@@ -273,7 +280,7 @@ def test_walk_killed_while_writing_over_an_older_run(tmp_path, weights):
 # --------------------------------------------------------------------------- locks
 HOLD = """
     import sys, time
-    from bipedcli.outputs import folder_lock
+    from bipedcli.infra.outputs import folder_lock
     with folder_lock({out!r}, {fp!r}):
         print("held", flush=True)
         time.sleep({hold})
@@ -326,7 +333,7 @@ def test_a_lock_kept_by_a_leftover_child_of_a_dead_holder_is_taken_over(tmp_path
     out = tmp_path / "out"
     proc = python(f"""
         import os, sys, time
-        from bipedcli.outputs import folder_lock
+        from bipedcli.infra.outputs import folder_lock
         with folder_lock({str(out)!r}, "aaaa"):
             child = os.fork()
             if child == 0:

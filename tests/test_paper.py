@@ -1,15 +1,17 @@
-"""The paper's numbers live in bipedcli/paper.py only: the report, the plots and the tests read them there."""
+"""The paper's numbers live in bipedcli/settings/paper.py only: the report, the plots and the tests read them there."""
 
-import io
 import re
 import tokenize
 from pathlib import Path
 
-from bipedcli import paper, plots, report
+from bipedcli.graphics import plots
+from bipedcli.report import paper_sections
+from bipedcli.settings import paper
 
-PKG = Path(paper.__file__).parent
-#: modules that compare with the paper: they must take its numbers from bipedcli.paper
-READERS = ("report.py", "plots.py", "assumptions.py")
+PKG = Path(paper.__file__).parents[1]
+#: modules that compare with the paper: they must take its numbers from bipedcli.settings.paper
+READERS = tuple(sorted(str(p.relative_to(PKG)) for p in (PKG / "report").glob("*.py"))) + (
+    "graphics/plots.py", "settings/assumptions.py")
 
 
 def distinctive_numbers() -> set[str]:
@@ -59,6 +61,6 @@ def test_the_push_numbers_cover_the_sweep_series():
 def test_every_section_5_number_has_a_row_in_the_report():
     rows = {n.key for n in paper.SECTION_5_RESULTS}
     assert len(rows) == len(paper.SECTION_5_RESULTS) == 9
-    assert {n for n, _, _ in report.RESET_PUSHES} | {paper.FWD_NO_RESET_AT_1_1_N} == set(
+    assert {n for n, _, _ in paper_sections.RESET_PUSHES} | {paper.FWD_NO_RESET_AT_1_1_N} == set(
         x for numbers in paper.PUSH_NUMBERS.values() for x in numbers)
     assert all(n.unit and n.where and n.what for n in paper.SECTION_5_RESULTS)

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from conftest import gait_signals
 
-from bipedcli.config import PeriodConfig
-from bipedcli.errors import BipedError
-from bipedcli.period import estimate_period
+from bipedcli.core.period import estimate_period
+from bipedcli.infra.errors import BipedError
+from bipedcli.settings.config import PeriodConfig
 
 
 @pytest.mark.parametrize("period,cycles,noise,drift,rate,seed", [

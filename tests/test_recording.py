@@ -10,14 +10,21 @@ import pytest
 from conftest import BUNDLED_DEMO
 from rerun.chunk import RrdReader
 
-from bipedcli import walk
-from bipedcli.config import load_config
-from bipedcli.demonstration import load_demonstration
-from bipedcli.learn import learn
-from bipedcli.recording import JOINTS, LINKS, SIGNALS, write_rrd
-from bipedcli.robot import skeleton
-from bipedcli.simulation import LOG_COLUMNS
-from bipedcli.walk import STEPS_FIELDS, TIMESERIES_FIELDS, artefacts, qpos_rows, read_units, run_walk
+from bipedcli.experiments import walk
+from bipedcli.experiments.walk import (
+    STEPS_FIELDS,
+    TIMESERIES_FIELDS,
+    artefacts,
+    qpos_rows,
+    read_units,
+    run_walk,
+)
+from bipedcli.graphics.recording import JOINTS, LINKS, SIGNALS, write_rrd
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.robot.model import skeleton
+from bipedcli.settings.config import load_config
+from bipedcli.sim.loop import LOG_COLUMNS
 
 
 @pytest.fixture(scope="module")
@@ -162,16 +169,16 @@ def _docstring_units(doc: str) -> dict[str, str]:
 
 
 def test_the_units_table_in_the_docstring_matches_the_metadata():
-    units = _docstring_units(walk.parquet_bytes.__doc__)
+    units = _docstring_units(walk.parquet_with_units.__doc__)
     for fields in (TIMESERIES_FIELDS, STEPS_FIELDS):
         for col, (unit, _) in fields.items():
             assert units.get(col) == unit, col
 
 
-def test_parquet_bytes_refuses_a_column_without_a_unit():
+def test_parquet_with_units_refuses_a_column_without_a_unit():
     with pytest.raises(ValueError, match="no unit"):
-        walk.parquet_bytes(pd.DataFrame({"time_s": [0.0], "mystery": [1.0]}), TIMESERIES_FIELDS)
-    data = walk.parquet_bytes(pd.DataFrame({"time_s": [0.0, 0.1]}), TIMESERIES_FIELDS)
+        walk.parquet_with_units(pd.DataFrame({"time_s": [0.0], "mystery": [1.0]}), TIMESERIES_FIELDS)
+    data = walk.parquet_with_units(pd.DataFrame({"time_s": [0.0, 0.1]}), TIMESERIES_FIELDS)
     assert read_units(io.BytesIO(data)) == {"time_s": "s"}
 
 

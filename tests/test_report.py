@@ -7,8 +7,10 @@ import shutil
 import pytest
 from typer.testing import CliRunner
 
-from bipedcli import paper, report
-from bipedcli.cli import app
+from bipedcli.cli.app import app
+from bipedcli.report import data as rdata
+from bipedcli.report import report
+from bipedcli.settings import paper
 
 runner = CliRunner()
 TINY_SWEEP = ["--set", "sweep.phase_step_rad=3.0", "--set", "sweep.warmup_s=8", "--set", "sweep.judge_s=1.5",
@@ -161,30 +163,30 @@ def test_only_damaged_inputs_is_one_line_with_the_reasons(results, tmp_path):
 def test_an_extra_section_is_one_function(results, monkeypatch):
     """The hook for later sections: a function returning a Section, placed by its position in SECTIONS."""
     def extra(data):
-        rows = [report.PaperRow.vs("stepping period on the real robot (s)", paper.EXPERIMENT_STEP_PERIOD_S.value,
+        rows = [rdata.PaperRow.vs("stepping period on the real robot (s)", paper.EXPERIMENT_STEP_PERIOD_S.value,
                                    None, "no experiment here")]
-        return report.Section("Terrain (Section 6)", "<p>terrain</p>", paper_rows=rows,
-                              tables=[report.Table("terrain", [report.WalkRow("t", 0.5, False, 1.0, 3, 0.4, 8.0, 0.3)])],
-                              figures=[report.Figure("fig5.png", "terrain figure", lambda: b"\x89PNG\r\n\x1a\n")])
+        return rdata.Section("Terrain (Section 6)", "<p>terrain</p>", paper_rows=rows,
+                              tables=[rdata.Table("terrain", [rdata.WalkRow("t", 0.5, False, 1.0, 3, 0.4, 8.0, 0.3)])],
+                              figures=[rdata.Figure("fig5.png", "terrain figure", lambda: b"\x89PNG\r\n\x1a\n")])
 
     def placed(data):  # its text places its figure itself
-        return report.Section("Stability", '<p>see <img src="fig4.png"></p>',
-                              figures=[report.Figure("fig4.png", "x", lambda: b"\x89PNG-stability")])
+        return rdata.Section("Stability", '<p>see <img src="fig4.png"></p>',
+                              figures=[rdata.Figure("fig4.png", "x", lambda: b"\x89PNG-stability")])
 
     monkeypatch.setattr(report, "SECTIONS", report.SECTIONS[:3] + [extra, placed, lambda data: None]
                         + report.SECTIONS[3:])
-    data = report.collect(report.discover(results))
+    data = report.collect(rdata.discover(results))
     figs = report.figures(data)
     doc = report.render(data, figs)
     assert doc.index(">3. Push test<") < doc.index(">Terrain (Section 6)<") < doc.index(">Assumptions where")
     assert '<table id="terrain">' in doc and "<td>stepping period on the real robot (s)</td>" in doc
     assert data.to_json()["tables"]["terrain"][0]["run"] == "t"
     assert data.to_json()["paper_vs_ours"][-1]["quantity"] == "stepping period on the real robot (s)"
-    assert set(figs) <= set(report.REPORT_FILES)
+    assert set(figs) <= set(rdata.REPORT_FILES)
     stability = doc[doc.index(">Stability<"):doc.index(">Assumptions where")]
     assert stability.count("<img") == 1 and '<p>see <img src="data:image/png;base64,' in stability
     assert len(data.sections) == 7  # the None section is left out
-    bad = report.Section("x", figures=[report.Figure("unlisted.png", "x", lambda: b"")])
+    bad = rdata.Section("x", figures=[rdata.Figure("unlisted.png", "x", lambda: b"")])
     monkeypatch.setattr(report, "SECTIONS", [lambda data: bad])
     with pytest.raises(ValueError, match="unlisted.png is not in REPORT_FILES"):
-        report.figures(report.collect(report.discover(results)))
+        report.figures(report.collect(rdata.discover(results)))

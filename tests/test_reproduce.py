@@ -6,11 +6,13 @@ import shutil
 import pytest
 from typer.testing import CliRunner
 
-from bipedcli.analyze import FLOQUET_FILES, GSN_FILES, PRC_FILES
-from bipedcli.cli import app
-from bipedcli.errors import BipedError
-from bipedcli.outputs import sha256_file
-from bipedcli.stages import LEARN_FILES, SWEEP_FILES, WALK_FILES, is_current
+from bipedcli.cli.app import app
+from bipedcli.experiments.stability.floquet import FLOQUET_FILES
+from bipedcli.experiments.stability.prc import GSN_FILES, PRC_FILES
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.outputs import sha256_file
+from bipedcli.runs.records import is_current
+from bipedcli.runs.stages import LEARN_FILES, SWEEP_FILES, WALK_FILES
 
 pytestmark = pytest.mark.slow  # end-to-end studies/reproduce runs: the full suite, not the fast tier
 
@@ -86,8 +88,8 @@ def test_reproduce_refuses_a_file_as_out_before_computing(tmp_path):
     f.write_text("x")
     res = runner.invoke(app, ["reproduce", *FAST, "--out", str(f)])
     assert res.exit_code == 2 and "exists and is not a folder" in res.output and "computed" not in res.output
-    from bipedcli.stages import reproduce as run
-    from bipedcli.config import load_config
+    from bipedcli.runs.stages import reproduce as run
+    from bipedcli.settings.config import load_config
 
     with pytest.raises(BipedError, match=r"cannot create output folder .*f/x: .*f is not a folder"):
         run(load_config(), f / "x", 1)  # f/x: its parent is a file

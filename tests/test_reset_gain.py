@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from conftest import BUNDLED_DEMO
 
-from bipedcli.config import load_config
-from bipedcli.controller import CPGController
-from bipedcli.demonstration import load_demonstration
-from bipedcli.learn import learn
-from bipedcli.phase_reset import reset_phase
-from bipedcli.simulation import WalkSimulation
+from bipedcli.core.controller import CPGController
+from bipedcli.core.phase_reset import reset_phase
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.settings.config import load_config
+from bipedcli.sim.loop import WalkSimulation
 
 
 @pytest.fixture(scope="module")

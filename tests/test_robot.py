@@ -9,14 +9,14 @@ import pytest
 from conftest import BUNDLED_DEMO
 from typer.testing import CliRunner
 
-import bipedcli.simulation as simulation
-from bipedcli.cli import app
-from bipedcli.config import RobotConfig, load_config
-from bipedcli.demonstration import load_demonstration
-from bipedcli.errors import BipedError
-from bipedcli.learn import learn
-from bipedcli.robot import DEFAULT_MODEL, Biped, build_model
-from bipedcli.simulation import WalkSimulation
+import bipedcli.sim.loop as simulation
+from bipedcli.cli.app import app
+from bipedcli.infra.errors import BipedError
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.robot.model import DEFAULT_MODEL, Biped, build_model
+from bipedcli.settings.config import RobotConfig, load_config
+from bipedcli.sim.loop import WalkSimulation
 
 runner = CliRunner()
 
@@ -133,7 +133,7 @@ def test_non_finite_cpg_phase_diverges(weights, path):
 def test_diverged_walk_never_reports_success(tmp_path, weights):
     """The walk stage's summary of a run that blew up says fell/diverged, with finite numbers; the
     CLI refuses such a gain outright."""
-    from bipedcli.stages import walk_stage
+    from bipedcli.runs.stages import walk_stage
 
     out = tmp_path / "w"
     walk_stage(_huge_gain_config(), weights, {}, out)

@@ -5,8 +5,8 @@ import math
 import pandas as pd
 import pytest
 
-from bipedcli import score as sc
-from bipedcli.paper import SCORE_NUMBERS
+from bipedcli.experiments import score as sc
+from bipedcli.settings.paper import SCORE_NUMBERS
 
 
 def paper_numbers():

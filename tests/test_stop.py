@@ -7,11 +7,17 @@ import pytest
 from conftest import BUNDLED_DEMO
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
-from bipedcli.config import load_config
-from bipedcli.demonstration import load_demonstration
-from bipedcli.learn import learn
-from bipedcli.simulation import LOG_COLUMNS, REST_SPEED_M_S, WalkSimulation, torso_speed, walk_duration
+from bipedcli.cli.app import app
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.settings.config import load_config
+from bipedcli.sim.loop import (
+    LOG_COLUMNS,
+    REST_SPEED_M_S,
+    WalkSimulation,
+    torso_speed,
+    walk_duration,
+)
 
 runner = CliRunner()
 
@@ -54,7 +60,7 @@ def test_ten_seeds_come_to_rest_standing(weights):
 
 def test_stop_in_c_equals_python(weights, monkeypatch):
     """The stop (r0 -> 0, offsets following r) is bit-identical in the C kernel and the Python loop."""
-    import bipedcli.simulation as simulation
+    import bipedcli.sim.loop as simulation
 
     if simulation.KERNEL is None:
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
@@ -94,7 +100,7 @@ def test_walk_stop_at_cli(tmp_path):
 def test_the_filmstrip_of_a_stopped_walk_shows_the_stop():
     import pandas as pd
 
-    from bipedcli.walk import STOP_FILM_S, filmstrip_window
+    from bipedcli.experiments.walk import STOP_FILM_S, filmstrip_window
 
     ts = pd.DataFrame({"time_s": np.arange(0, 30, 0.005)})
     steps = pd.DataFrame({"time_s": [1.0, 1.4, 1.8, 20.3]})

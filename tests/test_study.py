@@ -14,8 +14,8 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
-from bipedcli.errors import BipedError
+from bipedcli.cli.app import app
+from bipedcli.infra.errors import BipedError
 
 pytestmark = pytest.mark.slow  # end-to-end studies/reproduce runs: the full suite, not the fast tier
 
@@ -92,7 +92,7 @@ def test_equal_points_and_keys_a_stage_does_not_read_are_computed_once(tmp_path)
 
 
 def test_study_files_are_strict(tmp_path):
-    from bipedcli.study import load_study, make_points
+    from bipedcli.runs.study_design import load_study, make_points
 
     def write(text):
         p = tmp_path / "s.yaml"
@@ -126,14 +126,15 @@ def test_study_files_are_strict(tmp_path):
 
 @pytest.mark.parametrize("name", ["assumptions", "seeds", "gains"])
 def test_the_bundled_studies_load(name):
-    from bipedcli.study import load_study, make_points
+    from bipedcli.runs.study_design import load_study, make_points
 
     pts = make_points(load_study(ROOT / "configs" / "studies" / f"{name}.yaml"))
     assert pts
 
 
 def _finished(out):
-    from bipedcli.stages import SWEEP_FILES, WALK_FILES, is_current
+    from bipedcli.runs.records import is_current
+    from bipedcli.runs.stages import SWEEP_FILES, WALK_FILES
 
     walks = [p.name for p in (out / "walks").iterdir() if is_current(p, p.name, WALK_FILES)] \
         if (out / "walks").is_dir() else []
@@ -199,7 +200,7 @@ def test_a_dask_cluster_gives_the_same_table(reference, tmp_path):
 
 
 def test_one_at_a_time_and_the_report_section(tmp_path):
-    from bipedcli.study import report_section
+    from bipedcli.report.studies import studies_html
 
     study = tmp_path / "oat.yaml"
     study.write_text("name: oat\ndescription: survival criterion\nbase: {" +
@@ -213,7 +214,7 @@ def test_one_at_a_time_and_the_report_section(tmp_path):
     df = pd.read_parquet(out / "study.parquet")
     assert list(df["varied"]) == ["base", "sweep.min_progress_m", "sweep.min_progress_m"]
     assert s["computed_now"]["walks_computed"] == 1 and "sweep.min_progress_m" in s["effects"]
-    html, figs = report_section(tmp_path / "results")
-    assert "What the silent assumptions do" in html and "assumptions_oat.png" in figs and "study_oat.png" in figs
+    html, figs = studies_html(tmp_path / "results")
+    assert "oat (oat): one assumption at a time" in html and "assumptions_oat.png" in figs and "study_oat.png" in figs
     assert all(f'src="{n}"' in html for n in figs)
-    assert report_section(tmp_path / "nothing") == ("", {})
+    assert studies_html(tmp_path / "nothing") == ("", {})

@@ -4,7 +4,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
+from bipedcli.cli.app import app
 
 runner = CliRunner()
 

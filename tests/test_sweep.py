@@ -6,19 +6,17 @@ import signal
 import subprocess
 import sys
 import time
-
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from conftest import disk_full
 from typer.testing import CliRunner
 
-from conftest import disk_full
-
-from bipedcli.cli import app
-from bipedcli.config import load_config
-from bipedcli.errors import BipedError
-from bipedcli.sweep import phases, search_force
+from bipedcli.cli.app import app
+from bipedcli.experiments.sweep import phases, search_force
+from bipedcli.infra.errors import BipedError
+from bipedcli.settings.config import load_config
 
 runner = CliRunner()
 SMALL = ["--set", "sweep.phase_step_rad=2.0", "--set", "sweep.warmup_s=8", "--set", "sweep.judge_s=1.5",
@@ -256,8 +254,8 @@ def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
     """What a Dask client gets on exit: every future cancelled, so the cluster drops the rest."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from bipedcli.stages import weights_and_inputs
-    from bipedcli.sweep import run_sweep
+    from bipedcli.experiments.sweep import run_sweep
+    from bipedcli.runs.stages import weights_and_inputs
 
     cfg = load_config(None, [a for a in SMALL if a != "--set"])
     w, _ = weights_and_inputs(None, cfg)
@@ -315,8 +313,8 @@ def test_a_bracket_from_the_neighbours_result_finds_the_same_threshold_in_fewer_
 
 
 def test_the_warm_up_walks_until_omega_has_converged_or_says_why_not():
-    from bipedcli.stages import weights_and_inputs
-    from bipedcli.sweep import make_snapshot
+    from bipedcli.experiments.sweep import make_snapshot
+    from bipedcli.runs.stages import weights_and_inputs
 
     cfg = load_config(None, ["sweep.warmup_s=8", "sweep.warmup_tolerance=0.003"])
     w, _ = weights_and_inputs(None, cfg)

@@ -8,13 +8,13 @@ import pytest
 from conftest import BUNDLED_DEMO
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
-from bipedcli.config import TerrainConfig, load_config
-from bipedcli.demonstration import load_demonstration
-from bipedcli.learn import learn
-from bipedcli.robot import Biped, build_model
-from bipedcli.simulation import LOG_COLUMNS, WalkSimulation
-from bipedcli.terrain import SURFACES, Terrain, rough_profile
+from bipedcli.cli.app import app
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.robot.model import Biped, build_model
+from bipedcli.robot.terrain import SURFACES, Terrain, rough_profile
+from bipedcli.settings.config import TerrainConfig, load_config
+from bipedcli.sim.loop import LOG_COLUMNS, WalkSimulation
 
 runner = CliRunner()
 
@@ -124,7 +124,7 @@ def test_fall_is_judged_above_the_ground(weights):
 @pytest.mark.parametrize("sets", [("terrain.kind=seesaw",), ("terrain.kind=rough", "terrain.rough_rms_m=0.004"),
                                   ("terrain.kind=step", "terrain.step_height_m=0.01", "sim.fall_height_m=0.3")])
 def test_terrain_in_c_equals_python(weights, monkeypatch, sets):
-    import bipedcli.simulation as simulation
+    import bipedcli.sim.loop as simulation
 
     if simulation.KERNEL is None:
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
@@ -161,8 +161,8 @@ def test_the_terrain_study_file_and_its_table():
     without phase resetting); the table's limits are the largest values walked with every smaller one walked."""
     from pathlib import Path
 
-    from bipedcli.study import load_study, make_points
-    from bipedcli.terrain_study import terrain_table
+    from bipedcli.experiments.terrain_table import terrain_table
+    from bipedcli.runs.study_design import load_study, make_points
 
     pts = make_points(load_study(Path(__file__).resolve().parents[1] / "configs" / "studies" / "terrain.yaml"))
     # flat ground is the 0 of both
@@ -194,7 +194,7 @@ def test_the_terrain_study_file_and_its_table():
 
 def test_table_reads_back_from_its_json():
     """The report renders the table from terrain_table.json (keys turned to text): the same rows as in memory."""
-    from bipedcli.terrain_study import table_rows, terrain_table
+    from bipedcli.experiments.terrain_table import table_rows, terrain_table
 
     rows = [{"kind": "flat", "surface": "default", "slope_deg": 0.0, "step_height_m": 0.0, "rough": None,
              "condition": c, "seed": 1, "fell": False, "fall_time_s": None, "crossed_feature": None,
@@ -265,13 +265,13 @@ def test_terrain_study_end_to_end(tmp_path):
 def test_report_skips_a_damaged_terrain_table(tmp_path, content):
     """A terrain study folder whose table is damaged is named as skipped (the report lists it with the skipped
     folders), never a traceback; the figure is drawn from the table, so no terrain.png is needed."""
-    from bipedcli.terrain_study import report_section
+    from bipedcli.report.terrain import terrain_html
 
     folder = tmp_path / "terrain"
     folder.mkdir()
     (folder / "terrain_table.json").write_text(content)
     (folder / "summary.json").write_text('{"study": "terrain", "seeds": [1]}')
-    text, figs, skipped = report_section(tmp_path)
+    text, figs, skipped = terrain_html(tmp_path)
     assert text == "" and figs == {} and [name for name, _ in skipped] == ["terrain"]
     assert "terrain" in skipped[0][1]
 
@@ -279,7 +279,11 @@ def test_report_skips_a_damaged_terrain_table(tmp_path, content):
 def test_table_separates_conditions_surfaces_and_rough_ground():
     """Other design keys make conditions of their own; features on another surface and rough ground get rows of
     their own; a condition in which no seed walks flat ground has no limits (not a measured 0)."""
-    from bipedcli.terrain_study import condition_of, table_rows, terrain_table
+    from bipedcli.experiments.terrain_table import (
+        condition_of,
+        table_rows,
+        terrain_table,
+    )
 
     assert condition_of(load_config()) == "with phase resetting"
     assert condition_of(load_config(None, ["cpg.phase_reset=false", "cpg.adaptation=false"]),

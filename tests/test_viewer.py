@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from conftest import BUNDLED_DEMO
 
-from bipedcli import viewer
-from bipedcli.config import load_config
-from bipedcli.demonstration import load_demonstration
-from bipedcli.errors import BipedError
-from bipedcli.learn import learn
-from bipedcli.walk import run_walk
+from bipedcli.cli import viewer
+from bipedcli.experiments.walk import run_walk
+from bipedcli.infra.errors import BipedError
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.settings.config import load_config
 
 
 @pytest.fixture(scope="module")

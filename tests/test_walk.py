@@ -8,13 +8,13 @@ import pytest
 from conftest import BUNDLED_DEMO
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
-from bipedcli.config import load_config
-from bipedcli.controller import CPGController
-from bipedcli.demonstration import load_demonstration
-from bipedcli.learn import learn
-from bipedcli.simulation import LOG_COLUMNS, WalkSimulation
-from bipedcli.walk import run_walk
+from bipedcli.cli.app import app
+from bipedcli.core.controller import CPGController
+from bipedcli.experiments.walk import run_walk
+from bipedcli.inputs.demonstration import load_demonstration
+from bipedcli.inputs.learn import learn
+from bipedcli.settings.config import load_config
+from bipedcli.sim.loop import LOG_COLUMNS, WalkSimulation
 
 runner = CliRunner()
 
@@ -169,8 +169,8 @@ def test_walk_bad_input(tmp_path, args, message):
 
 
 def test_c_kernel_equals_the_python_loop(weights, monkeypatch):
-    """The optional C kernel of the loop (bipedcli/_cpgloop.c) gives the Python loop's trajectories exactly."""
-    import bipedcli.simulation as simulation
+    """The optional C kernel of the loop (bipedcli/sim/_cpgloop.c) gives the Python loop's trajectories exactly."""
+    import bipedcli.sim.loop as simulation
 
     if simulation.KERNEL is None:
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
@@ -198,9 +198,9 @@ def test_filmstrip_falls_back_to_stick_figures_without_opengl(weights, monkeypat
 
     import matplotlib.image as mpimg
 
-    from bipedcli import filmstrip
-    from bipedcli.robot import skeleton
-    from bipedcli.walk import qpos_rows
+    from bipedcli.experiments.walk import qpos_rows
+    from bipedcli.graphics import filmstrip
+    from bipedcli.robot.model import skeleton
 
     def no_gl(*a, **k):
         raise RuntimeError("no OpenGL here")
@@ -229,8 +229,8 @@ def test_walks_on_weights_from_another_recording(name):
 
 def test_controller_phase_update_is_eq10_with_reference_coupling(weights):
     """One CPGController.step advances the phases by dt * phase_velocity (eq 10-11 + reference coupling)."""
-    from bipedcli.controller import CPGController
-    from bipedcli.oscillators import phase_velocity
+    from bipedcli.core.controller import CPGController
+    from bipedcli.core.oscillators import phase_velocity
 
     cfg = load_config()
     c = CPGController(cfg, weights, np.array([1.5, 3.0, 1.5, 3.0]), dt=1e-3)
@@ -248,7 +248,7 @@ def test_controller_phase_update_is_eq10_with_reference_coupling(weights):
 def test_first_step_hands_over_to_the_cpg_without_a_jump(weights):
     """The script ends in the CPG's posture at the hand-over phase; at the first right heel strike
     the CPG starts there, so the desired angles are continuous across the hand-over."""
-    from bipedcli.phase_reset import RIGHT, reset_phase
+    from bipedcli.core.phase_reset import RIGHT, reset_phase
 
     cfg = load_config()
     sim = WalkSimulation(cfg, weights)
@@ -288,7 +288,7 @@ def test_actuators_apply_the_controllers_pd_torques(weights):
 @pytest.mark.parametrize("stop_on_fall", [True, False])
 def test_c_kernel_equals_the_python_loop_through_a_fall(weights, monkeypatch, stop_on_fall):
     """A hard push makes the robot fall: same fall, same rows, same end in both implementations."""
-    import bipedcli.simulation as simulation
+    import bipedcli.sim.loop as simulation
 
     if simulation.KERNEL is None:
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
@@ -316,7 +316,7 @@ def test_c_kernel_equals_the_python_loop_through_a_fall(weights, monkeypatch, st
 
 def test_a_stale_or_mismatched_kernel_is_refused(tmp_path, monkeypatch):
     """The .so carries the hash of its source: another source (a stale build) falls back to Python with a warning."""
-    import bipedcli.simulation as simulation
+    import bipedcli.sim.loop as simulation
 
     if simulation.KERNEL is None:
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
@@ -337,7 +337,7 @@ def test_the_kernel_source_carries_its_own_hash():
     """_cpgloop.c's BIPED_SOURCE_HASH is the sha256 of the file with that string blanked (update it when editing)."""
     import re
 
-    import bipedcli.simulation as simulation
+    import bipedcli.sim.loop as simulation
 
     src = simulation.KERNEL_SOURCE.read_bytes()
     written = re.search(rb'#define BIPED_SOURCE_HASH "([0-9a-f]*)"', src).group(1).decode()
@@ -350,7 +350,7 @@ def test_pure_python_switch_and_the_kernel_in_use():
     import subprocess
     import sys
 
-    code = "import bipedcli.simulation as s; print(s.KERNEL is None)"
+    code = "import bipedcli.sim.loop as s; print(s.KERNEL is None)"
     env = {**os.environ, "BIPEDCLI_PURE_PYTHON": "1"}
     out = subprocess.run([sys.executable, "-W", "error", "-c", code], env=env, capture_output=True, text=True)
     assert out.stdout.strip() == "True", out.stderr

@@ -1,0 +1,3 @@
+from bipedcli.cli.app import main
+
+main()

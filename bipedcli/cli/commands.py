@@ -1,0 +1,280 @@
+"""The pipeline's commands: learn, walk, perturb sweep, report, reproduce, inspect."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from bipedcli.cli.common import (
+    CONTEXT,
+    ConfigOpt,
+    Echo,
+    JsonOpt,
+    QuietOpt,
+    SetOpt,
+    app,
+    check_out_early,
+    check_scheduler,
+    dask_client,
+    sim_progress,
+    sweep_progress,
+    user_errors,
+)
+from bipedcli.settings.config import load_config
+
+
+@app.command()
+@user_errors
+def learn(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    demo: Annotated[Optional[str], typer.Option(help="Demonstration file (CSV, OpenSim .mot, marker table or C3D); "
+                                                     "default: the bundled Moore et al. (2015) recording.")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results/learn"),
+    as_json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Learn rhythmic DMP weights from a walking demonstration.
+
+    Reads the recording, estimates the gait period (FFT power spectrum and
+    autocorrelation), fits one DMP per joint (hip, knee) by locally weighted
+    regression and writes weights.json, summary.json, config.yaml and learn.png.
+    """
+    from bipedcli.runs.stages import LEARN_FILES, demo_path, learn_stage
+
+    say = Echo(as_json, quiet)
+    cfg = load_config(config, list(set_ or []), {"demo.path": demo} if demo is not None else None)
+    check_out_early(out, LEARN_FILES)
+    path = demo_path(cfg)
+    s = learn_stage(cfg, out)
+    pe = s["period_estimates"]
+    ref = f", heel-strike reference {s['reference_stride_s']:.3f} s" if s["reference_stride_s"] else ""
+    say(f"demo     {path} ({s['demo']['format']}, {s['demo']['duration_s']:.2f} s at {s['demo']['rate_hz']:.0f} Hz, "
+        f"{s['n_cycles']:.1f} cycles)")
+    say(f"period   {s['period_s']:.4f} s ({s['frequency_hz']:.4f} Hz): FFT {pe['fft']:.4f} s, "
+        f"autocorrelation {pe['autocorrelation']:.4f} s{ref}")
+    say(f"phase 0  heel strike from {s['heel_strike_source']}")
+    say(f"fit      {s['n_kernels']} kernels, {s['lwr_method']} LWR: NRMSE hip {s['fit_nrmse']['hip']:.4f}, "
+        f"knee {s['fit_nrmse']['knee']:.4f}")
+    say(f"wrote    {out}/weights.json, summary.json, config.yaml, learn.png")
+    say.result(s)
+
+
+@app.command()
+@user_errors
+def walk(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    weights: Annotated[Optional[Path], typer.Option(help="weights.json from `biped learn`; default: learn from the "
+                                                         "bundled demo now.")] = None,
+    duration: Annotated[Optional[float], typer.Option(help="Simulated seconds (sim.duration_s).")] = None,
+    seed: Annotated[Optional[int], typer.Option(min=0, help="Seed of the initial-posture perturbation (0 = none).")] = None,
+    no_phase_reset: Annotated[bool, typer.Option("--no-phase-reset", help="Switch off phase resetting and frequency "
+                                                 "adaptation (cpg.phase_reset, cpg.adaptation).")] = False,
+    stop_at: Annotated[Optional[float], typer.Option("--stop-at", help="From this time (s) the CPG brings the robot "
+                                                     "to rest standing (sim.stop_at_s); without --duration the walk "
+                                                     "then lasts until at least this + 6 s.")] = None,
+    view: Annotated[bool, typer.Option("--view", help="Watch the robot in MuJoCo's viewer, in real time (needs a "
+                                       "display); the outputs are written as usual.")] = False,
+    out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results/walk"),
+    as_json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Simulate the 5-link biped in MuJoCo under the learned CPG.
+
+    Starts from standing with a scripted first step; the CPG (four rhythmic DMPs on
+    coupled oscillators) takes over at the first heel strike, with phase resetting
+    and frequency adaptation at every heel strike. Writes summary.json,
+    timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
+    filmstrip.png, walk.png and config.yaml.
+    """
+    from bipedcli.runs.stages import WALK_FILES, walk_stage, weights_and_inputs
+
+    say = Echo(as_json, quiet)
+    values: dict = {}
+    if duration is not None:
+        values["sim.duration_s"] = duration
+    if seed is not None:
+        values["seed"] = seed
+    if no_phase_reset:
+        values.update({"cpg.phase_reset": False, "cpg.adaptation": False})
+    if stop_at is not None:
+        values["sim.stop_at_s"] = stop_at
+    cfg = load_config(config, list(set_ or []), values)
+    if duration is None and cfg.sim.stop_at_s is not None:
+        from bipedcli.sim.loop import walk_duration
+
+        cfg.sim.duration_s = walk_duration(cfg)
+    check_out_early(out, WALK_FILES)
+    run = None
+    if view:
+        from bipedcli.cli.viewer import check_display, view_walk
+
+        check_display()
+        run = view_walk
+    w, inputs = weights_and_inputs(weights, cfg)
+    prog, update = sim_progress(cfg.sim.duration_s, "walking", quiet or view)
+    with prog:
+        s = walk_stage(cfg, w, inputs, out, progress=update, run=run)
+    if view:
+        say(f"viewer   {s.get('viewer', {}).get('stopped', 'closed')}")
+    if s["fell"]:
+        say(f"FELL     at t = {s['fall_time_s']:.2f} s ({s['fall_reason']}) after {s['n_steps']} steps")
+    else:
+        say(f"walked   {s['sim_time_s']:.1f} s without falling: {s['n_steps']} steps, "
+            f"{s['mean_speed_m_s']:.3f} m/s, {s['distance_m']:.2f} m")
+    if s["step_period_s"]:
+        cv = "" if s["step_period_cv"] is None else f" (cv {s['step_period_cv']:.4f})"
+        say(f"gait     step period {s['step_period_s']:.4f} s{cv}, "
+            f"omega {s['omega_final_rad_s']:.3f} rad/s, pi/omega {s['pi_over_omega_s']:.4f} s")
+    if not view:  # a viewed walk runs in real time
+        say(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
+    say(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")
+    say.result(s)
+
+
+perturb_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, context_settings=CONTEXT,
+                          help="Perturbation experiments (the paper's push test).")
+app.add_typer(perturb_app, name="perturb")
+
+
+@perturb_app.command("sweep")
+@user_errors
+def perturb_sweep(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    weights: Annotated[Optional[Path], typer.Option(help="weights.json from `biped learn`; default: learn from the "
+                                                         "bundled demo now.")] = None,
+    workers: Annotated[Optional[int], typer.Option(min=1, help="Worker processes (default: one per core).")] = None,
+    scheduler: Annotated[Optional[str], typer.Option(help="Run on an existing Dask cluster, e.g. tcp://HOST:8786.")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder (also the resumable results store).")] = Path("results/sweep"),
+    as_json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Push the walking robot at every reference phase, forward and backward, with and without phase resetting.
+
+    Every trial forks from one snapshot of the converged gait; per phase the largest
+    tolerated force is found by a coarse scan and bisection. Finished series are
+    committed as they complete: re-running the same command resumes (or does
+    nothing), a killed sweep loses at most the series in flight. Writes sweep.parquet,
+    summary.json, sweep.png and config.yaml.
+    """
+    import os
+
+    from bipedcli.runs.stages import SWEEP_FILES, sweep_stage, weights_and_inputs
+
+    say = Echo(as_json, quiet)
+    cfg = load_config(config, list(set_ or []))
+    check_out_early(out, SWEEP_FILES)
+    if scheduler is not None:
+        check_scheduler(scheduler)
+    w, inputs = weights_and_inputs(weights, cfg)
+    n_workers = workers or os.cpu_count() or 1
+    client = dask_client(scheduler)
+    prog, update = sweep_progress(quiet)
+    try:
+        with prog:
+            summary = sweep_stage(cfg, w, inputs, out, executor=client.get_executor() if client else None,
+                                  workers=n_workers, progress=update, label=f"dask {scheduler}" if client else None)
+    finally:
+        if client is not None:
+            client.close()
+    say(f"sweep    {summary['series']} series, {summary['trials_run']} trials computed now "
+        f"({summary['trials_total']} pushes in the table), {summary['wall_time_s']:.1f} s wall")
+    survives = summary.get("unpushed_survives") or {}
+    if not all(survives.values()):
+        typer.echo(f"warning  without a push the robot does not keep walking in: "
+                   f"{', '.join(k for k, v in survives.items() if not v)}", err=True)
+    for key, r in summary["results"].items():
+        say(f"{key:<26} max {r['max_force_n']:+6.1f} N at {r['max_at_phase_rad'][:3]}, "
+            f"min {r['min_force_n']:+6.1f} N at {r['min_at_phase_rad'][:3]}")
+    if summary.get("score"):
+        from bipedcli.experiments.score import describe
+
+        for line in describe(summary["score"]):
+            say(line)
+    say(f"wrote    {out}/sweep.parquet, summary.json, sweep.png, config.yaml (series/ is the store)")
+    say.result(summary)
+
+
+@app.command()
+@user_errors
+def report(
+    results: Annotated[Path, typer.Option(help="Folder holding the stage outputs (learn/, walk_K*/, sweep/).")] = Path("results"),
+    out: Annotated[Optional[Path], typer.Option(help="Output folder (default: RESULTS/report).")] = None,
+    as_json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Build report.html (self-contained, figures embedded) and the figures as PNG from finished outputs.
+
+    Runs no simulation. Puts every number of the paper's Section 5 beside ours, with
+    Fig. 2-5, the push-tolerance curves, the assumptions read from the configs used
+    and provenance. With only some stages present it builds a partial report that
+    says what is missing.
+    """
+    from bipedcli.runs.stages import report_stage
+
+    out = out or results / "report"
+    check_out_early(out, ["report.html", "report.json"])
+    data = report_stage(results, out)
+    say = Echo(as_json, quiet)
+    say(f"report   {out / 'report.html'}")
+    if data["missing"]:
+        say("partial  missing: " + "; ".join(data["missing"]))
+    for row in data["paper_vs_ours"]:
+        ours = row["ours"]
+        say(f"  {row['quantity']:<48} paper {row['paper']:>7}  ours "
+            f"{'n/a' if ours is None else f'{ours:.3f}':>8}  ratio {row['ratio']}")
+    say.result({"report": str(out / "report.html"), "missing": data["missing"], "skipped": data.get("skipped", []),
+                "paper_vs_ours": data["paper_vs_ours"]})
+
+
+@app.command()
+@user_errors
+def reproduce(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    quick: Annotated[bool, typer.Option("--quick", help="40 s walks and a 0.5 rad push grid (a few minutes at most) "
+                                        "instead of 150 s walks and the paper's 0.1 rad grid.")] = False,
+    workers: Annotated[Optional[int], typer.Option(min=1, help="Sweep worker processes (default: one per core).")] = None,
+    out: Annotated[Path, typer.Option(help="Output folder: one subfolder per stage.")] = Path("results/reproduce"),
+    as_json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """The paper's Section 5 in one command: learn, walk with K = 0.2, 0.5, 0.8, push sweep, report.
+
+    Each stage writes its own folder under OUT; a stage whose config and inputs have
+    not changed since its last run is not recomputed.
+    """
+    import os
+
+    from bipedcli.runs.stages import FULL, QUICK
+    from bipedcli.runs.stages import reproduce as run_reproduce
+
+    say = Echo(as_json, quiet)
+    cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
+    res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=say,
+                        progress_factory=functools.partial(sim_progress, quiet=quiet))
+    say(f"done     in {res['wall_time_s']:.1f} s: open {out / 'report' / 'report.html'}")
+    say.result(res)
+
+
+@app.command()
+@user_errors
+def inspect(weights: Annotated[Path, typer.Argument(help="A weights.json written by `biped learn`.")]) -> None:
+    """Validate a weight file and print what it holds."""
+    from bipedcli.core.weights import load_weights
+
+    w = load_weights(weights)
+    prov = w.provenance
+    typer.echo(f"weights  {weights} (format {w.format} v{w.version})")
+    typer.echo(f"period   {w.period_s:.4f} s, omega {w.omega_rad_s:.3f} rad/s; phase 0 = {w.phase_zero} "
+               f"({w.heel_strike_source})")
+    typer.echo(f"dmp      {len(w.centres)} kernels, alpha_z {w.alpha_z:g}, beta_z {w.beta_z:g}, mu {w.mu:g}")
+    for name, j in w.joints.items():
+        typer.echo(f"{name:<8} y_m {j.y_m:+.3f} rad, fit NRMSE {j.fit_nrmse:.4f}")
+    typer.echo(f"source   {prov.get('demo_path')} sha256 {str(prov.get('inputs', {}).get('demo'))[:12]}..., "
+               f"bipedcli {prov.get('package_version')}, commit {prov.get('git_commit')}")

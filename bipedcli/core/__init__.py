@@ -1,0 +1,1 @@
+"""The paper's method (Sections 3-4): rhythmic DMPs, LWR, coupled oscillators, phase resetting, period identification, the CPG controller and the hand-designed first step. Depends only on settings and infra."""

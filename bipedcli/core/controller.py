@@ -1,0 +1,234 @@
+"""The CPG walking controller (paper, Fig. 1): four rhythmic DMPs on coupled oscillators, PD tracking.
+
+Per control step (dt):
+
+1. limb phases by eq 10 with the coupling matrix C of eq 11 and the reference
+   coupling (see ``oscillators``); phi_ref advances at omega_ref;
+2. each joint's DMP (eq 2, 4, 5) with tau_i = 1/omega_i and f = r g(phi_i), g read
+   from a table over phase precomputed from the weights (eq 6 is linear in r);
+3. PD tracking tau = kp (y - q) + kd (dy/dt - dq/dt), clipped to the torque limits, by
+   MuJoCo actuators (``models/biped5.xml``): the controller sets their reference.
+
+Heel strikes call ``heel_strike`` (eq 17-20, see ``phase_reset``). ``step`` uses
+plain floats and the math module; the C kernel (``_cpgloop.c``) mirrors it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from bipedcli.core.dmp import TWO_PI, steady_state_tables
+from bipedcli.core.oscillators import REFERENCE_OFFSETS, C
+from bipedcli.core.phase_reset import adapt_frequency, adaptation_gain, reset_phase
+from bipedcli.core.weights import WeightFile
+from bipedcli.settings.config import Config
+
+TABLE_SIZE = 2048
+#: a stop ends standing in double support with the hips this far either side of their offset y_m (front leg
+#: flexed): measured, +-0.2 to 0.3 rad all come to rest from 10 of 10 seeds; feet together (0) tips over
+STOP_HIP_SPLIT_RAD = 0.25
+JOINT_KIND = ("hip", "knee", "hip", "knee")
+NJ = len(JOINT_KIND)
+
+
+@dataclass
+class PrimitiveTables:
+    """g(phi) = f / r on a phase grid, and the steady state y, z of eq 4-5 for r = 1, y_m = 0."""
+
+    g: dict[str, list[float]]
+    y: dict[str, np.ndarray]
+    z: dict[str, np.ndarray]
+
+    @classmethod
+    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE) -> "PrimitiveTables":
+        g, y, z = {}, {}, {}
+        for joint in ("hip", "knee"):
+            gj = w.primitive(joint).shape_table(n)
+            y[joint], z[joint] = steady_state_tables(gj, w.alpha_z, w.beta_z)
+            g[joint] = gj.tolist() + [float(gj[0])]  # closed: g[n] = g[0] (plain floats)
+        return cls(g, y, z)
+
+    def steady_state(self, kind: str, phi: float, r0: float, y_m: float) -> tuple[float, float]:
+        """(y, z) on the DMP's limit cycle at phase phi: y = y_m + r0 Y(phi), z = r0 Z(phi)."""
+        n = self.y[kind].size
+        x = (phi % TWO_PI) * n / TWO_PI
+        i = int(x) % n
+        a = x - int(x)
+        j = (i + 1) % n
+        yy = self.y[kind][i] * (1 - a) + self.y[kind][j] * a
+        zz = self.z[kind][i] * (1 - a) + self.z[kind][j] * a
+        return y_m + r0 * yy, r0 * zz
+
+
+class CPGController:
+    """State and update of the CPG (4 limb oscillators + phi_ref) and the PD loop.
+
+    ``step`` is the readable implementation of the 1 kHz update (the C kernel,
+    ``_cpgloop.c``, is the fast one; a test keeps them bit-identical). All limb
+    oscillators run at one frequency, ``omega_ref`` (eq 18: every limb takes it).
+    """
+
+    def __init__(self, cfg: Config, weights: WeightFile, torque_limit: np.ndarray, dt: float):
+        c = cfg.cpg
+        self.cfg = cfg
+        self.dt = dt
+        self.tables = PrimitiveTables.from_weights(weights)
+        hip_ym = weights.joints["hip"].y_m if c.hip_offset_rad is None else c.hip_offset_rad
+        self.y_m = [hip_ym, c.knee_offset_rad, hip_ym, c.knee_offset_rad]
+        self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
+        self.mu = weights.mu
+        self.r0 = c.amplitude_r0
+        self.kp = [cfg.pd.kp_hip, cfg.pd.kp_knee, cfg.pd.kp_hip, cfg.pd.kp_knee]
+        self.kd = [cfg.pd.kd_hip, cfg.pd.kd_knee, cfg.pd.kd_hip, cfg.pd.kd_knee]
+        self.limit = [float(x) for x in torque_limit]
+        self.kappa, self.k_ref = c.coupling_gain, c.reference_gain
+        self.coupling = C.tolist()
+        # the oscillator pairs i < j with C_ij and C_ji, in the order both implementations sum them
+        self._pairs = [(i, j, self.coupling[i][j], self.coupling[j][i]) for i in range(NJ) for j in range(i + 1, NJ)]
+        self.offsets = [float(x) for x in REFERENCE_OFFSETS]
+        self.g = [self.tables.g[k] for k in JOINT_KIND]
+        self.g_arrays = [np.array(g, float) for g in self.g]  # the same tables for the C kernel
+        self.table_n = TABLE_SIZE
+        # state
+        self.phi = [0.0] * NJ
+        self.phi_ref = 0.0
+        self.omega_ref = c.omega0_rad_s
+        self.r = self.r0
+        self.y = list(self.y_m)
+        self.z = [0.0] * NJ
+        self.yd = [0.0] * NJ
+        self.n_updates = 0
+        self.phase_reset = c.phase_reset
+        self.adaptation = c.adaptation
+        self.reset_offset = c.reset_offset_rad
+        # stopping (``begin_stop``): r0 -> 0 and the offsets y_m follow r to a standing posture
+        self.stopping = False
+        self.stand = list(self.y_m)
+        self.ym_per_r = [0.0] * NJ
+
+    # ------------------------------------------------------------------ state
+    def start(self, phi_ref: float) -> None:
+        """Switch the CPG on at phi_ref with every oscillator and DMP on its limit cycle."""
+        self.phi_ref = phi_ref
+        for i in range(NJ):
+            self.phi[i] = phi_ref + self.offsets[i]
+            y, z = self.tables.steady_state(JOINT_KIND[i], self.phi[i], self.r0, self.y_m[i])
+            self.y[i], self.z[i] = float(y), float(z)  # plain floats: the 1 kHz update is scalar Python
+            self.yd[i] = self.omega_ref * (z + self.r * self._g(i, self.phi[i]))
+        self.r = self.r0
+
+    def desired_at(self, phi_ref: float) -> list[float]:
+        """Joint angles of the CPG's limit cycle at phi_ref (the first step's hand-over posture)."""
+        return [self.tables.steady_state(JOINT_KIND[i], phi_ref + self.offsets[i], self.r0, self.y_m[i])[0]
+                for i in range(NJ)]
+
+    def get_state(self) -> tuple:
+        return (tuple(self.phi), self.phi_ref, self.omega_ref, self.r, tuple(self.y), tuple(self.z),
+                tuple(self.yd), self.n_updates, self.stopping, self.r0, tuple(self.stand), tuple(self.ym_per_r))
+
+    def set_state(self, s: tuple) -> None:
+        phi, self.phi_ref, self.omega_ref, self.r, y, z, yd, self.n_updates, self.stopping, self.r0, st, per = s
+        self.phi, self.y, self.z, self.yd = list(phi), list(y), list(z), list(yd)
+        self.stand, self.ym_per_r = list(st), list(per)
+
+    def offsets_now(self) -> list[float]:
+        """The offsets y_m of eq 4 in use: the walking ones, or while stopping stand + r (y_m - stand) / r_stop."""
+        if not self.stopping:
+            return list(self.y_m)
+        return [self.stand[i] + self.r * self.ym_per_r[i] for i in range(NJ)]
+
+    def standing_posture(self, front: int) -> list[float]:
+        """Double support: hips at y_m +- STOP_HIP_SPLIT_RAD, ``front`` leg (0 left, 1 right) ahead; knees at y_m."""
+        h, d = self.y_m[0], STOP_HIP_SPLIT_RAD
+        hips = (h + d, h - d) if front == 0 else (h - d, h + d)
+        return [hips[0], self.y_m[1], hips[1], self.y_m[3]]
+
+    def begin_stop(self, stand: list[float]) -> None:
+        """Bring the CPG to rest in the posture ``stand`` (L_HIP, L_KNEE, R_HIP, R_KNEE).
+
+        eq 2 with r0 = 0 takes the amplitude r to 0 at the rate mu omega; the offsets of eq 4
+        move with it, y_m(r) = stand + r (y_m - stand) / r_now: continuous now, ``stand`` at r = 0.
+        The oscillators keep their phases (their output vanishes with r); eq 17-19 no longer act.
+        """
+        if self.stopping or self.r <= 0:
+            return
+        self.ym_per_r = [(self.y_m[i] - stand[i]) / self.r for i in range(NJ)]
+        self.stand = [float(x) for x in stand]
+        self.r0 = 0.0
+        self.stopping = True
+
+    def _g(self, i: int, phi: float) -> float:
+        """g_i(phi), linear interpolation in the table (the C kernel's ``lookup``)."""
+        x = (phi % TWO_PI) * (self.table_n / TWO_PI)
+        if x != x:  # a non-finite phase (a diverged CPG)
+            return math.nan
+        k = int(x)
+        tab = self.g[i]
+        return tab[k] + (x - k) * (tab[k + 1] - tab[k])
+
+    # ------------------------------------------------------------------ events (eq 17-20)
+    def heel_strike(self, leg: int, step_period: float | None) -> None:
+        """A heel strike of ``leg`` (0 left, 1 right); ``step_period`` since the other leg's strike, or None."""
+        c = self.cfg.cpg
+        if self.stopping:
+            return
+        if self.phase_reset:
+            target = reset_phase(leg, self.reset_offset)
+            # keep phi_ref continuous in its number of turns: jump by the wrapped difference (times the
+            # reset gain k: 1 = eq 17's full reset, bit for bit, since 1.0 * d == d)
+            d = (target - self.phi_ref + math.pi) % TWO_PI - math.pi
+            self.phi_ref += c.reset_gain * d
+        if self.adaptation and step_period is not None and step_period > 0:
+            self.n_updates += 1
+            k = adaptation_gain(self.n_updates, c.adaptation_gain, c.anneal, c.anneal_k0)
+            self.omega_ref = adapt_frequency(self.omega_ref, step_period, k)
+
+    # ------------------------------------------------------------------ the 1 kHz update
+    def step(self) -> None:
+        """Advance the CPG and DMPs by dt: the desired angles y and velocities yd (tracked by the PD servo).
+
+        The C kernel (``_cpgloop.c``, ``cpg_step``) does the same operations in the same order.
+        """
+        dt, w = self.dt, self.omega_ref
+        dtw, dtk, dtr = dt * w, dt * self.kappa, dt * self.k_ref
+        phi, pr = self.phi, self.phi_ref
+        sin = math.sin
+        # eq 10-11: sum_j C_ij sin(phi_j - phi_i), each pair's sine once (sin(phi_i - phi_j) = -that)
+        coupling = [0.0] * NJ
+        for i, j, cij, cji in self._pairs:
+            v = sin(phi[j] - phi[i])
+            coupling[i] += cij * v
+            coupling[j] += cji * -v
+        self.phi_ref = pr + dt * w
+        # eq 2 (one shared amplitude: all four canonical systems have the same r dynamics)
+        r = self.r
+        self.r = r = r + dtw * (-self.mu * (r - self.r0))
+        y, z, yd = self.y, self.z, self.yd
+        bz = self.beta_z
+        dtwaz = dtw * self.alpha_z
+        g = self._g
+        # the offsets: the walking ones, or while stopping those that follow r (the C kernel: the same)
+        ym = self.y_m if not self.stopping else [self.stand[i] + r * self.ym_per_r[i] for i in range(NJ)]
+        new = [0.0] * NJ
+        for i in range(NJ):
+            # eq 10 with the reference coupling k_ref sin(phi_ref + psi_i - phi_i)
+            new[i] = p = phi[i] + (dtw + dtk * coupling[i] + dtr * sin(pr + self.offsets[i] - phi[i]))
+            # eq 4-5 with f = r g(phi), tau = 1 / omega
+            f = r * g(i, p)
+            zi = z[i]
+            ydot = w * (zi + f)
+            z[i] = zi + dtwaz * (bz * ym[i] - bz * y[i] - zi)
+            y[i] += dt * ydot
+            yd[i] = ydot
+        self.phi = new
+
+    def torques(self, target, target_vel, q, v) -> tuple[float, ...]:
+        """The PD servo's joint torques kp (y - q) + kd (dy/dt - dq/dt), clipped (what the actuators apply)."""
+        out = []
+        for i in range(NJ):
+            u = self.kp[i] * (target[i] - q[i]) + self.kd[i] * (target_vel[i] - v[i])
+            out.append(max(-self.limit[i], min(self.limit[i], u)))
+        return tuple(out)

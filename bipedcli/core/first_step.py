@@ -1,0 +1,91 @@
+"""The hand-designed first step from standing (paper, Section 5: "We manually designed the desired
+trajectory for the initial step of locomotion from a standing position at rest, and the proposed
+CPG controller is activated at heel contact of the first step").
+
+The paper does not give the script; ours, in joint space with minimum-jerk blends:
+
+1. settle: stand at rest in double support, left foot ahead (front hip/knee), right behind
+   (rear hip/knee), both feet on the ground and the centre of mass between them. The default
+   rear knee is the one that puts both feet level (``double_support_rear_knee``): the robot
+   stands still, a statically stable start, so a small perturbation of the initial posture
+   (``sim.init_noise_rad``, seed > 0) is absorbed instead of growing. (A stance on the front
+   foot alone, the rear foot in the air and the centre of mass behind the stance foot, tips
+   backward from t = 0: the state at the lift-off, and so whether the CPG catches the gait,
+   then depends on the seed.)
+2. shift: the front hip extends (the body rolls forward over the front foot) while the rear
+   knee flexes and lifts the rear foot;
+3. swing: the rear (right) leg swings forward through a knee flexion of ``swing_knee_rad`` and
+   ends exactly in the CPG's own posture at the hand-over phase (right heel strike, phi_ref =
+   pi + alpha), which the script holds until the right heel strikes, so the CPG takes over
+   without a jump in the desired angles. With the defaults the right heel strikes about 0.1 s
+   after the swing ends: the script does not wait long in the hand-over posture for the robot
+   to tip onto the right foot (such a wait depends on the hand-over posture, i.e. on the
+   weights and on cpg.reset_offset_rad).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bipedcli.settings.config import FirstStepConfig
+
+
+def _minjerk(s: float) -> tuple[float, float]:
+    """Minimum-jerk blend 10s^3 - 15s^4 + 6s^5 and its derivative, s in [0, 1]."""
+    s = min(max(s, 0.0), 1.0)
+    return s * s * s * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
+
+
+class FirstStep:
+    """Desired joint angles (L_HIP, L_KNEE, R_HIP, R_KNEE) and velocities over time.
+
+    ``initial``: the standing posture (the simulation starts there, perturbed for seed > 0);
+    ``lift_s``: end of the shift (a right heel strike before it does not start the CPG);
+    ``end_s``: end of the swing, from which on the target is ``handover`` (held, zero velocity).
+    """
+
+    def __init__(self, cfg: FirstStepConfig, handover: list[float]):
+        kn = cfg.front_knee_rad
+        self.initial = [cfg.front_hip_rad, kn, cfg.rear_hip_rad, cfg.rear_knee_rad]
+        shifted = [cfg.shift_front_hip_rad, kn, cfg.shift_rear_hip_rad, cfg.shift_rear_knee_rad]
+        mid = [0.5 * (shifted[0] + handover[0]), kn, 0.5 * (shifted[2] + handover[2]), cfg.swing_knee_rad]
+        self.keys = np.array([self.initial, self.initial, shifted, mid, list(handover)], float)
+        t1 = cfg.settle_s
+        t2 = t1 + cfg.shift_s
+        self.times = np.array([0.0, t1, t2, t2 + 0.5 * cfg.swing_s, t2 + cfg.swing_s])
+        self.end_s = float(self.times[-1])
+        self.lift_s = t2
+
+    def target(self, t: float) -> tuple[list[float], list[float]]:
+        if t >= self.end_s:
+            return self.keys[-1].tolist(), [0.0] * 4
+        k = int(np.searchsorted(self.times, t, side="right")) - 1
+        k = max(0, min(k, len(self.times) - 2))
+        span = self.times[k + 1] - self.times[k]
+        if span <= 0:
+            return self.keys[k + 1].tolist(), [0.0] * 4
+        s, ds = _minjerk((t - self.times[k]) / span)
+        a, b = self.keys[k], self.keys[k + 1]
+        return (a + s * (b - a)).tolist(), (ds / span * (b - a)).tolist()
+
+
+def double_support_rear_knee(bot, front_hip: float, front_knee: float, rear_hip: float,
+                             tol: float = 1e-6) -> float | None:
+    """The rear knee that puts both feet level (double support) at zero torso pitch, or None.
+
+    ``bot``: a ``robot.Biped`` (its posture is overwritten). With the rear thigh behind the torso
+    (``rear_hip`` <= 0) knee flexion raises the rear foot monotonically, so a bisection on
+    [0, 1.5] rad; None when even a straight rear knee leaves the rear foot above the front one.
+    """
+    def rise(knee: float) -> float:
+        bot.set_posture(front_hip, front_knee, rear_hip, knee)
+        (_, z_front), (_, z_rear) = bot.foot_positions()
+        return float(z_rear - z_front)
+
+    lo, hi = 0.0, 1.5
+    if rise(lo) > 0 or rise(hi) < 0:
+        return None
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if rise(mid) > 0 else (mid, hi)
+    return 0.5 * (lo + hi)

@@ -1,0 +1,212 @@
+"""Floquet multipliers of the stride map (biped analyze floquet): floquet.json's content and floquet.png."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from bipedcli.core.weights import WeightFile
+from bipedcli.experiments.stability import numerics as fq
+from bipedcli.experiments.stability.forks import (
+    Payload,
+    Runner,
+    task_points,
+    task_strides,
+)
+from bipedcli.experiments.stability.gaits import Gait, converged_gaits, gait_numbers
+from bipedcli.experiments.stability.options import (
+    CONDITIONS,
+    TWO_PI,
+    AnalyzeConfig,
+    Condition,
+)
+from bipedcli.experiments.stability.walker import Fell, Walker
+from bipedcli.graphics.plots import plt, to_png
+from bipedcli.infra.errors import BipedError
+from bipedcli.settings.config import Config
+
+# =========================================================================== Floquet multipliers
+FLOQUET_FILES = ["floquet.json", "floquet.png", "config.yaml"]
+SECTION_TEXT = ("the closed loop's state (robot and CPG) a fixed delay after each left heel strike "
+                "(analyze.section_delay_s; after the reset map), to the same one stride later")
+
+
+DOMINANT_MEANING = ("the share of each coordinate in an eigenvector (dominant: the mode's shape; excited_by: the "
+                    "left eigenvector, which perturbations excite it), each coordinate in units of its peak-to-peak "
+                    "range over the gait cycle (at least 1% of max(|x_i|, 1))")
+
+
+def _condition_result(g: Gait, J1: np.ndarray, J2: np.ndarray, check: dict, ptp: np.ndarray) -> dict:
+    w1, V1 = fq.eig_sorted(J1, g.scale)
+    w2, _ = fq.eig_sorted(J2, g.scale)
+    m1, m2 = float(np.max(np.abs(w1))), float(np.max(np.abs(w2)))
+    names = g.cond.names
+    cyc = np.maximum(ptp, 0.01 * g.scale)
+    _, V = fq.eig_sorted(J1, cyc)
+    wl, U = fq.eig_sorted(J1.T, 1.0 / cyc)
+    left = {}
+    for k in range(len(wl)):  # pair each multiplier with its left eigenvector (the nearest one not yet taken)
+        free = [j for j in range(len(wl)) if j not in left.values()]
+        left[k] = min(free, key=lambda j: abs(wl[j] - w1[k]))
+    modes = [{"multiplier_re": float(w.real), "multiplier_im": float(w.imag), "abs": float(abs(w)),
+              "dominant": fq.dominant(V[:, k], names, 3, cyc),
+              "excited_by": fq.dominant(U[:, left[k]], names, 3, 1.0 / cyc)} for k, w in enumerate(w1)]
+    return {
+        "state_names": names,
+        "left_out": g.cond.left_out,
+        "phase_reset": g.cond.phase_reset, "adaptation": g.cond.adaptation,
+        "fixed_point": [float(v) for v in g.x], "newton": g.newton,
+        "multipliers_re": [float(w.real) for w in w1], "multipliers_im": [float(w.imag) for w in w1],
+        "max_abs": m1, "max_abs_eps2": m2, "eps_rel_diff": abs(m1 - m2) / max(m1, 1e-300),
+        "multipliers_abs_eps2": [float(abs(w)) for w in w2],
+        "stable": bool(m1 < 1.0 and m2 < 1.0),
+        "selfcheck_rel_error": check["rel_error"], "selfcheck": check,
+        "eigenvectors": modes,
+    }
+
+
+def _submit_jacobian(runner: Runner, g: Gait, acfg: AnalyzeConfig) -> tuple[list, int, list]:
+    """Submit the central differences of both steps (eps, eps2) of one gait's stride map, in batches."""
+
+    pts = []
+    for eps in (acfg.eps, acfg.eps_second):
+        h = fq.steps(g.x, eps, g.scale)
+        for i in range(g.x.size):
+            e = np.zeros(g.x.size)
+            e[i] = h[i]
+            pts += [g.x + e, g.x - e]
+    n = max(1, min(len(pts), 2 * runner.parallel))
+    return pts, n, [runner.submit(task_points, g.tmpl.__dict__, g.cond, [list(map(float, x)) for x in pts[i::n]])
+                    for i in range(n)]
+
+
+def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, futs: list) -> list[np.ndarray]:
+    """The two Jacobians (eps, eps2) from the results of :func:`_submit_jacobian`."""
+
+    ys: list = [None] * len(pts)
+    for i, f in enumerate(futs):
+        for j, y in enumerate(f.result()):
+            ys[i + j * n] = np.asarray(y, float)
+    m = g.x.size
+    Js = []
+    for k, eps in enumerate((acfg.eps, acfg.eps_second)):
+        h = fq.steps(g.x, eps, g.scale)
+        J = np.empty((m, m))
+        for i in range(m):
+            J[:, i] = (ys[2 * (k * m + i)] - ys[2 * (k * m + i) + 1]) / (2 * h[i])
+        Js.append(J)
+    return Js
+
+
+def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None = None, executor=None,
+                     workers: int | None = None, echo=None) -> dict:
+    """Both conditions' fixed points, multipliers at eps and eps2, self-checks: floquet.json's content."""
+
+    acfg = acfg or AnalyzeConfig()
+    say = echo or (lambda s: None)
+    t0 = time.perf_counter()
+    timing = {}
+    local = Walker(cfg, weights, acfg)
+    with Runner(Payload.of(cfg, weights, acfg), executor, workers) as runner:
+        gaits = converged_gaits(cfg, weights, acfg, runner, local)
+        timing["fixed_points_s"] = time.perf_counter() - t0
+        say(f"fixed    points in {timing['fixed_points_s']:.1f} s")
+        # one batch: both Jacobians (eps, eps2) of both conditions, and the self-checks
+        t1 = time.perf_counter()
+        rng = np.random.default_rng(acfg.seed)
+        failed = {k: v for k, v in gaits.items() if isinstance(v, str)}
+        gaits = {k: v for k, v in gaits.items() if not isinstance(v, str)}
+        batches = {name: _submit_jacobian(runner, g, acfg) for name, g in gaits.items()}
+        checks = {}
+        for name, g in gaits.items():
+            dx = acfg.selfcheck_size * g.scale * rng.standard_normal(g.x.size)
+            checks[name] = (dx, runner.submit(task_strides, g.tmpl.__dict__, g.cond, list(map(float, g.x + dx)),
+                                              acfg.selfcheck_strides))
+        out = {}
+        for name, why in failed.items():
+            c = Condition.of(name, cfg)
+            out[name] = {"state_names": c.names, "left_out": c.left_out, "walking": False, "error": why,
+                         "stable": False, "max_abs": None, "max_abs_eps2": None, "selfcheck_rel_error": None,
+                         "multipliers_re": [], "multipliers_im": [], "multipliers_abs_eps2": [], "eigenvectors": []}
+        for name, g in gaits.items():
+            Js = _jacobians(g, acfg, *batches[name])
+            if not all(np.all(np.isfinite(J)) for J in Js):
+                raise BipedError(f"{name}: a stride from the perturbed fixed point fell (eps = {acfg.eps:g}, "
+                                 f"{acfg.eps_second:g}): no Jacobian; try a smaller --eps")
+            dx, fut = checks[name]
+            try:
+                sim = np.asarray(fut.result()[-1], float) - g.x
+            except Fell:
+                sim = np.full(g.x.size, np.nan)
+            pred = fq.predict(Js[0], dx, acfg.selfcheck_strides)
+            check = {"strides": acfg.selfcheck_strides, "size": acfg.selfcheck_size, "seed": acfg.seed,
+                     "rel_error": fq.relative_error(sim, pred, g.scale),
+                     "dx_norm": float(np.linalg.norm(dx / g.scale)), "sim_norm": float(np.linalg.norm(sim / g.scale)),
+                     "pred_norm": float(np.linalg.norm(pred / g.scale))}
+            numbers, ptp = gait_numbers(local, g)
+            out[name] = _condition_result(g, Js[0], Js[1], check, ptp)
+            out[name]["gait"] = numbers
+            out[name]["walking"] = True
+            if g.cond.note:
+                out[name]["note"] = g.cond.note
+        out = {k: out[k] for k in CONDITIONS if k in out}
+        timing["jacobians_and_checks_s"] = time.perf_counter() - t1
+    timing["total_s"] = time.perf_counter() - t0
+    return {
+        "conditions": out,
+        "section": SECTION_TEXT,
+        "map": ("forks of one WalkSimulation (bit-exact snapshots); every touchdown met half a step before a grid "
+                "point (the step before it shortened), so that the map is smooth"),
+        "eps": acfg.eps, "eps2": acfg.eps_second,
+        "eps_meaning": "central differences with step eps * max(|x_i|, 1) per coordinate",
+        "eigenvector_meaning": DOMINANT_MEANING,
+        "selfcheck_meaning": (f"|sim - J^{acfg.selfcheck_strides} dx| / |sim| for a random dx of size "
+                              f"{acfg.selfcheck_size:g} * max(|x_i|, 1), simulated in one fork"),
+        "unaligned_touchdowns": local.unaligned,
+        "settings": acfg.model_dump(),
+        "timestep_s": cfg.sim.timestep_s,
+        "wall_time_s": timing["total_s"], "timing": timing,
+        "workers": "executor" if executor is not None else runner.workers,
+    }
+
+
+# =========================================================================== figures
+def floquet_figure(result: dict) -> bytes:
+    """Multipliers in the unit circle (both conditions) and |lambda| sorted, for eps and eps2."""
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.8))
+    th = np.linspace(0, TWO_PI, 400)
+    a = ax[0]
+    a.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
+    a.axhline(0, color="0.8", lw=0.6)
+    a.axvline(0, color="0.8", lw=0.6)
+    style = {"phase_reset": dict(marker="o", color="tab:blue", mfc="none", ms=8, ls=""),
+             "no_phase_reset": dict(marker="x", color="tab:red", ms=8, ls="")}
+    for name, c in result["conditions"].items():
+        a.plot(c["multipliers_re"], c["multipliers_im"], label=f"{name.replace('_', ' ')}: max |lambda| = "
+               f"{c['max_abs']:.3f}", **style[name])
+    a.set_aspect("equal")
+    a.set_xlim(-1.15, 1.15)
+    a.set_ylim(-1.15, 1.15)
+    a.set_xlabel("Re lambda")
+    a.set_ylabel("Im lambda")
+    a.set_title("Floquet multipliers of the stride map")
+    a.legend(fontsize=8, loc="lower left")
+    a = ax[1]
+    for name, c in result["conditions"].items():
+        m1 = np.sort(np.hypot(c["multipliers_re"], c["multipliers_im"]))[::-1]
+        m2 = np.sort(np.asarray(c["multipliers_abs_eps2"]))[::-1]
+        k = np.arange(1, m1.size + 1)
+        a.semilogy(k, np.maximum(m1, 1e-12), color=style[name]["color"], marker=style[name]["marker"],
+                   mfc="none", ls="-", lw=0.8, label=f"{name.replace('_', ' ')}, eps = {result['eps']:g}")
+        a.semilogy(k, np.maximum(m2, 1e-12), color=style[name]["color"], marker=".", ls=":", lw=0.8,
+                   label=f"{name.replace('_', ' ')}, eps = {result['eps2']:g}")
+    a.axhline(1.0, color="k", lw=0.8)
+    a.set_ylim(1e-8, 2)
+    a.set_xlabel("multiplier, by decreasing |lambda|")
+    a.set_ylabel("|lambda|")
+    a.set_title("|lambda| for both finite-difference steps")
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    return to_png(fig)

@@ -1,0 +1,132 @@
+"""Settings of `biped analyze`, the return map's coordinates and the two conditions (with and without phase resetting)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from bipedcli.infra.errors import BipedError
+from bipedcli.settings.config import Config, parse_override
+
+TWO_PI = 2.0 * math.pi
+JOINTS = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
+CONDITIONS = ("phase_reset", "no_phase_reset")
+DETECTION_LAG_STEPS = 1.5  # touchdown to heel strike: half a step to the grid point, then the sensor's step
+
+
+class AnalyzeConfig(BaseModel):
+    """Settings of ``biped analyze`` (CLI options, or ``--set analyze.KEY=VALUE``)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, validate_assignment=True)
+
+    eps: float = Field(1e-6, gt=0, le=1e-2, description="finite-difference step, relative to max(|x_i|, 1)")
+    eps2: float | None = Field(None, gt=0, le=1e-2, description="the second step for the check; null = eps / 10")
+    section_delay_s: float = Field(0.05, ge=0.005, le=0.2, description="the section: this long after a left heel "
+                                   "strike (after the impact)")
+    newton_tol: float = Field(1e-10, gt=0, le=1e-3, description="fixed point: max |P(x) - x| / max(|x|, 1)")
+    newton_max_iter: int = Field(12, ge=0, le=100, description="Newton iterations at most")
+    selfcheck_strides: int = Field(5, ge=1, le=50, description="strides of the linear-prediction check")
+    selfcheck_size: float = Field(1e-5, gt=0, le=1e-2, description="size of its random perturbation (relative)")
+    seed: int = Field(0, ge=0, description="seed of the self-check's perturbation")
+    prc_strides: int = Field(20, ge=4, le=500, description="PRC and GSN: strides simulated from the fork's start "
+                             "(the asymptotic phase shift is extrapolated from the last ones)")
+    prc_force_fraction: float = Field(0.1, gt=0, le=1, description="PRC push: this fraction of the smallest "
+                                      "tolerated push of a sweep (--sweep)")
+    prc_default_force_n: float = Field(0.5, gt=0, le=100, description="PRC push without a sweep result (N)")
+    prc_force_n: float | None = Field(None, gt=0, le=100, description="PRC push force (N); null = from the sweep "
+                                      "or the default")
+    prc_duration_s: float | None = Field(None, gt=0, le=2, description="PRC push duration; null = sweep.push_duration_s")
+    prc_phase_step_rad: float | None = Field(None, ge=0.01, le=3.2, description="PRC phase grid; null = "
+                                             "sweep.phase_step_rad")
+
+    @property
+    def eps_second(self) -> float:
+        return self.eps2 if self.eps2 is not None else self.eps / 10.0
+
+
+def parse_analyze_sets(items: list[str] | None) -> tuple[list[str], dict]:
+    """Split ``--set`` items into the config's and ours (``analyze.KEY=VALUE``, read as YAML)."""
+
+    rest, ours = [], {}
+    for item in items or []:
+        if item.strip().startswith("analyze."):
+            key, value = parse_override(item)
+            ours[key.split(".", 1)[1]] = value
+        else:
+            rest.append(item)
+    return rest, ours
+
+
+def analyze_config(values: dict) -> AnalyzeConfig:
+    try:
+        return AnalyzeConfig(**values)
+    except ValidationError as err:
+        e = err.errors()[0]
+        loc = ".".join(str(x) for x in e.get("loc", ()))
+        raise BipedError(f"analyze.{loc}: {e.get('msg')}") from None
+
+
+# --------------------------------------------------------------------------- coordinates
+def coordinates(phase_reset: bool, adaptation: bool) -> list[str]:
+    """Names of the return map's coordinates for a condition."""
+    names = ["torso_z", "torso_pitch"] + [f"q_{j}" for j in JOINTS]
+    names += ["torso_vx", "torso_vz", "torso_vpitch"] + [f"dq_{j}" for j in JOINTS]
+    names += [f"phi_{j}-phi_ref" for j in JOINTS]
+    if not phase_reset:
+        names.append("phi_ref")
+    if adaptation:
+        names.append("omega_ref")
+    names.append("r")
+    names += [f"dmp_y_{j}" for j in JOINTS] + [f"dmp_z_{j}" for j in JOINTS]
+    return names
+
+
+def left_out(phase_reset: bool, adaptation: bool) -> dict[str, str]:
+    """The coordinates not in the map, and why."""
+    out = {"torso_x": "horizontal position: the gait is invariant to it"}
+    if phase_reset:
+        out["phi_ref"] = "fixed by the reset at the heel strike (phi_robot + alpha)"
+    if not adaptation:
+        out["omega_ref"] = "a constant without frequency adaptation"
+    out.update({f"omega_{j}": "= omega_ref (set at every heel strike)" for j in JOINTS})
+    out.update({f"dmp_yd_{j}": "an output of the DMP, recomputed every step" for j in JOINTS})
+    out["time"] = "the section's coordinate: the state is taken a fixed delay after the heel strike"
+    return out
+
+
+@dataclass(frozen=True)
+class Condition:
+    name: str
+    phase_reset: bool
+    adaptation: bool
+    note: str = ""
+
+    @classmethod
+    def of(cls, name: str, cfg: Config | None = None) -> "Condition":
+        """As in the sweep: "phase_reset" = phase resetting and frequency adaptation on, "no_phase_reset"
+        = both off. With an annealed adaptation gain (``cpg.anneal``, K = K0 / n, nearly 0 after the
+        warm-up) omega_ref drifts too slowly for a periodic orbit: it is frozen (adaptation off)."""
+        if name not in CONDITIONS:
+            raise ValueError(name)
+        on = name == "phase_reset"
+        if on and cfg is not None and cfg.cpg.anneal:
+            return cls(name, True, False, "frequency adaptation annealed (K = K0 / n): omega_ref frozen at the "
+                                          "warm-up's value (its multiplier would be 1 - O(K))")
+        return cls(name, on, on)
+
+    @property
+    def names(self) -> list[str]:
+        return coordinates(self.phase_reset, self.adaptation)
+
+    @property
+    def left_out(self) -> dict[str, str]:
+        out = left_out(self.phase_reset, self.adaptation)
+        if self.note and "omega_ref" in out:
+            out["omega_ref"] = self.note
+        return out
+
+
+def _cond(c) -> Condition:
+    return c if isinstance(c, Condition) else Condition.of(c)

@@ -1,0 +1,368 @@
+"""Forks of the closed loop for the stride map: the simulation with touchdowns aligned to the grid (see the package docstring), its state as a vector, pushes."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from bipedcli.core.weights import WeightFile
+from bipedcli.experiments.stability.options import (
+    DETECTION_LAG_STEPS,
+    TWO_PI,
+    AnalyzeConfig,
+    Condition,
+)
+from bipedcli.infra.errors import BipedError
+from bipedcli.robot.model import FEET
+from bipedcli.settings.config import Config
+from bipedcli.sim.loop import WalkSimulation
+
+
+@dataclass
+class Event:
+    leg: str  # "L" | "R"
+    time_s: float  # the touchdown: detection time - DETECTION_LAG_STEPS steps
+    detected_s: float  # the simulation's heel strike (a grid point)
+    x_m: float  # the striking foot's horizontal position at the detection
+    step_s: float | None  # time since the previous event
+    aligned: bool  # the step grid was aligned to this touchdown
+
+
+@dataclass
+class Template:
+    """A snapshot at the section (``section_delay`` after a left touchdown) and its coordinates."""
+
+    snap: dict
+    x: np.ndarray  # in the coordinates of ``condition``
+    condition: str
+    t_event: float  # the touchdown before the section
+    phi_ref0: float | None = None  # phi_ref at the section, where it is a coordinate (wrapping reference)
+    step_s: float | None = None  # the step period before the section (when to expect the next heel strike)
+
+
+class Fell(BipedError):
+    pass
+
+
+class Walker:
+    """A WalkSimulation whose forks meet every touchdown at the same point of the step grid.
+
+    MuJoCo steps 1 ms at a time and a contact acts from the first step that finds the foot in
+    the floor, with the full damping force at once. So the impulse of an impact, and the step
+    of its detection, jump when a perturbation moves the touchdown across a grid point: the
+    stride map is a staircase, and a finite difference inside one stair sees a system that
+    does not exist in continuous time (multipliers of 4 here, for a gait that converges). The
+    walker therefore predicts each touchdown from the foot's height (a parabola through the
+    last three steps) and shortens the step before it (physics and CPG alike) so that the
+    touchdown falls exactly half a step before a grid point, the simulation's mean phase. Then
+    every fork meets the impact the same way, detection comes one step later, the reset and
+    the measured period move continuously with the state, and the map is smooth.
+    """
+
+    FINE_WINDOW_S = 0.012  # step one by one from this long before an expected heel strike
+    LATE_S = 0.6  # no heel strike this long after the expected time: the gait has stopped
+
+    def __init__(self, cfg: Config, weights: WeightFile, acfg: AnalyzeConfig):
+        self.cfg, self.acfg = cfg, acfg
+        self.sim = WalkSimulation(cfg, weights)
+        self.m, self.d = self.sim.m, self.sim.d
+        self.dt = float(self.m.opt.timestep)
+        self.n_delay = max(2, int(round(acfg.section_delay_s / self.dt)))
+        self._scratch = mujoco.MjData(self.m)
+
+        m = self.m
+        self.feet = [m.geom(n).id for n in FEET]
+        self.radius = [float(m.geom_size[g, 0]) for g in self.feet]
+        # the ground: static geoms a foot can touch (the distance to them is the touchdown's clock)
+        f = self.feet[0]
+        self.ground = [g for g in range(m.ngeom) if m.body_weldid[m.geom_bodyid[g]] == 0
+                       and (m.geom_contype[g] & m.geom_conaffinity[f] or m.geom_conaffinity[g] & m.geom_contype[f])]
+        self._fromto = np.zeros(6)
+        bot = self.sim.bot
+        self.sites = list(bot.foot_site)
+        self.act = list(bot.actuator_ids)
+        self.kp = [float(x) for x in bot.ctrl_kp]
+        self.kd = [float(x) for x in bot.ctrl_kd]
+        self.torso = bot.torso_body
+        self.events: list[Event] = []
+        self.t_event: float | None = None
+        self.step_est: float | None = None
+        self.hist: list[tuple] = []
+        self.aligned = [False, False]
+        self.unaligned = 0
+        self.cond = Condition.of("phase_reset")
+        self.ref0: float | None = None
+
+    # ---------------------------------------------------------------- state <-> coordinates
+    def vector(self, cond: Condition | None = None) -> np.ndarray:
+        """The current state in ``cond``'s coordinates (phi_ref, when one, wrapped near ``self.ref0``)."""
+        cond = cond or self.cond
+        d, c = self.d, self.sim.ctrl
+        v = list(d.qpos[1:7]) + list(d.qvel[0:7])
+        v += [p - c.phi_ref for p in c.phi]
+        if not cond.phase_reset:
+            ref = c.phi_ref if self.ref0 is None else self.ref0
+            v.append(ref + _wrap(c.phi_ref - ref))
+        if cond.adaptation:
+            v.append(c.omega_ref)
+        v.append(c.r)
+        v += list(c.y) + list(c.z)
+        return np.array(v, float)
+
+    def apply(self, tmpl: Template, x: np.ndarray, cond: Condition) -> dict:
+        """A snapshot: the template with the coordinates ``x`` (of ``cond``)."""
+        sim, d, c = self.sim, self.d, self.sim.ctrl
+        sim.restore(tmpl.snap)
+        x = np.asarray(x, float)
+        omega0 = c.omega_ref
+        d.qpos[1:7] = x[0:6]
+        d.qvel[0:7] = x[6:13]
+        k = 13
+        rel = x[k:k + 4]
+        k += 4
+        if not cond.phase_reset:
+            c.phi_ref = c.phi_ref + _wrap(float(x[k]) - c.phi_ref)
+            k += 1
+        if cond.adaptation:
+            c.omega_ref = float(x[k])
+            if cond.phase_reset:  # reset at the detection, then n_delay - 1 steps at omega_ref
+                c.phi_ref += (c.omega_ref - omega0) * (self.n_delay - 1) * c.dt
+            k += 1
+        c.phi = [c.phi_ref + float(r) for r in rel]
+        if isinstance(getattr(c, "omega", None), list):
+            c.omega = [c.omega_ref] * 4
+        c.r = float(x[k])
+        c.y = [float(v) for v in x[k + 1:k + 5]]
+        c.z = [float(v) for v in x[k + 5:k + 9]]
+        mujoco.mj_forward(self.m, d)
+        return sim.snapshot()
+
+    # ---------------------------------------------------------------- running with aligned touchdowns
+    def start(self, snap: dict, cond: Condition, t_event: float | None, ref0: float | None = None,
+              step_s: float | None = None) -> None:
+        """Restore ``snap`` under ``cond``; ``t_event``: the last touchdown (None: unknown); ``step_s``:
+        the last step period (None: pi / omega_ref)."""
+        sim = self.sim
+        sim.restore(snap)
+        sim.ctrl.phase_reset = cond.phase_reset
+        sim.ctrl.adaptation = cond.adaptation
+        sim.push = (0.0, 0.0, 0.0)
+        self.cond = cond
+        self.t_event = t_event
+        self.step_est = step_s
+        self.events = []
+        self.hist = []
+        self.aligned = [False, False]
+        if ref0 is None and not cond.phase_reset:
+            ref0 = sim.ctrl.phi_ref % TWO_PI  # phi_ref as a coordinate: near this, in [ref0 - pi, ref0 + pi)
+        self.ref0 = ref0
+
+    def _feet(self) -> tuple:
+        """(time, left and right foot's distance to the ground) of the current state."""
+        s = self._scratch
+        s.qpos[:] = self.d.qpos
+        mujoco.mj_kinematics(self.m, s)
+        out = [self.sim.time]
+        for leg in (0, 1):
+            if self.ground:
+                out.append(min(mujoco.mj_geomDistance(self.m, s, self.feet[leg], g, 0.05, self._fromto)
+                               for g in self.ground))
+            else:
+                out.append(float(s.site_xpos[self.sites[leg], 2]) - self.radius[leg])
+        return tuple(out)
+
+    def _partial_step(self, frac: float) -> None:
+        """One iteration of the loop shortened to ``frac`` s: the CPG (CPGController.step), the
+        servo references, the push and mj_step, with the model's and the controller's step
+        set to ``frac`` for it (no heel strike can fall in it: the foot is still in the air)."""
+        sim, m, d, c = self.sim, self.m, self.d, self.sim.ctrl
+        t = float(d.time)
+        p0, p1, force = sim.push
+        dt0, cdt0 = m.opt.timestep, c.dt
+        pr0 = c.phi_ref
+        try:
+            c.dt = frac
+            c.step()
+            for i, a in enumerate(self.act):
+                d.ctrl[a] = self.kp[i] * c.y[i] + self.kd[i] * c.yd[i]
+            if p1 > 0 and p0 <= t < p1:
+                d.xfrc_applied[self.torso, 0] = force
+            m.opt.timestep = frac
+            mujoco.mj_step(m, d)
+        finally:
+            m.opt.timestep = dt0
+            c.dt = cdt0
+            d.xfrc_applied[self.torso, 0] = 0.0
+        if abs(d.time - t - frac) > 1e-12 or abs(c.phi_ref - pr0 - frac * c.omega_ref) > 1e-9:
+            raise BipedError("internal: a shortened step did not advance the simulation as expected")
+
+    def _align(self) -> bool:
+        """Shorten the coming step if a foot touches down within two steps: True if it did."""
+        h = self.hist
+        if len(h) < 3:
+            return False
+        dt = self.dt
+        t = h[-1][0]
+        for leg in (0, 1):
+            if self.aligned[leg]:
+                continue
+            ts = np.array([h[-3][0], h[-2][0], h[-1][0]]) - t
+            hs = np.array([h[-3][1 + leg], h[-2][1 + leg], h[-1][1 + leg]])
+            if not (hs[2] > 0.0 and hs[2] < hs[1]):
+                continue
+            a, b, c0 = np.polyfit(ts, hs, 2)
+            roots = np.roots([a, b, c0]) if abs(a) > 1e-12 else np.array([-c0 / b])
+            roots = roots[np.isreal(roots)].real
+            roots = roots[roots > 0]
+            if roots.size == 0:
+                continue
+            t_c = float(roots.min())
+            target = t_c + (DETECTION_LAG_STEPS - 1.0) * dt  # the grid point half a step after touchdown
+            if target >= 2 * dt:
+                continue
+            frac = target - dt if target > dt else target
+            self.aligned[leg] = True
+            if frac > 1e-9:
+                self._partial_step(frac)
+                self.hist.append(self._feet())
+            return True
+        return False
+
+    def _fine_step(self) -> Event | None:
+        sim = self.sim
+        self.hist.append(self._feet())
+        if len(self.hist) > 16:
+            del self.hist[:8]
+        self._align()
+        n0 = len(sim.strikes)
+        sim.run(self.dt)
+        if sim.fell:
+            raise Fell(f"the robot fell at t = {sim.fall_time:.3f} s ({sim.fall_reason})")
+        if len(sim.strikes) > n0:
+            return self._on_strike(sim.strikes[-1])
+        return None
+
+    def _on_strike(self, s) -> Event:
+        leg = 0 if s.leg == "L" else 1
+        t_e = s.time_s - DETECTION_LAG_STEPS * self.dt
+        step = t_e - self.t_event if self.t_event is not None else None
+        ev = Event(s.leg, t_e, float(s.time_s), float(s.x_m), step, self.aligned[leg])
+        if not ev.aligned:
+            self.unaligned += 1
+        self.events.append(ev)
+        self.t_event = t_e
+        if step is not None and step > 0:
+            self.step_est = step
+        self.aligned = [False, False]
+        return ev
+
+    def run_until(self, t_end: float | None = None, phase: float | None = None, n_events: int | None = None,
+                  leg: str | None = None) -> Event | None:
+        """Advance until time ``t_end``, phi_ref reaching ``phase`` (the next time, as
+        ``WalkSimulation.run(stop_at_phase)``), or ``n_events`` more heel strikes (the last of
+        ``leg``, when given). Returns the last event handled."""
+        sim, dt = self.sim, self.dt
+        c = sim.ctrl
+        stop_pr = None
+        if phase is not None:
+            stop_pr = c.phi_ref + (phase - c.phi_ref) % TWO_PI
+            if stop_pr - c.phi_ref < 1e-9:
+                stop_pr += TWO_PI
+        n_target = None if n_events is None else len(self.events) + n_events
+        last = None
+
+        def done() -> bool:
+            if t_end is not None and sim.time >= t_end - 0.5 * dt:
+                return True
+            if stop_pr is not None and c.phi_ref >= stop_pr:
+                return True
+            if n_target is not None and len(self.events) >= n_target and (leg is None or self.events[-1].leg == leg):
+                return True
+            return False
+
+        while not done():
+            period = self.step_est or math.pi / max(c.omega_ref, 1e-3)
+            t_exp = sim.time if self.t_event is None else self.t_event + period
+            if sim.time > t_exp + self.LATE_S:
+                raise Fell(f"no heel strike from t = {self.t_event:.3f} s to {sim.time:.3f} s: the gait stopped")
+            limit = t_exp - self.FINE_WINDOW_S
+            if t_end is not None:
+                limit = min(limit, t_end)
+            n = int(round((limit - sim.time) / dt))
+            if n >= 2:
+                snap = sim.snapshot()
+                n0 = len(sim.strikes)
+                sim.run(n * dt, stop_at_phase=phase if stop_pr is not None else None)
+                if sim.fell:
+                    raise Fell(f"the robot fell at t = {sim.fall_time:.3f} s ({sim.fall_reason})")
+                if len(sim.strikes) > n0:  # earlier than expected: again, step by step
+                    sim.restore(snap)
+                    self.hist = []
+                    while len(sim.strikes) <= n0 and not (stop_pr is not None and c.phi_ref >= stop_pr):
+                        ev = self._fine_step()
+                        last = ev or last
+                continue
+            last = self._fine_step() or last
+        return last
+
+    def section(self) -> tuple[np.ndarray, dict, Event]:
+        """After a left heel strike: advance to the section, ``n_delay - 1`` steps after its
+        detection (``n_delay - 1/2`` after the touchdown); return the coordinates, the snapshot
+        there and the event."""
+        ev = self.events[-1]
+        if ev.leg != "L":
+            raise ValueError("section() follows a left heel strike")
+        self.run_until(t_end=ev.detected_s + (self.n_delay - 1) * self.dt)
+        return self.vector(), self.sim.snapshot(), ev
+
+    # ---------------------------------------------------------------- pushes
+    def push_fork(self, tmpl: Template, x: np.ndarray, cond: Condition, phase: float, force: float,
+                  duration: float, n_strides: int) -> tuple[list[Event], float | None]:
+        """From the section with coordinates x: walk to phi_ref = ``phase`` (the next time), push the
+        torso with ``force`` N for ``duration`` s (none if force = 0), walk on until ``n_strides``
+        left heel strikes since the start. Returns the events and the push's start time."""
+        snap = self.apply(tmpl, x, cond)
+        self.start(snap, cond, tmpl.t_event, tmpl.phi_ref0, tmpl.step_s)
+        t0 = None
+        if force != 0.0:
+            self.run_until(phase=phase)
+            t0 = self.sim.time
+            self.sim.push = (t0, t0 + duration, float(force))
+        while sum(e.leg == "L" for e in self.events) < n_strides:
+            self.run_until(n_events=1, leg="L")
+        self.sim.push = (0.0, 0.0, 0.0)
+        return list(self.events), t0
+
+    # ---------------------------------------------------------------- the return map
+    def stride(self, tmpl: Template, x: np.ndarray, cond: Condition) -> np.ndarray:
+        """P(x): one stride from the section with coordinates x back to the section."""
+        return self.strides(tmpl, x, cond, 1)[0]
+
+    def strides(self, tmpl: Template, x: np.ndarray, cond: Condition, n: int) -> list[np.ndarray]:
+        """The section coordinates after each of ``n`` strides of one continuous fork from x."""
+        snap = self.apply(tmpl, x, cond)
+        ref0 = float(x[cond.names.index("phi_ref")]) if not cond.phase_reset else None
+        self.start(snap, cond, tmpl.t_event, ref0, tmpl.step_s)
+        out = []
+        for _ in range(n):
+            self.run_until(n_events=1, leg="L")
+            out.append(self.section()[0])
+        return out
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % TWO_PI - math.pi
+
+
+def first_template(walker: Walker, snap: dict, cond: Condition | None = None) -> Template:
+    """From a walking snapshot: on (under ``cond``, default phase resetting) to the second left
+    heel strike and its section."""
+    cond = cond or Condition.of("phase_reset", walker.cfg)
+    walker.start(snap, cond, None)
+    walker.run_until(n_events=2)  # then the touchdowns are aligned and the period known
+    walker.run_until(n_events=1, leg="L")
+    x, snap2, ev = walker.section()
+    return Template(snap2, x, cond.name, ev.time_s, walker.ref0, ev.step_s)

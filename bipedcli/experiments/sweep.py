@@ -1,0 +1,556 @@
+"""The push test of the paper's Section 5: the largest tolerated push at every reference phase.
+
+Every trial forks from one snapshot of the converged gait (physics with
+``mjSTATE_INTEGRATION``, bit-exact, plus controller and detector state): it walks on
+until phi_ref reaches the target phase, pushes the torso horizontally for
+``push_duration_s`` and is judged over ``judge_s`` from the push start.
+
+Survival (our definition, the paper gives none): not fallen, and at least
+``min_progress_m`` of forward progress over the last ``progress_window_s`` of the
+judge window, i.e. the robot keeps walking forward (stepping in place or backward
+after a hard push is not survival). "Without phase resetting" switches phase
+resetting and frequency adaptation off from the snapshot on.
+
+Per (phase, direction, condition) series: a coarse scan in ``coarse_step_n`` steps
+(continued ``scan_past_failure`` steps past the first failure), then bisection to
+``resolution_n`` between the last survivor and the first failure. ``max_force_n`` is
+the largest force below which every tried force survived (negative backward);
+``monotonic`` is false when a larger tried force survived too.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from bipedcli.core.weights import WeightFile
+from bipedcli.experiments import score as sc
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.outputs import (
+    prepare_dir,
+    stage_guard,
+    table_parquet,
+    to_json,
+    write_atomic,
+)
+from bipedcli.infra.pool import process_pool, release
+from bipedcli.settings.config import Config
+from bipedcli.sim.loop import WalkSimulation
+
+# one simulation per worker process, keyed by the payload's hash
+WORKER_SIMS = 8  # simulations kept per worker thread (one per config and weights)
+_LOCAL = threading.local()  # per thread: a Dask worker with several threads runs tasks at once
+@dataclass(frozen=True)
+class Series:
+    phase_index: int
+    direction: str  # forward | backward
+    condition: str  # phase_reset | no_phase_reset
+
+    @property
+    def key(self) -> str:
+        return f"{self.phase_index:03d}_{self.direction}_{self.condition}"
+
+
+def phases(cfg: Config) -> np.ndarray:
+    n = int(math.floor(2 * math.pi / cfg.sweep.phase_step_rad - 1e-9)) + 1
+    return np.round(np.arange(n) * cfg.sweep.phase_step_rad, 10)
+
+
+def all_series(cfg: Config) -> list[Series]:
+    return [Series(i, d, c) for c in cfg.sweep.conditions for d in cfg.sweep.directions
+            for i in range(len(phases(cfg)))]
+
+
+def payload_hash(cfg_json: str, weights_json: str) -> str:
+    return hashlib.sha256((cfg_json + "\n" + weights_json).encode()).hexdigest()[:16]
+
+
+def warmup_info(sim: WalkSimulation) -> dict:
+    """The gait the pushes fork from: time walked, omega, mean step period of the last 20 steps."""
+    periods = sim.step_periods()[-20:]
+    om = [s.omega_after for s in sim.strikes]
+    return {"warmup_s": float(sim.time), "n_steps": len(sim.strikes), "omega_rad_s": float(sim.ctrl.omega_ref),
+            "step_period_s": float(periods.mean()) if periods.size else None,
+            "omega_change_last_20_steps": (abs(om[-1] - om[-21]) / om[-1]) if len(om) > 20 else None}
+
+
+WARMUP_CHUNK_S = 0.5  # after warmup_s, convergence is checked this often
+
+
+def _omega_change(sim: WalkSimulation) -> float | None:
+    om = [s.omega_after for s in sim.strikes]
+    return abs(om[-1] - om[-21]) / abs(om[-1]) if len(om) > 20 and om[-1] else None
+
+
+def make_snapshot(cfg: Config, weights: WeightFile, with_info: bool = False):
+    """Walk from standing until the gait has converged and snapshot it (and, ``with_info``, its ``warmup_info``).
+
+    At least ``sweep.warmup_s``; then, with ``sweep.warmup_tolerance`` set, on in
+    ``WARMUP_CHUNK_S`` pieces until omega's relative change over the last 20 steps is below
+    the tolerance, and an error if that has not happened by ``sweep.warmup_max_s``.
+    """
+
+    sw = cfg.sweep
+    sim = WalkSimulation(cfg, weights)
+    sim.run(sw.warmup_s)
+
+    def fell():
+        raise BipedError(f"the robot fell during the sweep's warm-up walk (t = {sim.fall_time:.2f} s): "
+                         "nothing to push; check the walk config with `biped walk` first")
+
+    if sim.fell:
+        fell()
+    if sw.warmup_tolerance is not None:
+        while True:
+            ch = _omega_change(sim)
+            if ch is not None and ch < sw.warmup_tolerance:
+                break
+            if sim.time >= sw.warmup_max_s - 1e-9:
+                now = "fewer than 21 steps" if ch is None else f"omega changed {100 * ch:.2f}%"
+                raise BipedError(f"the gait did not converge in the sweep's warm-up: after sweep.warmup_max_s = "
+                                 f"{sw.warmup_max_s:g} s {now} over the last 20 steps (sweep.warmup_tolerance "
+                                 f"{100 * sw.warmup_tolerance:g}%); raise one of them, or set "
+                                 f"sweep.warmup_tolerance: null for a fixed warm-up of sweep.warmup_s")
+            sim.run(min(WARMUP_CHUNK_S, sw.warmup_max_s - sim.time))
+            if sim.fell:
+                fell()
+    if not with_info:
+        return sim.snapshot()
+    info = warmup_info(sim)
+    info["converged"] = sw.warmup_tolerance is None or (info["omega_change_last_20_steps"] or 1.0) < sw.warmup_tolerance
+    info["tolerance"] = sw.warmup_tolerance
+    return sim.snapshot(), info
+
+
+def snapshot_task(cfg_json: str, weights_json: str) -> dict:
+    """Executor task: the snapshot, its warm-up info and the unpushed survival of each condition."""
+    cfg = Config.model_validate_json(cfg_json)
+    weights = WeightFile.model_validate_json(weights_json)
+    snap, info = make_snapshot(cfg, weights, with_info=True)
+    unpushed = {c: unpushed_survival(cfg_json, weights_json, snap, c) for c in cfg.sweep.conditions}
+    return {"snap": snap, "warmup": info, "unpushed_survives": unpushed}
+
+
+def _worker_sim(cfg_json: str, weights_json: str, snap: dict) -> tuple[WalkSimulation, dict, Config]:
+    h = payload_hash(cfg_json, weights_json)
+    cache = getattr(_LOCAL, "sims", None)
+    if cache is None:
+        cache = _LOCAL.sims = {}
+    if h not in cache:
+        cfg = Config.model_validate_json(cfg_json)
+        weights = WeightFile.model_validate_json(weights_json)
+        while len(cache) >= WORKER_SIMS:  # a study interleaves its points' series: keep a few models built
+            cache.pop(next(iter(cache)))
+        cache[h] = (WalkSimulation(cfg, weights), cfg)
+    sim, cfg = cache.pop(h)
+    cache[h] = (sim, cfg)  # most recently used last
+    return sim, snap, cfg
+
+
+def trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, force: float, condition: str) -> bool:
+    """One push: does the robot keep walking forward?"""
+    sw = cfg.sweep
+    sim.restore(snap)
+    on = condition == "phase_reset"
+    sim.ctrl.phase_reset = on
+    sim.ctrl.adaptation = on
+    sim.push = (0.0, 0.0, 0.0)
+    sim.run(2.0 * math.pi / max(sim.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=phase)
+    if sim.fell:
+        return False
+    t0 = sim.time
+    sim.push = (t0, t0 + sw.push_duration_s, force)
+    sim.run(sw.judge_s - sw.progress_window_s)
+    if sim.fell:
+        return False
+    x1 = float(sim.d.qpos[0])
+    sim.run(sw.progress_window_s)
+    sim.push = (0.0, 0.0, 0.0)
+    return (not sim.fell) and float(sim.d.qpos[0]) - x1 >= sw.min_progress_m
+
+
+def bisect(run, lo: float, hi: float, resolution: float) -> tuple[float, float]:
+    """Halve [lo (survived), hi (failed)] with ``run(force) -> survived`` until it is at most ``resolution`` wide."""
+    while hi - lo > resolution + 1e-9:
+        mid = round(0.5 * (lo + hi), 6)
+        if run(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
+
+
+def search_force(test, cfg: Config, hint: float | None = None) -> tuple[float, bool, int, list]:
+    """Coarse scan + bisection on a monotone-in-general test(force) -> bool; forces are magnitudes.
+
+    With ``hint`` (the neighbouring phase's result, ``sweep.bracket = neighbour``) the bracket
+    is found by stepping ``bracket_step_n`` from the hint instead of scanning up from 0 N; the
+    ``scan_past_failure`` coarse steps above the failure are tried all the same.
+    """
+    sw = cfg.sweep
+    tried: list[tuple[float, bool]] = []
+
+    def run(f: float) -> bool:
+        ok = test(f)
+        tried.append((round(f, 6), ok))
+        return ok
+
+    if hint is not None and sw.bracket == "neighbour":
+        return _search_from(run, tried, sw, abs(hint))
+
+    coarse = np.round(np.arange(1, int(math.floor(sw.force_max_n / sw.coarse_step_n + 1e-9)) + 1) * sw.coarse_step_n, 6)
+    ok_force, fail_force, past = 0.0, None, 0
+    for f in coarse:
+        ok = run(float(f))
+        if fail_force is None:
+            if ok:
+                ok_force = float(f)
+            else:
+                fail_force = float(f)
+        else:
+            past += 1
+        if fail_force is not None and past >= sw.scan_past_failure:
+            break
+    if fail_force is None:  # survived everything up to force_max
+        return ok_force, True, len(tried), tried
+    lo, hi = bisect(run, ok_force, fail_force, sw.resolution_n)
+    monotonic = not any(ok and f > lo + 1e-9 for f, ok in tried)
+    return lo, monotonic, len(tried), tried
+
+
+def _search_from(run, tried, sw, start: float) -> tuple[float, bool, int, list]:
+    step, top = sw.bracket_step_n, sw.force_max_n
+    f = min(max(round(start / sw.resolution_n) * sw.resolution_n, 0.0), top)
+    if f <= 1e-9:  # the neighbour tolerated nothing: start one step up
+        f = min(step, top)
+    f = round(f, 6)
+    if run(f):
+        lo, hi = f, None
+        while hi is None:
+            if lo >= top - 1e-9:
+                return top, True, len(tried), tried  # survived everything up to force_max
+            g = round(min(lo + step, top), 6)
+            if run(g):
+                lo = g
+            else:
+                hi = g
+    else:
+        lo, hi = 0.0, f
+        while True:
+            g = round(hi - step, 6)
+            if g <= 1e-9:
+                break
+            if run(g):
+                lo = g
+                break
+            hi = g
+    fail = hi
+    lo, hi = bisect(run, lo, hi, sw.resolution_n)
+    for k in range(1, sw.scan_past_failure + 1):  # as the scan does: a few coarse steps past the first failure
+        g = round(fail + k * sw.coarse_step_n, 6)
+        if g > top + 1e-9:
+            break
+        run(g)
+    monotonic = not any(ok and x > lo + 1e-9 for x, ok in tried)
+    return lo, monotonic, len(tried), tried
+
+
+def phase_from_reset(cfg: Config, phase: float) -> float:
+    """The push phase measured from the reset point phi_ref - alpha (the paper's simulation resets without offset)."""
+    return float(round((phase - cfg.cpg.reset_offset_rad) % (2 * math.pi), 10))
+
+
+def run_series(cfg_json: str, weights_json: str, snap: dict, series: Series, hint: float | None = None) -> dict:
+    """Executor task: one (phase, direction, condition) force search. Self-contained and picklable.
+
+    ``hint``: the neighbouring phase's tolerated force (its bracket starts there, ``sweep.bracket``)."""
+    sim, snap, cfg = _worker_sim(cfg_json, weights_json, snap)
+    phase = float(phases(cfg)[series.phase_index])
+    sign = 1.0 if series.direction == "forward" else -1.0
+    f, monotonic, n, tried = search_force(lambda mag: trial(sim, snap, cfg, phase, sign * mag, series.condition), cfg,
+                                          hint=hint)
+    return {"key": series.key, "phase_rad": phase, "phase_from_reset_rad": phase_from_reset(cfg, phase),
+            "direction": series.direction, "phase_reset": series.condition == "phase_reset",
+            "max_force_n": sign * f, "monotonic": monotonic, "n_trials": n, "bracket_from_n": hint,
+            "tried": [[sign * x, ok] for x, ok in tried]}
+
+
+class SeriesPlan:
+    """Which series may run now, and from which bracket (``sweep.bracket``).
+
+    ``scan``: every series at once, from 0 N. ``neighbour``: along each (direction,
+    condition), every ``bracket_segment``-th phase scans from 0 N and starts a chain; each
+    other phase starts from its left neighbour's result once that is in. The neighbour is
+    fixed (not whichever finished first), so the table does not depend on the order
+    in which results arrive: a resumed or a Dask sweep gives the same numbers.
+    """
+
+    def __init__(self, cfg: Config, done: dict[str, dict]):
+        self.cfg = cfg
+        self.chain = cfg.sweep.bracket == "neighbour"
+        self.seg = cfg.sweep.bracket_segment
+        self.done = dict(done)
+        self.todo = {s.key: s for s in all_series(cfg) if s.key not in done}
+        self.submitted: set[str] = set()
+
+    def parent(self, s: Series) -> str | None:
+        if not self.chain or s.phase_index % self.seg == 0:
+            return None
+        return Series(s.phase_index - 1, s.direction, s.condition).key
+
+    def ready(self) -> list[tuple[Series, float | None]]:
+        """Series that can be submitted now (each once), with their hint."""
+        out = []
+        for key, s in self.todo.items():
+            if key in self.submitted:
+                continue
+            par = self.parent(s)
+            if par is None:
+                out.append((s, None))
+            elif par in self.done:
+                out.append((s, abs(float(self.done[par]["max_force_n"]))))
+            else:
+                continue
+            self.submitted.add(key)
+        return out
+
+    def finished(self, row: dict) -> list[tuple[Series, float | None]]:
+        self.done[row["key"]] = row
+        self.todo.pop(row["key"], None)
+        return self.ready()
+
+    @property
+    def remaining(self) -> int:
+        return len(self.todo)
+
+
+def unpushed_survival(cfg_json: str, weights_json: str, snap: dict, condition: str) -> bool:
+    """Does the robot keep walking from the snapshot without any push (sanity check of a condition)?"""
+    sim, snap, cfg = _worker_sim(cfg_json, weights_json, snap)
+    return trial(sim, snap, cfg, 0.0, 0.0, condition)
+
+
+def summarise(rows: list[dict], cfg: Config) -> dict:
+    """The paper's way of reporting: largest and smallest tolerated force per condition and direction."""
+    out = {}
+    rows = sorted(rows, key=lambda r: r["key"])
+    for cond in cfg.sweep.conditions:
+        for d in cfg.sweep.directions:
+            sel = [r for r in rows if r["direction"] == d and r["phase_reset"] == (cond == "phase_reset")]
+            if not sel:
+                continue
+            mags = np.array([abs(r["max_force_n"]) for r in sel])
+            ph = np.array([r["phase_rad"] for r in sel])
+            sign = 1.0 if d == "forward" else -1.0
+            hi, lo = mags.max(), mags.min()
+            out[f"{cond}.{d}"] = {
+                "max_force_n": sign * float(hi), "max_at_phase_rad": ph[np.isclose(mags, hi)].tolist(),
+                "min_force_n": sign * float(lo), "min_at_phase_rad": ph[np.isclose(mags, lo)].tolist(),
+                "max_at_phase_from_reset_rad": [phase_from_reset(cfg, x) for x in ph[np.isclose(mags, hi)]],
+                "min_at_phase_from_reset_rad": [phase_from_reset(cfg, x) for x in ph[np.isclose(mags, lo)]],
+                "trials_per_series": float(np.mean([r["n_trials"] for r in sel])),
+                "mean_force_n": sign * float(mags.mean()), "n_phases": len(sel),
+                "non_monotonic_phases_rad": [r["phase_rad"] for r in sel if not r["monotonic"]],
+            }
+    return out
+
+
+# --------------------------------------------------------------------------- the results store
+STORE_VERSION = 1
+TABLE_EVERY_S = 1.0  # sweep.parquet is rewritten at most this often while a sweep runs (and at its end)
+COLUMNS = ["phase_rad", "direction", "phase_reset", "max_force_n", "monotonic", "n_trials", "phase_from_reset_rad"]
+
+
+def fingerprint(cfg: Config, weights: WeightFile) -> str:
+    """What the results depend on: the config (less run-length and logging keys) and the weights' numbers."""
+    c = cfg.model_dump(mode="json")
+    c["sim"].pop("duration_s", None)
+    c["sim"].pop("log_every", None)
+    w = weights.model_dump(mode="json")
+    w.pop("provenance", None)
+    return hashlib.sha256(json.dumps([c, w], sort_keys=True).encode()).hexdigest()[:16]
+
+
+class Store:
+    """One JSON file per finished series under DIR/series (each written atomically), plus store.json."""
+
+    def __init__(self, out):
+        self.out = Path(out)
+        self.series_dir = self.out / "series"
+        self.meta_path = self.out / "store.json"
+
+    FINAL = ("summary.json", "config.yaml", "sweep.parquet", "sweep.png", "stage.json")
+
+    def open(self, fp: str) -> dict:
+        """Open the store for fingerprint ``fp`` (the caller holds the folder's lock: ``outputs.folder_lock``)."""
+
+        self.fp = fp
+        prepare_dir(self.series_dir)
+        for tmp in self.series_dir.glob(".*.tmp"):
+            tmp.unlink(missing_ok=True)  # left by a killed run: never a finished series
+        meta = {}
+        if self.meta_path.is_file():
+            try:
+                meta = json.loads(self.meta_path.read_text())
+            except json.JSONDecodeError:
+                raise BipedError(f"{self.meta_path} is corrupt; remove {self.out} or choose another --out") from None
+            if meta.get("fingerprint") != fp and not any(self.series_dir.glob("[0-9]*.json")):
+                for name in self.FINAL:  # nothing was finished: start afresh, no file of the old config beside
+                    (self.out / name).unlink(missing_ok=True)
+                meta = {"version": STORE_VERSION, "fingerprint": fp}
+                write_atomic(self.meta_path, to_json(meta))
+            elif meta.get("fingerprint") != fp:
+                raise BipedError(
+                    f"{self.out} holds sweep results for a different config or weights (fingerprint "
+                    f"{meta.get('fingerprint')}, now {fp}); choose another --out or remove {self.series_dir}")
+        elif any(self.series_dir.glob("*.json")):
+            raise BipedError(f"{self.series_dir} holds results without a store.json; choose another --out")
+        else:
+            meta = {"version": STORE_VERSION, "fingerprint": fp}
+            write_atomic(self.meta_path, to_json(meta))
+        return meta
+
+    def update_meta(self, meta: dict) -> None:
+        write_atomic(self.meta_path, to_json(meta))
+
+    def done(self) -> dict[str, dict]:
+        """The finished series; one of another fingerprint (a mixed store) is refused, never used."""
+
+        rows = {}
+        for p in sorted(self.series_dir.glob("[0-9]*.json")):
+            try:
+                r = json.loads(p.read_text())
+                key = r["key"]
+            except (OSError, ValueError, KeyError, TypeError):
+                continue  # cannot happen with atomic writes; a damaged file is recomputed
+            if r.get("fingerprint", self.fp) != self.fp:
+                raise BipedError(f"{p} belongs to another sweep config (fingerprint {r.get('fingerprint')}, this "
+                                 f"one {self.fp}): the store is mixed; remove {self.out} or choose another --out")
+            rows[key] = r
+        return rows
+
+    def commit(self, row: dict) -> None:
+        row = dict(row, fingerprint=self.fp)
+        write_atomic(self.series_dir / f"{row['key']}.json", to_json(row))
+
+
+def table(rows: list[dict]):
+    df = pd.DataFrame([{k: r.get(k) for k in COLUMNS} for r in rows], columns=COLUMNS)
+    df["direction"] = df["direction"].astype("str")
+    df = df.sort_values(["phase_reset", "direction", "phase_rad"], ascending=[False, False, True])
+    return df.reset_index(drop=True)
+
+
+def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None):
+    """Run (or resume) the sweep into ``out``; returns (summary, table). ``executor``: any concurrent.futures.Executor.
+
+    Holds the folder's lock throughout (a second sweep of another config is refused, one of the same
+    waits). On any exit other than success, SIGTERM and SIGHUP included, the own pool's workers are
+    killed and a given executor's futures cancelled.
+    """
+
+    fp = fingerprint(cfg, weights)
+    with stage_guard(out, fp):
+        return _run_sweep(cfg, weights, out, fp, executor, workers, progress)
+
+
+def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers: int, progress):
+    t0 = time.perf_counter()
+    trial_wall = 0.0
+    store = Store(out)
+    meta = store.open(fp)
+    done = store.done()
+    series = all_series(cfg)
+    todo = [s for s in series if s.key not in done]
+    trials_run = 0
+    if progress is not None:
+        progress(len(done), len(series), 0)
+    if todo:
+        cfg_json, weights_json = cfg.model_dump_json(), weights.model_dump_json()
+        snap, info = make_snapshot(cfg, weights, with_info=True)
+        if "unpushed_survives" not in meta or "warmup" not in meta:
+            meta["unpushed_survives"] = {c: unpushed_survival(cfg_json, weights_json, snap, c) for c in cfg.sweep.conditions}
+            meta["warmup"] = info
+            trials_run += len(cfg.sweep.conditions)
+            store.update_meta(meta)
+        own = executor is None
+        t_trials = time.perf_counter()
+        ex = process_pool(workers) if own else executor
+        futures = []
+        finished = False
+        try:
+            from concurrent.futures import FIRST_COMPLETED, wait
+
+            plan = SeriesPlan(cfg, done)
+            pending = {ex.submit(run_series, cfg_json, weights_json, snap, s, h) for s, h in plan.ready()}
+            futures = list(pending)
+            last_table = 0.0
+            while pending:
+                finished_now, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished_now:
+                    row = fut.result()
+                    store.commit(row)  # the store: every finished series, at once
+                    done[row["key"]] = row
+                    trials_run += row["n_trials"]
+                    for s, h in plan.finished(row):  # the series that start from this one's result
+                        nf = ex.submit(run_series, cfg_json, weights_json, snap, s, h)
+                        pending.add(nf)
+                        futures.append(nf)
+                    if time.perf_counter() - last_table > TABLE_EVERY_S:  # the readable table, at most once a second
+                        write_atomic(store.out / "sweep.parquet", table_parquet(table(list(done.values()))))
+                        last_table = time.perf_counter()
+                    if progress is not None:
+                        progress(len(done), len(series), trials_run)
+            finished = True
+        finally:
+            release(ex, futures, own, finished)
+        trial_wall = time.perf_counter() - t_trials
+    else:
+        trial_wall = 0.0
+    rows = list(done.values())
+    df = table(rows)
+    write_atomic(store.out / "sweep.parquet", table_parquet(df))
+    summary = sweep_summary(cfg, rows, df, meta, trials_run=trials_run, wall_time_s=time.perf_counter() - t0,
+                            trial_wall_time_s=trial_wall)
+    return summary, df
+
+
+def sweep_summary(cfg: Config, rows: list[dict], df, meta: dict, trials_run: int, wall_time_s: float,
+                  trial_wall_time_s: float) -> dict:
+    """summary.json of a sweep: counts, the paper's max/min per condition and direction, the score D."""
+
+    rows = sorted(rows, key=lambda r: r["key"])  # ties of max/min listed by phase, whatever the completion order
+    sw = cfg.sweep
+    warm = meta.get("warmup")
+    s = sc.score(sc.numbers(None, df, warm), floor_n=sw.resolution_n)
+    return {
+        "trials_run": trials_run,
+        "wall_time_s": wall_time_s,
+        "trial_wall_time_s": trial_wall_time_s,
+        "series": len(rows),
+        "trials_total": int(sum(r["n_trials"] for r in rows)),
+        "trials_per_series": float(sum(r["n_trials"] for r in rows) / len(rows)) if rows else None,
+        "bracket": sw.bracket,
+        "unpushed_survives": meta.get("unpushed_survives"),
+        "warmup": warm,
+        "results": summarise(rows, cfg),
+        "score": s,
+        "survival_definition": (f"not fallen and >= {sw.min_progress_m:g} m forward progress in the last "
+                                f"{sw.progress_window_s:g} s of {sw.judge_s:g} s from the push start"),
+        "push": f"horizontal force on the torso for {sw.push_duration_s:g} s at phi_ref = 0, {sw.phase_step_rad:g}, ... rad",
+        "search": (f"coarse {sw.coarse_step_n:g} N steps to {sw.force_max_n:g} N, then bisection to {sw.resolution_n:g} N"
+                   + (f"; all but every {sw.bracket_segment}th phase start from the previous phase's result in "
+                      f"{sw.bracket_step_n:g} N steps" if sw.bracket == "neighbour" else "")),
+        "phase_axes": ("phase_rad: phi_ref at the push; phase_from_reset_rad: phi_ref - alpha (mod 2 pi), from the "
+                       f"reset point (alpha = {cfg.cpg.reset_offset_rad:g} rad; the paper's simulation resets without "
+                       "offset)"),
+        "fingerprint": meta["fingerprint"],
+    }

@@ -1,0 +1,241 @@
+"""`biped walk`: run the closed loop, then build its tables, summary, rerun stream and figures."""
+
+from __future__ import annotations
+
+import io
+import math
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from bipedcli.core.weights import WeightFile
+from bipedcli.graphics.filmstrip import filmstrip_png, frame_times
+from bipedcli.graphics.plots import walk_figure
+from bipedcli.graphics.recording import write_rrd
+from bipedcli.robot.model import skeleton
+from bipedcli.settings.assumptions import sections_of, summary
+from bipedcli.settings.config import Config
+from bipedcli.sim.loop import LOG_COLUMNS, WalkSimulation, walk_duration
+
+LAST_STEPS = 20
+
+_J = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
+# column -> (unit, description): the field metadata of timeseries.parquet (one row every sim.log_every steps)
+TIMESERIES_FIELDS: dict[str, tuple[str, str]] = {
+    "time_s": ("s", "simulated time"),
+    "cpg_on": ("bool", "the CPG drives the joints (false during the scripted first step)"),
+    "phi_ref": ("rad", "reference oscillator phase, unwrapped (NaN before the CPG starts)"),
+    "omega_ref": ("rad/s", "reference oscillator frequency omega (adapted at each heel strike)"),
+    **{f"phi_{j}": ("rad", f"{j} oscillator phase, unwrapped (NaN before the CPG starts)") for j in _J},
+    **{f"des_{j}": ("rad", f"{j} desired angle: the DMP output (before the CPG starts: the first-step script)")
+       for j in _J},
+    **{f"q_{j}": ("rad", f"{j} measured angle (flexion positive)") for j in _J},
+    **{f"tau_{j}": ("N m", f"{j} PD servo torque kp (y - q) + kd (dy/dt - dq/dt), clipped to the motor limit")
+       for j in _J},
+    "touch_L": ("N", "left foot touch sensor: normal contact force"),
+    "touch_R": ("N", "right foot touch sensor: normal contact force"),
+    "contact_L": ("bool", "heel-strike detector: left foot in contact (hysteresis on touch_L)"),
+    "contact_R": ("bool", "heel-strike detector: right foot in contact (hysteresis on touch_R)"),
+    "torso_x": ("m", "torso (hip joint) x along the boom, from the start position"),
+    "torso_z": ("m", "torso (hip joint) height above the floor"),
+    "torso_pitch": ("rad", "torso pitch, positive = leaning forward"),
+    "push_n": ("N", "horizontal force applied to the torso, positive = forward (the push test)"),
+}
+# the same for steps.parquet (one row per heel strike)
+STEPS_FIELDS: dict[str, tuple[str, str]] = {
+    "step": ("1", "heel strike index; 0 is the strike that starts the CPG"),
+    "time_s": ("s", "simulated time of the heel strike"),
+    "leg": ("-", "the leg that struck: L or R"),
+    "step_period_s": ("s", "time since the other leg's previous heel strike (NaN for the first)"),
+    "omega_after_rad_s": ("rad/s", "reference frequency omega after this strike's adaptation"),
+    "phi_ref_before_rad": ("rad", "reference phase, unwrapped, just before this strike's phase reset "
+                                  "(NaN for the first)"),
+    "foot_x_m": ("m", "x of the striking foot's centre"),
+}
+
+
+@dataclass
+class WalkResult:
+    sim: WalkSimulation
+    timeseries: pd.DataFrame
+    steps: pd.DataFrame
+    summary: dict
+
+
+def assumptions(cfg: Config) -> dict:
+    """Where the paper is silent: what this run assumed, ``{key: {"value": v, "assumption": why}}``
+    (read from the config actually used; the texts are the config fields' metadata, see
+    ``bipedcli.settings.assumptions``). The sweep section is not a walk's."""
+
+    return summary(cfg, sections_of("walk"))
+
+
+def run_walk(cfg: Config, weights: WeightFile, duration: float | None = None, progress=None) -> WalkResult:
+    duration = walk_duration(cfg) if duration is None else duration
+    sim = WalkSimulation(cfg, weights)
+    t0 = time.perf_counter()
+    sim.run(duration, log_every=cfg.sim.log_every, progress=progress)
+    return walk_result(cfg, sim, time.perf_counter() - t0)
+
+
+def walk_result(cfg: Config, sim: WalkSimulation, wall: float) -> WalkResult:
+    """The tables and summary of a finished (or stopped) walk; ``wall``: wall-clock seconds it took.
+
+    Shared by ``run_walk`` and ``viewer.view_walk`` (the same walk watched in real time).
+    """
+    ts = pd.DataFrame(sim.log_array(), columns=list(LOG_COLUMNS))
+    for col in ("cpg_on", "contact_L", "contact_R"):
+        ts[col] = ts[col].astype(bool)
+    steps = pd.DataFrame({
+        "step": np.arange(len(sim.strikes)),
+        "time_s": [s.time_s for s in sim.strikes],
+        "leg": pd.array([s.leg for s in sim.strikes], dtype="str"),
+        "step_period_s": [np.nan if s.step_period_s is None else s.step_period_s for s in sim.strikes],
+        "omega_after_rad_s": [s.omega_after for s in sim.strikes],
+        "phi_ref_before_rad": [s.phi_ref_before for s in sim.strikes],
+        "foot_x_m": [s.x_m for s in sim.strikes],
+    })
+    periods = sim.step_periods()
+    last = periods[-LAST_STEPS:]
+    step_period = float(last.mean()) if last.size else None
+    cv = float(last.std() / last.mean()) if last.size >= 2 else None
+    omega = sim.ctrl.omega_ref
+    omegas = [st.omega_after for st in sim.strikes]
+    drift = (omegas[-1] - omegas[-LAST_STEPS - 1]) / omegas[-1] if len(omegas) > LAST_STEPS else None
+    sim_steps = int(round(sim.time / sim.dt))
+    summary = {
+        "fell": sim.fell,
+        "fall_time_s": sim.fall_time,
+        "fall_reason": sim.fall_reason or None,
+        "sim_time_s": sim.time,
+        "cpg_start_s": sim.t_cpg,
+        "n_steps": len(sim.strikes),
+        "step_period_s": step_period,
+        "step_period_cv": cv,
+        "omega_final_rad_s": omega,
+        "pi_over_omega_s": math.pi / omega,
+        "omega_change_last_steps": drift,  # relative change of omega over the last 20 steps: ~0 once converged
+        "entrainment_error": (abs(math.pi / omega - step_period) / step_period) if step_period else None,
+        "mean_speed_m_s": sim.forward_speed(),
+        "distance_m": float(sim.d.qpos[0]) - (sim.x_cpg or 0.0),
+        "wall_time_s": wall,
+        "sim_steps_per_s": sim_steps / wall if wall > 0 else None,
+        "phase_reset": cfg.cpg.phase_reset,
+        "adaptation": cfg.cpg.adaptation,
+        "adaptation_gain": cfg.cpg.adaptation_gain,
+        "seed": cfg.seed,
+        "assumptions": assumptions(cfg),
+    }
+    # the terrain: terrain_kind, feature_start_x_m, feature_end_x_m, crossed_feature, ... (terrain.feature_summary)
+    summary.update(sim.terrain_summary())
+    # a stop (sim.stop_at_s): stopped, stopping_time_s, stopping_distance_m, ... (simulation.stop_summary)
+    summary.update(sim.stop_summary())
+    return WalkResult(sim, ts, steps, summary)
+
+
+def parquet_with_units(df: pd.DataFrame, fields: dict[str, tuple[str, str]]) -> bytes:
+    """``df`` as parquet, each column's unit and description in its field metadata.
+
+    Units: SI, products with a space ("N m"), "1" = a dimensionless count, "bool" = a flag,
+    "-" = a label. timeseries.parquet (``TIMESERIES_FIELDS``; <J> = L_HIP, L_KNEE, R_HIP, R_KNEE):
+
+    ==================  =====  ====================================================================
+    column              unit   description
+    ==================  =====  ====================================================================
+    time_s              s      simulated time
+    cpg_on              bool   the CPG drives the joints (false during the scripted first step)
+    phi_ref             rad    reference oscillator phase, unwrapped (NaN before the CPG starts)
+    omega_ref           rad/s  reference oscillator frequency omega (adapted at each heel strike)
+    phi_<J>             rad    oscillator phase of joint <J>, unwrapped (NaN before the CPG starts)
+    des_<J>             rad    desired angle: the DMP output (before the CPG: the first-step script)
+    q_<J>               rad    measured joint angle (flexion positive)
+    tau_<J>             N m    PD servo torque at the joint, clipped to the motor limit
+    touch_L, touch_R    N      foot touch sensor: normal contact force
+    contact_L, _R       bool   heel-strike detector's contact state (hysteresis on touch_*)
+    torso_x             m      torso (hip joint) x along the boom, from the start position
+    torso_z             m      torso (hip joint) height above the floor
+    torso_pitch         rad    torso pitch, positive = leaning forward
+    push_n              N      horizontal force on the torso, positive = forward (push test)
+    ==================  =====  ====================================================================
+
+    steps.parquet (``STEPS_FIELDS``, one row per heel strike):
+
+    ==================  =====  ====================================================================
+    step                1      heel strike index; 0 is the strike that starts the CPG
+    time_s              s      simulated time of the heel strike
+    leg                 -      the leg that struck: L or R
+    step_period_s       s      time since the other leg's previous heel strike (NaN for the first)
+    omega_after_rad_s   rad/s  reference frequency omega after this strike's adaptation
+    phi_ref_before_rad  rad    reference phase just before this strike's phase reset (NaN first)
+    foot_x_m            m      x of the striking foot's centre
+    ==================  =====  ====================================================================
+
+    Read them back with ``read_units`` (or ``pyarrow.parquet.read_schema(path).field(col).metadata``).
+    """
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    missing = [c for c in table.column_names if c not in fields]
+    if missing:
+        raise ValueError(f"no unit for column(s) {missing}")
+    schema = pa.schema([f.with_metadata({b"unit": fields[f.name][0].encode(),
+                                         b"description": fields[f.name][1].encode()}) for f in table.schema],
+                       metadata=table.schema.metadata)
+    buf = io.BytesIO()
+    pq.write_table(pa.Table.from_arrays(table.columns, schema=schema), buf)
+    return buf.getvalue()
+
+
+def read_units(path) -> dict[str, str]:
+    """The unit of every column of a parquet file written by ``parquet_with_units`` ("" where none is stored)."""
+    return {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in pq.read_schema(path)}
+
+
+def qpos_rows(ts: pd.DataFrame, z0: float) -> np.ndarray:
+    """Recorded generalized positions (n, 7) from the timeseries."""
+    return np.column_stack([ts["torso_x"], ts["torso_z"] - z0, ts["torso_pitch"],
+                            ts["q_L_HIP"], ts["q_L_KNEE"], ts["q_R_HIP"], ts["q_R_KNEE"]])
+
+
+STOP_FILM_S = 2.0  # a stopped walk's filmstrip: this long from the stop's heel strike (at 5 fps)
+
+
+def filmstrip_window(steps: pd.DataFrame, ts: pd.DataFrame, summary: dict | None = None) -> tuple[float, float, float]:
+    """(start, end, fps): the stop (from its heel strike, 5 fps) for a walk that stopped, else the last complete
+    step (between the last two heel strikes) at 15 fps, else the last 0.4 s."""
+    s = summary or {}
+    if s.get("stopped") and s.get("stop_strike_s") is not None:
+        a = float(s["stop_strike_s"])
+        return a, min(a + STOP_FILM_S, float(ts["time_s"].iloc[-1])), 5.0
+    t = steps["time_s"].to_numpy()
+    if t.size >= 3:
+        return float(t[-2]), float(t[-1]), 15.0
+    end = float(ts["time_s"].iloc[-1])
+    return max(0.0, end - 0.4), end, 15.0
+
+
+def artefacts(result: WalkResult) -> dict[str, bytes]:
+    """timeseries.parquet, steps.parquet (with units, see ``parquet_with_units``), walk.rrd, filmstrip.png,
+    walk.png, as bytes (written atomically by the caller)."""
+
+    sim, ts, steps = result.sim, result.timeseries, result.steps
+    q = qpos_rows(ts, sim.z0)
+    points = skeleton(sim.m, q)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "walk.rrd"
+        write_rrd(path, ts, points, steps, model=sim.m)
+        rrd = path.read_bytes()
+    a, b, fps = filmstrip_window(steps, ts, result.summary)
+    times = frame_times(a, b, fps)
+    idx = np.clip(np.searchsorted(ts["time_s"].to_numpy(), times), 0, len(ts) - 1)
+    what = "the stop" if fps != 15.0 else "one step"
+    png, how = filmstrip_png(sim.m, ts["time_s"].to_numpy()[idx], q[idx], points[idx],
+                             f"{what} at {fps:g} fps ({a:.2f}-{b:.2f} s)")
+    result.summary["filmstrip_renderer"] = how
+    return {"timeseries.parquet": parquet_with_units(ts, TIMESERIES_FIELDS),
+            "steps.parquet": parquet_with_units(steps, STEPS_FIELDS),
+            "walk.rrd": rrd, "filmstrip.png": png, "walk.png": walk_figure(ts, steps)}

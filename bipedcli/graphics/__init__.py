@@ -1,0 +1,1 @@
+"""Figures (matplotlib), the filmstrip and the rerun recording: pictures of results, no HTML."""

@@ -1,0 +1,272 @@
+"""The walk as a rerun stream (``walk.rrd``, open with ``rerun walk.rrd``).
+
+The file carries its own blueprint (layout): the robot in 3D beside time series of
+desired vs actual joint angles (one view per joint, as in the paper's Fig. 2-3), the
+joint torques, the CPG's frequency and phase, the foot contact forces and the torso.
+
+Entities (time line ``time``, simulated seconds; the unit of every signal is the
+last-but-one or last segment of its path and in its series name, and is also logged
+as static ``unit`` / ``description`` values on the entity):
+
+=====================================  ============================================
+``world/floor``                        static checker tiles (Boxes3D), m, at the floor's height
+``world/terrain``                      static terrain (Boxes3D: slope, step, rough, the
+                                       seesaw's pivot and plate at rest), m
+``robot``                              Transform3D: (torso_x, 0, 0) per time step, m
+``robot/links``                        Capsules3D, 5 per time step (torso, left thigh,
+                                       left shank, right thigh, right shank), in the
+                                       robot frame: translations, quaternions,
+                                       lengths and radii, m
+``robot/joints``                       Points3D, 6 per time step (torso top, hip,
+                                       left knee, left foot, right knee, right foot)
+``signals/<J>/angle_rad/desired``      desired joint angle (DMP output), rad
+``signals/<J>/angle_rad/actual``       measured joint angle, rad
+``signals/<J>/torque_Nm``              PD torque at the joint, N m
+``signals/<J>/phase_rad``              oscillator phase mod 2 pi, rad
+``cpg/omega_ref_rad_s``                reference frequency omega, rad/s
+``cpg/phi_ref_rad``                    reference phase mod 2 pi, rad
+``contact/touch_L_N``, ``touch_R_N``   foot touch force, N
+``torso/x_m``, ``torso/z_m``           boom slide position and hip height, m
+``torso/pitch_rad``                    torso pitch (+ = leaning forward), rad
+``push/force_N``                       horizontal push on the torso, N
+``events/heel_strike``                 TextLog, one per heel strike
+``events/step_period_s``               step period at each heel strike, s
+=====================================  ============================================
+
+<J> is L_HIP, L_KNEE, R_HIP or R_KNEE. Everything per time step is buffered in numpy
+and sent in bulk with ``send_columns`` (a 60 s walk logged at 200 Hz writes in a
+fraction of a second).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pandas as pd
+import rerun as rr
+import rerun.blueprint as rrb
+
+JOINTS = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
+TIMELINE = "time"
+
+# (name, geom in models/biped5.xml, index of the start and end point in robot.skeleton's rows)
+LINKS = (("torso", "torso", 1, 0), ("thigh_l", "thigh_l", 1, 2), ("shank_l", "shank_l", 2, 3),
+         ("thigh_r", "thigh_r", 1, 4), ("shank_r", "shank_r", 4, 5))
+DEFAULT_RADII = (0.03, 0.015, 0.01, 0.015, 0.01)
+DEFAULT_COLORS = ((191, 102, 64), (51, 128, 217), (51, 128, 217), (217, 89, 89), (217, 89, 89))
+JOINT_POINT_RADII = np.array([0.012, 0.02, 0.014, 0.02, 0.014, 0.02], np.float32)
+JOINT_POINT_COLORS = np.array([[120, 60, 40], [60, 60, 60], [30, 80, 150], [40, 40, 40], [150, 50, 50],
+                               [40, 40, 40]], np.uint8)
+LEG_COLORS = {"L_HIP": (51, 128, 217), "L_KNEE": (31, 90, 160), "R_HIP": (217, 89, 89), "R_KNEE": (160, 50, 50)}
+
+# entity -> (column of timeseries.parquet, unit, description, wrap to [0, 2 pi))
+SIGNALS: dict[str, tuple[str, str, str, bool]] = {}
+for _j in JOINTS:
+    SIGNALS[f"signals/{_j}/angle_rad/desired"] = (f"des_{_j}", "rad", f"{_j} desired angle (DMP output)", False)
+    SIGNALS[f"signals/{_j}/angle_rad/actual"] = (f"q_{_j}", "rad", f"{_j} measured angle", False)
+    SIGNALS[f"signals/{_j}/torque_Nm"] = (f"tau_{_j}", "N m", f"{_j} PD torque", False)
+    SIGNALS[f"signals/{_j}/phase_rad"] = (f"phi_{_j}", "rad", f"{_j} oscillator phase mod 2 pi", True)
+SIGNALS.update({
+    "cpg/omega_ref_rad_s": ("omega_ref", "rad/s", "reference frequency omega", False),
+    "cpg/phi_ref_rad": ("phi_ref", "rad", "reference phase mod 2 pi", True),
+    "contact/touch_L_N": ("touch_L", "N", "left foot touch force", False),
+    "contact/touch_R_N": ("touch_R", "N", "right foot touch force", False),
+    "torso/x_m": ("torso_x", "m", "torso x (boom slide)", False),
+    "torso/z_m": ("torso_z", "m", "hip height above the floor", False),
+    "torso/pitch_rad": ("torso_pitch", "rad", "torso pitch (+ = leaning forward)", False),
+    "push/force_N": ("push_n", "N", "horizontal push on the torso (+ = forward)", False),
+})
+
+
+def link_style(model=None) -> tuple[np.ndarray, np.ndarray]:
+    """Radii (5,) and RGBA colors (5, 4) of the links, from the model's capsule geoms if given."""
+    radii = np.array(DEFAULT_RADII, np.float32)
+    colors = np.array([(*c, 255) for c in DEFAULT_COLORS], np.uint8)
+    if model is not None:
+        for i, (_, geom, _, _) in enumerate(LINKS):
+            g = model.geom(geom).id
+            radii[i] = model.geom_size[g, 0]
+            colors[i] = np.round(np.asarray(model.geom_rgba[g]) * 255)
+    return radii, colors
+
+
+def capsules(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Start points (n, 5, 3), quaternions xyzw (n, 5, 4) and lengths (n, 5) of the links.
+
+    A rerun capsule runs from its translation along its local +z for its length; the
+    robot is planar (links in x-z), so each rotation is about y by atan2(dx, dz). The
+    thighs start at the hip at their leg's y (the hip point is the torso's centre line).
+    """
+    a = points[:, [s for _, _, s, _ in LINKS]].copy()
+    b = points[:, [e for _, _, _, e in LINKS]]
+    a[:, [1, 3], 1] = b[:, [1, 3], 1]
+    d = b - a
+    theta = np.arctan2(d[..., 0], d[..., 2])
+    quat = np.zeros(theta.shape + (4,))
+    quat[..., 1] = np.sin(theta / 2)
+    quat[..., 3] = np.cos(theta / 2)
+    return a, quat, np.linalg.norm(d, axis=-1)
+
+
+def floor_tiles(x_min: float, x_max: float, tile: float = 0.25, half_width: float = 0.3):
+    """A checker floor (centres, half sizes, colors) covering [x_min, x_max] at z <= 0."""
+    k = np.arange(np.floor(x_min / tile), np.ceil(x_max / tile))
+    centers = np.column_stack([(k + 0.5) * tile, np.zeros_like(k), np.full_like(k, -0.005)])
+    half = np.tile([tile / 2, half_width, 0.005], (k.size, 1))
+    colors = np.where((k % 2 == 0)[:, None], [[205, 205, 205, 255]], [[170, 170, 170, 255]]).astype(np.uint8)
+    return centers, half, colors
+
+
+def ground_boxes(model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The terrain's boxes in the model (bipedcli.robot.terrain: terrain_*, seesaw_*), at the model's rest pose:
+    centres (k, 3), half sizes (k, 3), quaternions xyzw (k, 4), RGBA colors (k, 4)."""
+
+    d = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, d)
+    ids = [g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
+           and (model.geom(g).name.startswith(("terrain_", "seesaw_")))]
+    centers = np.array([d.geom_xpos[g] for g in ids]).reshape(-1, 3)
+    half = np.array([model.geom_size[g] for g in ids]).reshape(-1, 3)
+    quat = np.empty((len(ids), 4))
+    for k, g in enumerate(ids):
+        q = np.empty(4)
+        mujoco.mju_mat2Quat(q, d.geom_xmat[g])
+        quat[k] = (q[1], q[2], q[3], q[0])
+    colors = np.array([np.round(model.geom_rgba[g] * 255) for g in ids], np.uint8).reshape(-1, 4)
+    return centers, half, quat, colors
+
+
+def floor_height(model) -> float:
+    """z of the floor plane (lowered below the start for a step down or a descent)."""
+    try:
+        return float(model.geom("floor").pos[2])
+    except KeyError:
+        return 0.0
+
+
+def blueprint() -> rrb.Blueprint:
+    """The robot in 3D beside desired vs actual joint angles, torques, and the CPG (cf. the paper's Fig. 2-3)."""
+    window = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-4.0),
+                                  end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.5))
+
+    def series(name: str, contents: list[str], rng=None) -> rrb.TimeSeriesView:
+        return rrb.TimeSeriesView(name=name, origin="/", contents=contents, time_ranges=[window],
+                                  axis_y=rrb.ScalarAxis(range=rng) if rng else None)
+
+    def angles(j: str) -> rrb.TimeSeriesView:
+        return series(f"{j} angle (rad): desired vs actual", [f"/signals/{j}/angle_rad/**"])
+
+    robot = rrb.Spatial3DView(
+        name="robot", origin="/", contents=["/robot/**", "/world/**"],
+        eye_controls=rrb.EyeControls3D(position=[0.0, -1.3, 0.35], look_target=[0.0, 0.0, 0.25],
+                                       eye_up=[0.0, 0.0, 1.0], tracking_entity="/robot/links"),
+        line_grid=rrb.LineGrid3D(visible=False))
+    joints = rrb.Vertical(rrb.Horizontal(angles("L_HIP"), angles("R_HIP")),
+                          rrb.Horizontal(angles("L_KNEE"), angles("R_KNEE")),
+                          series("joint torques (N m)", [f"/signals/{j}/torque_Nm" for j in JOINTS]),
+                          rrb.Horizontal(series("omega_ref (rad/s)", ["/cpg/omega_ref_rad_s"]),
+                                         series("phases mod 2 pi (rad)",
+                                                ["/cpg/phi_ref_rad"] + [f"/signals/{j}/phase_rad" for j in JOINTS],
+                                                (0.0, 2 * np.pi))),
+                          row_shares=[1, 1, 1, 1], name="joints and CPG")
+    body = rrb.Vertical(series("foot touch force (N)", ["/contact/**"]),
+                        series("torso x, hip height (m)", ["/torso/x_m", "/torso/z_m"]),
+                        series("torso pitch (rad)", ["/torso/pitch_rad"]),
+                        series("push (N), step period (s)", ["/push/**", "/events/step_period_s"]),
+                        rrb.TextLogView(name="heel strikes", origin="/events/heel_strike"),
+                        name="contacts and torso")
+    return rrb.Blueprint(rrb.Horizontal(rrb.Vertical(robot, rrb.TextDocumentView(origin="/about", name="about"),
+                                                     row_shares=[4, 1]),
+                                        rrb.Tabs(joints, body), column_shares=[2, 3]),
+                         collapse_panels=True)
+
+
+ABOUT = """# bipedcli walk
+
+Planar 5-link biped walking under rhythmic DMPs on coupled oscillators (Nakanishi et al. 2004).
+Time line `time` in simulated seconds. Units are in the entity paths (`angle_rad`, `torque_Nm`,
+`omega_ref_rad_s`, `touch_L_N`, ...) and in the series names. Angles: hip and knee flexion
+positive; torso pitch positive = leaning forward. Desired = the DMP outputs (before the CPG
+starts: the scripted first step).
+"""
+
+
+def write_rrd(path: Path, ts: pd.DataFrame, points: np.ndarray, steps: pd.DataFrame, model=None,
+              app_id: str = "bipedcli_walk") -> None:
+    """Write the walk to ``path``: ``ts`` (timeseries.parquet's rows), ``points`` (n, 6, 3) from
+    ``robot.skeleton``, ``steps`` (steps.parquet's rows); ``model`` (MjModel) gives the link radii and colors."""
+    rec = rr.RecordingStream(app_id)
+    rec.save(str(path), default_blueprint=blueprint())
+    t = ts["time_s"].to_numpy(dtype=float)
+    n = t.size
+    idx = [rr.TimeColumn(TIMELINE, duration=t)]
+    rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    rec.log("about", rr.TextDocument(ABOUT, media_type=rr.MediaType.MARKDOWN), static=True)
+    # the robot: a frame that moves with the torso along x, the links as capsules and the joints as points in it
+    x = points[:, 1, 0].copy() if n else np.zeros(0)
+    local = points - np.stack([x, np.zeros(n), np.zeros(n)], axis=-1)[:, None, :]
+    rec.send_columns("robot", indexes=idx,
+                     columns=rr.Transform3D.columns(translation=np.column_stack([x, np.zeros(n), np.zeros(n)])))
+    start, quat, length = capsules(local)
+    radii, colors = link_style(model)
+    k = len(LINKS)
+    rec.log("robot/links", rr.Capsules3D.from_fields(colors=colors, labels=[name for name, *_ in LINKS],
+                                                    show_labels=False, fill_mode=rr.components.FillMode.Solid),
+            static=True)
+    rec.send_columns("robot/links", indexes=idx,
+                     columns=rr.Capsules3D.columns(translations=start.reshape(-1, 3), quaternions=quat.reshape(-1, 4),
+                                                   lengths=length.reshape(-1),
+                                                   radii=np.tile(radii, n)).partition(np.full(n, k)))
+    m = points.shape[1]
+    rec.log("robot/joints", rr.Points3D.from_fields(radii=JOINT_POINT_RADII[:m], colors=JOINT_POINT_COLORS[:m]),
+            static=True)
+    rec.send_columns("robot/joints", indexes=idx,
+                     columns=rr.Points3D.columns(positions=local.reshape(-1, 3)).partition(np.full(n, m)))
+    xs = points[..., 0] if n else np.zeros((1, 1))
+    centers, half, tile_colors = floor_tiles(float(xs.min()) - 0.5, float(xs.max()) + 0.5)
+    if model is not None:
+        centers[:, 2] += floor_height(model)
+    rec.log("world/floor", rr.Boxes3D(centers=centers, half_sizes=half, colors=tile_colors,
+                                      fill_mode=rr.components.FillMode.Solid), static=True)
+    if model is not None:
+        gc, gh, gq, gcol = ground_boxes(model)
+        if len(gc):
+            # the long level boxes of a slope or step: only the stretch the robot walked is drawn
+            lo, hi = float(xs.min()) - 1.0, float(xs.max()) + 1.0
+            a, b = np.maximum(gc[:, 0] - gh[:, 0], lo), np.minimum(gc[:, 0] + gh[:, 0], hi)
+            flat = np.abs(gq[:, 1]) < 1e-12
+            keep = b > a
+            gc, gh = gc.copy(), gh.copy()
+            gc[flat, 0] = np.where(flat & keep, (a + b) / 2, gc[:, 0])[flat]
+            gh[flat, 0] = np.where(flat & keep, (b - a) / 2, gh[:, 0])[flat]
+            rec.log("world/terrain", rr.Boxes3D(centers=gc[keep], half_sizes=gh[keep], quaternions=gq[keep],
+                                                colors=gcol[keep], fill_mode=rr.components.FillMode.Solid),
+                    rr.AnyValues(unit="m", description="terrain: boxes whose top faces are the ground"), static=True)
+    # the signals, one scalar series each, with the unit in the path, the series name and a static 'unit' value
+    for ent, (col, unit, what, wrap) in SIGNALS.items():
+        vals = ts[col].to_numpy(dtype=float)
+        if wrap:
+            vals = np.mod(vals, 2 * np.pi)
+        joint = ent.split("/")[1] if ent.startswith("signals/") else None
+        color = LEG_COLORS[joint] if joint else None
+        if ent.endswith("/desired"):
+            style = rr.SeriesLines(names=f"{joint} desired ({unit})", colors=(150, 150, 150), widths=2.5)
+        else:
+            style = rr.SeriesLines(names=f"{what} ({unit})", colors=color, widths=1.5)
+        rec.log(ent, style, rr.AnyValues(unit=unit, description=what, column=col), static=True)
+        rec.send_columns(ent, indexes=idx, columns=rr.Scalars.columns(scalars=vals))
+    if len(steps):
+        st = steps["time_s"].to_numpy(dtype=float)
+        sidx = [rr.TimeColumn(TIMELINE, duration=st)]
+        legs = steps["leg"].tolist()
+        rec.send_columns("events/heel_strike", indexes=sidx,
+                         columns=rr.TextLog.columns(text=[f"{leg} heel strike" for leg in legs]))
+        rec.log("events/step_period_s", rr.SeriesPoints(names="step period (s)", marker_sizes=3.0),
+                rr.AnyValues(unit="s", description="time since the other leg's heel strike", column="step_period_s"),
+                static=True)
+        rec.send_columns("events/step_period_s", indexes=sidx,
+                         columns=rr.Scalars.columns(scalars=steps["step_period_s"].to_numpy(dtype=float,
+                                                                                           na_value=np.nan)))
+    rec.flush()

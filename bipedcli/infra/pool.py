@@ -1,0 +1,80 @@
+"""The process pool of every parallel command (sweep, study, calibration, analyses): spawned workers that
+die with the command however it ends, and how a run on an executor is ended (cancelled, shut down or killed)."""
+
+from __future__ import annotations
+
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+from bipedcli.infra.outputs import close_inherited_locks
+
+PARENT_POLL_S = 0.5  # a worker whose parent is gone exits within this (PR_SET_PDEATHSIG: at once, on Linux)
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while True:
+        time.sleep(PARENT_POLL_S)
+        if os.getppid() != parent_pid:
+            os._exit(1)
+
+
+def _worker_init(parent_pid: int) -> None:
+    """Pool initializer: the worker dies with the command however the command ends (SIGKILL included)."""
+    close_inherited_locks()  # a forked worker must not keep the output folder locked
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)  # not the parent's "unwind" handler: a worker just ends
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the line above
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True, name="bipedcli-watch-parent").start()
+
+
+def kill_pool(ex, processes) -> None:
+    """Stop a process pool now: queued work cancelled, running workers killed (not left to finish)."""
+    for p in processes:
+        try:
+            p.kill()
+        except (OSError, ValueError, AttributeError):
+            pass
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        try:
+            p.join(2.0)
+        except (OSError, ValueError, AttributeError, AssertionError):
+            pass
+
+
+def process_pool(workers: int):
+    """The process pool of every parallel command (sweep, study, calibration, analyses): workers that die with
+    the command. Workers are started fresh ("spawn"), not forked: a forked child inherits the parent's
+    OpenGL/EGL state once the parent has rendered a filmstrip, and MuJoCo's renderer then hangs in it."""
+
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_worker_init, initargs=(os.getpid(),))
+
+
+def release(ex, futures, own: bool, finished: bool) -> None:
+    """End a run on an executor: cancel what is still pending (a Dask cluster drops what this command no
+    longer waits for) and, for a pool of our own, shut it down after success or kill its workers otherwise."""
+    for f in futures:
+        f.cancel()
+    if own:
+        if finished:
+            ex.shutdown(wait=True)
+        else:
+            stop_pool(ex)
+
+
+def stop_pool(ex) -> None:
+    """Kill a pool made by :func:`process_pool` now (queued work cancelled, running workers killed)."""
+    kill_pool(ex, list((getattr(ex, "_processes", None) or {}).values()))

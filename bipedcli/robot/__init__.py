@@ -1,0 +1,1 @@
+"""The robot: the MJCF loaded and configured (boom, gains, contact), named accessors, the ground (terrain)."""

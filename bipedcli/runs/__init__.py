@@ -1,0 +1,1 @@
+"""Runs of experiments as resumable stages: stage records, biped reproduce, studies and calibration."""

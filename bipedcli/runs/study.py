@@ -1,0 +1,467 @@
+"""`biped study`: run the existing stages over many configurations and measure what each key does.
+
+A study file (YAML, strict)::
+
+    name: gains                      # optional; default: the file's stem
+    description: K x alpha -> period and omega
+    config: null                     # base config file (relative to this file); default: the bundled one
+    base: {sim.duration_s: 40}       # fixed overrides for every point (dotted keys)
+    stages: [walk, sweep]            # learn runs as needed
+    design:                          # optional (none: the base point only)
+      kind: grid                     # grid | one_at_a_time | random
+      keys: {cpg.adaptation_gain: [0.2, 0.5, 0.8], cpg.reset_offset_rad: [0, 0.25]}
+      # one_at_a_time: the base point plus each key's values, the other keys at the base
+      # random: bounds: {KEY: [lo, hi]}, n: 20, seed: 0, log: [KEY], integer: [KEY]
+    seeds: 1                         # N (seeds 1..N, perturbed starts) or a list; default: the config's seed
+
+Each point is computed by the existing stages into folders named by what they depend
+on: ``OUT/learn/<fp>`` (once per distinct learning config), ``OUT/walks/<fp>`` (a walk
+stage) and ``OUT/sweeps/<fp>`` (a sweep stage and its resumable store), so equal points,
+and points that differ only in keys a stage does not read, share that stage's result.
+
+Everything runs on ONE executor (a process pool from ``infra.pool`` or a Dask
+client's executor): each point's walk, its sweep snapshot and, as soon as the snapshot
+exists, its push series, so every worker stays busy. Workers compute and return
+bytes and rows; only this process writes (series committed to the store as they finish,
+stage folders written as sets), so a kill at any moment loses at most the tasks in
+flight and a rerun recomputes nothing finished. ``OUT/study.json`` records the
+study's fingerprint: a changed study (other points) in the same folder is refused.
+
+Outputs: ``study.parquet`` (one row per design point), ``study.png``, ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import time
+from concurrent.futures import FIRST_COMPLETED, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bipedcli.core.weights import WeightFile
+from bipedcli.experiments import terrain_table as terrain_study
+from bipedcli.experiments.stability.floquet import FLOQUET_FILES
+from bipedcli.experiments.stability.options import AnalyzeConfig
+from bipedcli.experiments.stability.prc import PRC_FILES
+from bipedcli.experiments.sweep import (
+    Store,
+    all_series,
+    run_series,
+    snapshot_task,
+    sweep_summary,
+    table,
+)
+from bipedcli.experiments.sweep import fingerprint as sweep_fp
+from bipedcli.experiments.walk import (
+    STEPS_FIELDS,
+    artefacts,
+    parquet_with_units,
+    run_walk,
+)
+from bipedcli.graphics.plots import sweep_figure
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.outputs import (
+    check_out,
+    folder_lock,
+    prepare_dir,
+    provenance,
+    sha256_file,
+    stage_guard,
+    table_parquet,
+    terminate_on_signals,
+    to_json,
+    write_atomic,
+    write_set,
+)
+from bipedcli.infra.pool import process_pool
+from bipedcli.runs.analyses import floquet_stage, prc_stage
+from bipedcli.runs.records import STAGE_FILE, is_current, with_record
+from bipedcli.runs.stages import (
+    LEARN_FILES,
+    SWEEP_FILES,
+    SWEEP_STORE,
+    WALK_FILES,
+    WALK_KNOWN,
+    WALK_SUMMARY_FILES,
+    _stage_fp,
+    demo_path,
+    learn_stage,
+    weights_and_inputs,
+    weights_key,
+)
+from bipedcli.runs.study_design import (
+    STUDY_VERSION,
+    TABLE_FILES,
+    OneAtATimeDesign,
+    Point,
+    StudyFile,
+    design_keys,
+    make_points,
+    study_fingerprint,
+)
+from bipedcli.runs.study_table import (
+    METRICS,
+    _read_json,
+    _stats,
+    effects,
+    study_figure,
+    study_table,
+)
+from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml
+
+
+# --------------------------------------------------------------------------- worker tasks (picklable, self-contained)
+def walk_task(cfg_json: str, weights_json: str, keep: str = "all") -> tuple[dict, dict]:
+    """A walk stage's files (bytes) and summary, computed in a worker; the caller writes them.
+    ``keep``: the study's ``walk_files`` (summary: the steps table only, no recording or figures)."""
+
+    cfg = Config.model_validate_json(cfg_json)
+    weights = WeightFile.model_validate_json(weights_json)
+    result = run_walk(cfg, weights)
+    if keep == "summary":
+        return {"steps.parquet": parquet_with_units(result.steps, STEPS_FIELDS)}, result.summary
+    return dict(artefacts(result)), result.summary
+
+
+def sweep_figure_task(rows: list[dict]) -> bytes:
+    return sweep_figure(table(rows))
+
+
+# --------------------------------------------------------------------------- running
+@dataclass
+class _SweepJob:
+    fp: str
+    cfg: Config
+    folder: Path
+    store: Any
+    meta: dict
+    done: dict
+    series: list
+    t0: float = field(default_factory=time.perf_counter)
+    trials_now: int = 0
+    in_flight: int = 0
+    plan: Any = None
+    cj: str = ""
+    wj: str = ""
+    snap: Any = None
+
+
+class StudyRunner:
+    """Plans and runs one study into ``out``; ``run()`` returns the summary (and writes the table files)."""
+
+    def __init__(self, study: StudyFile, out: Path, executor=None, workers: int = 1, progress=None,
+                 label: str | None = None, echo=None, points: list[Point] | None = None):
+
+        self.study = study
+        self.out = check_out(out)
+        self.executor, self.workers, self.progress = executor, workers, progress
+        self.label = label or f"{workers} worker process(es)"
+        self.echo = echo or (lambda m: None)
+        self.points = points if points is not None else make_points(study)
+        self.fp = study_fingerprint(study, self.points)
+        self.counts = {"walks_computed": 0, "walks_reused": 0, "sweeps_computed": 0, "sweeps_reused": 0,
+                       "series_computed": 0, "trials_computed": 0, "learns_computed": 0}
+
+    # ---------------------------------------------------------------- folder and fingerprint
+    def _check_folder(self) -> None:
+        prepare_dir(self.out)
+        meta_path = self.out / "study.json"
+        if meta_path.is_file():
+            try:
+                meta = json.loads(meta_path.read_text())
+            except ValueError:
+                raise BipedError(f"{meta_path} is corrupt; remove {self.out} or choose another --out") from None
+            if meta.get("fingerprint") != self.fp:
+                raise BipedError(f"{self.out} holds another study ({meta.get('name')!r}, fingerprint "
+                                 f"{meta.get('fingerprint')}, now {self.fp}): its points differ; choose another "
+                                 f"--out or remove {self.out}")
+        else:
+            allowed = {"study.json", "learn", "walks", "sweeps", "floquet", "prc", "failed", *TABLE_FILES,
+                       *terrain_study.FILES}
+            from bipedcli.infra.outputs import is_debris
+
+            foreign = [p.name for p in self.out.iterdir() if p.name not in allowed and not is_debris(p.name)]
+            if foreign:
+                raise BipedError(f"{self.out} holds {sorted(foreign)[0]}, which is not a study's; choose another --out")
+            write_atomic(meta_path, to_json({"version": STUDY_VERSION, "fingerprint": self.fp, "name": self.study.name,
+                                             "study": self.study.model_dump(mode="json"),
+                                             "points": len(self.points)}))
+
+    # ---------------------------------------------------------------- learning (in this process: fast)
+    def _learn(self) -> None:
+        self.weights: dict[str, tuple] = {}
+        for p in self.points:
+            cfg = p.cfg
+            lfp = _stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})
+            p.learn_fp = lfp
+            if lfp not in self.weights:
+                folder = self.out / "learn" / lfp
+                with folder_lock(folder, lfp):
+                    if not is_current(folder, lfp, LEARN_FILES):
+                        learn_stage(cfg, folder, stage_fp=lfp)
+                        self.counts["learns_computed"] += 1
+                w, inputs = weights_and_inputs(folder / "weights.json", cfg.model_copy(deep=True))
+                self.weights[lfp] = (w, inputs, weights_key(w), w.model_dump_json())
+            w, inputs, wkey, _ = self.weights[lfp]
+            p.walk_fp = _stage_fp("walk", cfg, {"weights": wkey})
+            p.sweep_fp = sweep_fp(cfg, w)
+            _ = LEARN_SECTIONS
+
+    @property
+    def walk_files(self) -> list[str]:
+        """The files a finished walk of this study holds (``StudyFile.walk_files``)."""
+
+        return WALK_SUMMARY_FILES if self.study.walk_files == "summary" else WALK_FILES
+
+    def walk_dir(self, p: Point) -> Path:
+        return self.out / "walks" / p.walk_fp
+
+    def sweep_dir(self, p: Point) -> Path:
+        return self.out / "sweeps" / p.sweep_fp
+
+    def failed_path(self, p: Point) -> Path:
+        return self.out / "failed" / f"{p.sweep_fp}.json"
+
+    def _failed_fp(self, fp: str) -> Path:
+        return self.out / "failed" / f"{fp}.json"
+
+    def analysis_dir(self, kind: str, p: Point) -> Path:
+        return self.out / kind / p.sweep_fp
+
+    def _analyses(self) -> None:
+        """The stability analyses of each distinct point (after its walks and sweeps): Floquet multipliers and the
+        PRC (with 10% of the point's own smallest tolerated push when its sweep is a stage), on the one executor."""
+
+        acfg = AnalyzeConfig()
+        done: set = set()
+        for p in self.points:
+            w = self.weights[p.learn_fp][0]
+            for kind, files, fn in (("floquet", FLOQUET_FILES, floquet_stage), ("prc", PRC_FILES, prc_stage)):
+                folder = self.analysis_dir(kind, p)
+                if kind not in self.study.stages or folder in done:
+                    continue
+                done.add(folder)
+                if (folder / files[0]).is_file() and is_current(folder, p.sweep_fp, files):
+                    continue
+                extra = {"sweep_dir": self.sweep_dir(p)} if kind == "prc" and "sweep" in self.study.stages else {}
+                try:
+                    fn(p.cfg, w, folder, executor=self.executor, acfg=acfg, workers=self.workers,
+                       stage_fp=p.sweep_fp, **extra)
+                except BipedError as exc:  # a point that does not walk: recorded, the study goes on
+                    self.echo(f"point {p.index}: {kind} failed: {exc}")
+
+    # ---------------------------------------------------------------- the run
+    def run(self) -> dict:
+        t0 = time.perf_counter()
+        with terminate_on_signals(), folder_lock(self.out, self.fp):
+            from bipedcli.infra.outputs import clean_stale
+
+            clean_stale(self.out)
+            self._check_folder()
+            self._learn()
+            t_exec = time.perf_counter()
+            self._execute()
+            self._analyses()
+            self.exec_wall_s = time.perf_counter() - t_exec
+            return self._finish(time.perf_counter() - t0)
+
+    def _execute(self) -> None:
+        stages = self.study.stages
+        walks: dict[str, Point] = {}
+        sweeps: dict[str, Point] = {}
+        for p in self.points:
+            if "walk" in stages and p.walk_fp not in walks:
+                walks[p.walk_fp] = p
+            if "sweep" in stages and p.sweep_fp not in sweeps:
+                sweeps[p.sweep_fp] = p
+        todo_walks = []
+        for wfp, p in walks.items():
+            if is_current(self.walk_dir(p), wfp, self.walk_files):
+                self.counts["walks_reused"] += 1
+            else:
+                todo_walks.append(p)
+
+        jobs: list[_SweepJob] = []
+        for sfp, p in sweeps.items():
+            if self.failed_path(p).is_file() or is_current(self.sweep_dir(p), sfp, SWEEP_FILES):
+                self.counts["sweeps_reused"] += 1
+                continue
+            jobs.append(_SweepJob(sfp, p.cfg, self.sweep_dir(p), None, {}, {}, all_series(p.cfg)))
+        self.n_series_total = sum(len(all_series(p.cfg)) for p in sweeps.values())
+        self.n_series_done = self.n_series_total - sum(len(j.series) for j in jobs)
+        self.n_units_total = len(walks) + len(sweeps)
+        self.n_units_done = self.n_units_total - len(todo_walks) - len(jobs)
+        self._report_progress()
+        if not todo_walks and not jobs:
+            return
+        own = self.executor is None
+        ex = process_pool(self.workers) if own else self.executor
+        pending: dict = {}
+        finished = False
+
+        locks = contextlib.ExitStack()
+        try:
+            for j in jobs:  # the stores: open (resume), each under its folder's lock while this runs
+                from bipedcli.infra.outputs import folder_lock
+
+                locks.enter_context(folder_lock(j.folder, j.fp))
+                j.store = Store(j.folder)
+                j.meta = j.store.open(j.fp)
+                j.done = j.store.done()
+                j.series = [s for s in j.series if s.key not in j.done]
+                self.n_series_done = self.n_series_total - sum(len(jj.series) for jj in jobs)
+                if not j.series:
+                    self._submit_figure(ex, pending, j)
+                else:
+                    wj = self._weights_json(j.cfg)
+                    pending[ex.submit(_snapshot, j.cfg.model_dump_json(), wj)] = ("snapshot", j)
+            for p in todo_walks:
+                pending[ex.submit(walk_task, p.cfg.model_dump_json(), self._weights_json(p.cfg),
+                                  self.study.walk_files)] = ("walk", p)
+            while pending:
+                done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+                for fut in done:
+                    kind, obj = pending.pop(fut)
+                    self._handle(ex, pending, kind, obj, fut)
+            finished = True
+        finally:
+            from bipedcli.infra.pool import release
+
+            release(ex, list(pending), own, finished)
+            locks.close()
+
+    def _weights_json(self, cfg: Config) -> str:
+        return self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][3]
+
+    def _inputs(self, cfg: Config) -> dict:
+        return self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][1]
+
+    def _submit_figure(self, ex, pending, j: _SweepJob) -> None:
+        pending[ex.submit(sweep_figure_task, list(j.done.values()))] = ("figure", j)
+
+    def _report_progress(self) -> None:
+        if self.progress is not None:
+            self.progress(self.n_units_done, self.n_units_total, self.n_series_done, self.n_series_total,
+                          self.counts["trials_computed"])
+
+    def _handle(self, ex, pending, kind: str, obj, fut) -> None:
+        if kind == "walk":
+            files, summary = fut.result()
+            p = obj
+            summary["provenance"] = provenance(self._inputs(p.cfg))
+            files = dict(files)
+            files.update({"summary.json": to_json(summary), "config.yaml": config_to_yaml(p.cfg)})
+            with stage_guard(self.walk_dir(p), p.walk_fp, expect=self.walk_files):
+                write_set(self.walk_dir(p), with_record(files, p.walk_fp), known=WALK_KNOWN)
+            self.counts["walks_computed"] += 1
+            self.n_units_done += 1
+        elif kind == "snapshot":
+            j = obj
+            try:
+                res = fut.result()
+            except BipedError as exc:  # fell during the warm-up: the point has no sweep (recorded, not retried)
+                self._failed_fp(j.fp).parent.mkdir(parents=True, exist_ok=True)
+                write_atomic(self._failed_fp(j.fp), to_json({"fingerprint": j.fp, "stage": "sweep", "reason": str(exc)}))
+                self.counts["sweeps_computed"] += 1
+                self.n_units_done += 1
+                self.n_series_done += len(j.series)
+                self._report_progress()
+                return
+            j.meta["unpushed_survives"] = res["unpushed_survives"]
+            j.meta["warmup"] = res["warmup"]
+            j.store.update_meta(j.meta)
+            from bipedcli.experiments.sweep import SeriesPlan
+
+            j.cj, j.wj, j.snap = j.cfg.model_dump_json(), self._weights_json(j.cfg), res["snap"]
+            j.plan = SeriesPlan(j.cfg, j.done)  # scan: every series now; neighbour: chains along the phases
+            for s, h in j.plan.ready():
+                pending[ex.submit(run_series, j.cj, j.wj, j.snap, s, h)] = ("series", j)
+                j.in_flight += 1
+        elif kind == "series":
+            j = obj
+            row = fut.result()
+            j.store.commit(row)
+            j.done[row["key"]] = row
+            j.trials_now += row["n_trials"]
+            j.in_flight -= 1
+            self.counts["series_computed"] += 1
+            self.counts["trials_computed"] += row["n_trials"]
+            self.n_series_done += 1
+            for s, h in j.plan.finished(row):
+                pending[ex.submit(run_series, j.cj, j.wj, j.snap, s, h)] = ("series", j)
+                j.in_flight += 1
+            if j.in_flight == 0 and j.plan.remaining == 0:
+                self._submit_figure(ex, pending, j)
+        elif kind == "figure":
+            j = obj
+            png = fut.result()
+            rows = list(j.done.values())
+            df = table(rows)
+            s = sweep_summary(j.cfg, rows, df, j.meta, trials_run=j.trials_now,
+                              wall_time_s=time.perf_counter() - j.t0, trial_wall_time_s=time.perf_counter() - j.t0)
+            s["workers"] = self.label
+            s["provenance"] = provenance(self._inputs(j.cfg))
+            
+            with stage_guard(j.folder, j.fp, expect=SWEEP_FILES):
+                write_set(j.folder, with_record({"summary.json": to_json(s), "config.yaml": config_to_yaml(j.cfg),
+                                                  "sweep.parquet": table_parquet(df), "sweep.png": png}, j.fp),
+                          keep=SWEEP_STORE, known=SWEEP_FILES + [STAGE_FILE])
+            self.counts["sweeps_computed"] += 1
+            self.n_units_done += 1
+        self._report_progress()
+
+    # ---------------------------------------------------------------- the table
+    def _finish(self, wall: float) -> dict:
+        
+        df = self.table()
+        write_atomic(self.out / "study.parquet", table_parquet(df))
+        write_atomic(self.out / "study.png", study_figure(df, self.study, design_keys(self.study)))
+        terrain = None
+        if "walk" in self.study.stages and terrain_study.is_terrain_study(design_keys(self.study)):
+            rows = [terrain_study.study_row(p.cfg, s, p.values) for p in self.points
+                    if (s := _read_json(self.walk_dir(p) / "summary.json")) is not None]
+            files, terrain = terrain_study.table_files(rows)
+            for name, data in files.items():
+                write_atomic(self.out / name, data)
+        else:  # not this study's (the folder's earlier content): never left to pass for its table
+            for name in terrain_study.FILES:
+                (self.out / name).unlink(missing_ok=True)
+        summary = self.summary(df, wall)
+        if terrain is not None:
+            summary["terrain"] = terrain_study.headline(terrain)
+        write_atomic(self.out / "summary.json", to_json(summary))
+        return summary
+
+    def table(self):
+        return study_table(self.out, self.study, self.points)
+
+    def summary(self, df, wall: float) -> dict:
+        keys = design_keys(self.study)
+        d = df["D"].to_numpy(float)
+        best = int(np.nanargmin(d)) if np.isfinite(d).any() else None
+        out = {
+            "study": self.study.name, "description": self.study.description, "fingerprint": self.fp,
+            "stages": self.study.stages, "design": None if self.study.design is None else self.study.design.kind,
+            "keys": keys, "seeds": sorted(set(p.seed for p in self.points)), "points": len(self.points),
+            "unique": {"learns": len(self.weights), "walks": len({p.walk_fp for p in self.points}) if "walk" in self.study.stages else 0,
+                       "sweeps": len({p.sweep_fp for p in self.points}) if "sweep" in self.study.stages else 0},
+            "computed_now": dict(self.counts),
+            "wall_time_s": wall, "execute_wall_time_s": getattr(self, "exec_wall_s", 0.0), "workers": self.label,
+            "fell": int(df["fell"].fillna(False).astype(bool).sum()) if "fell" in df else None,
+            "sweep_failed": int((~df["sweep_ok"].fillna(True).astype(bool)).sum()) if "sweep_ok" in df else 0,
+            "best_point": None if best is None else {"point": best, "D": float(d[best]),
+                                                     "values": self.points[best].values,
+                                                     "seed": self.points[best].seed},
+            "metrics": {m: _stats(df[m]) for m in METRICS if m in df},
+        }
+        if isinstance(self.study.design, OneAtATimeDesign):
+            out["effects"] = effects(df, keys)
+        return out
+
+
+def _snapshot(cfg_json: str, weights_json: str) -> dict:
+    return snapshot_task(cfg_json, weights_json)
