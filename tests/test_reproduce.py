@@ -88,7 +88,7 @@ def test_reproduce_refuses_a_file_as_out_before_computing(tmp_path):
     f.write_text("x")
     res = runner.invoke(app, ["reproduce", *FAST, "--out", str(f)])
     assert res.exit_code == 2 and "exists and is not a folder" in res.output and "computed" not in res.output
-    from bipedcli.runs.stages import reproduce as run
+    from bipedcli.runs.reproduce import reproduce as run
     from bipedcli.settings.config import load_config
 
     with pytest.raises(BipedError, match=r"cannot create output folder .*f/x: .*f is not a folder"):

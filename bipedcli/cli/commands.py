@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -237,27 +236,37 @@ def report(
 def reproduce(
     config: ConfigOpt = None,
     set_: SetOpt = None,
-    quick: Annotated[bool, typer.Option("--quick", help="40 s walks and a 0.5 rad push grid (a few minutes at most) "
-                                        "instead of 150 s walks and the paper's 0.1 rad grid.")] = False,
-    workers: Annotated[Optional[int], typer.Option(min=1, help="Sweep worker processes (default: one per core).")] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="40 s walks, a 0.5 rad push grid searched to 0.25 N and "
+                                        "quick stability analyses (a 1 rad PRC grid over 8 strides) instead of "
+                                        "150 s walks, the paper's 0.1 rad grid and the full analyses.")] = False,
+    only: Annotated[Optional[list[str]], typer.Option("--only", metavar="STAGE", help="Run only these stages "
+                                                      "(repeatable): learn, walk, sweep, floquet, prc, gsn, report; "
+                                                      "the others' folders are used as they are.")] = None,
+    skip: Annotated[Optional[list[str]], typer.Option("--skip", metavar="STAGE", help="Leave these stages out "
+                                                      "(repeatable), e.g. --skip prc --skip gsn.")] = None,
+    workers: Annotated[Optional[int], typer.Option(min=1, help="Worker processes (default: one per core).")] = None,
     out: Annotated[Path, typer.Option(help="Output folder: one subfolder per stage.")] = Path("results/reproduce"),
     as_json: JsonOpt = False,
     quiet: QuietOpt = False,
 ) -> None:
-    """The paper's Section 5 in one command: learn, walk with K = 0.2, 0.5, 0.8, push sweep, report.
+    """The paper's Section 5 in one command: learn, walk with K = 0.2, 0.5, 0.8, push sweep, the stability
+    analyses (Floquet multipliers, phase response curve, gait sensitivity norm), report.
 
     Each stage writes its own folder under OUT; a stage whose config and inputs have
-    not changed since its last run is not recomputed.
+    not changed since its last run is not recomputed. All stages share one pool of
+    worker processes.
     """
     import os
 
-    from bipedcli.runs.stages import FULL, QUICK
-    from bipedcli.runs.stages import reproduce as run_reproduce
+    from bipedcli.experiments.stability.options import analyze_config
+    from bipedcli.runs.reproduce import FULL, QUICK, QUICK_ANALYZE, selected
+    from bipedcli.runs.reproduce import reproduce as run_reproduce
 
     say = Echo(as_json, quiet)
+    stages = selected(only, skip)
     cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
-    res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=say,
-                        progress_factory=functools.partial(sim_progress, quiet=quiet))
+    acfg = analyze_config(QUICK_ANALYZE if quick else {})
+    res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=say, stages=stages, analyze=acfg)
     say(f"done     in {res['wall_time_s']:.1f} s: open {out / 'report' / 'report.html'}")
     say.result(res)
 

@@ -16,17 +16,15 @@ import time
 from pathlib import Path
 
 from bipedcli.core.weights import WeightFile, load_weights
-from bipedcli.experiments.score import describe, results_score
-from bipedcli.experiments.stability.floquet import FLOQUET_FILES
-from bipedcli.experiments.stability.options import AnalyzeConfig
-from bipedcli.experiments.stability.prc import GSN_FILES, PRC_FILES, push_force
 from bipedcli.experiments.sweep import fingerprint, run_sweep
-from bipedcli.experiments.sweep import fingerprint as sweep_fingerprint
-from bipedcli.experiments.walk import artefacts, run_walk
+from bipedcli.experiments.walk import (
+    STEPS_FIELDS,
+    artefacts,
+    parquet_with_units,
+    run_walk,
+)
 from bipedcli.graphics.plots import learn_figure, sweep_figure
 from bipedcli.infra.outputs import (
-    check_out,
-    folder_lock,
     provenance,
     sha256_file,
     stage_guard,
@@ -39,13 +37,7 @@ from bipedcli.inputs.demonstration import file_sha256, load_demonstration
 from bipedcli.inputs.learn import learn
 from bipedcli.report.data import REPORT_FILES, check_results, is_report_file
 from bipedcli.report.report import build
-from bipedcli.runs.analyses import (
-    analysis_fingerprint,
-    floquet_stage,
-    gsn_stage,
-    prc_stage,
-)
-from bipedcli.runs.records import STAGE_FILE, is_current, with_record
+from bipedcli.runs.records import STAGE_FILE, with_record
 from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml
 
 # --------------------------------------------------------------------------- learn
@@ -114,18 +106,33 @@ def walk_fp(cfg: Config, inputs: dict) -> str:
     return _stage_fp("walk", cfg, {"weights": inputs.get("weights_sha256") or inputs.get("demo_sha256")})
 
 
+def walk_task(cfg_json: str, weights_json: str, keep: str = "all") -> tuple[dict, dict]:
+    """A walk stage's files (bytes) and summary, computed in a worker; the caller writes them.
+    ``keep``: the study's ``walk_files`` (summary: the steps table only, no recording or figures)."""
+
+    cfg = Config.model_validate_json(cfg_json)
+    weights = WeightFile.model_validate_json(weights_json)
+    result = run_walk(cfg, weights)
+    if keep == "summary":
+        return {"steps.parquet": parquet_with_units(result.steps, STEPS_FIELDS)}, result.summary
+    return dict(artefacts(result)), result.summary
+
+
 def walk_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, progress=None,
                stage_fp: str | None = None, run=None) -> dict:
     """``run``: what simulates (default ``walk.run_walk``; ``viewer.view_walk`` for ``biped walk --view``)."""
 
     with stage_guard(out, stage_fp or walk_fp(cfg, inputs), expect=WALK_FILES):
         result = (run or run_walk)(cfg, weights, progress=progress)
-        files = dict(artefacts(result))
-        s = result.summary
-        s["provenance"] = provenance(inputs)
-        files.update({"summary.json": to_json(s), "config.yaml": config_to_yaml(cfg)})
-        write_set(out, with_record(files, stage_fp), known=WALK_KNOWN)
-    return s
+        return write_walk(cfg, inputs, out, dict(artefacts(result)), result.summary, stage_fp)
+
+
+def write_walk(cfg: Config, inputs: dict, out: Path, files: dict, summary: dict, stage_fp: str | None) -> dict:
+    """A walk's files (``artefacts``) with its summary (provenance added) and config, written as one set."""
+    summary["provenance"] = provenance(inputs)
+    files.update({"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg)})
+    write_set(out, with_record(files, stage_fp), known=WALK_KNOWN)
+    return summary
 
 
 # --------------------------------------------------------------------------- sweep
@@ -161,11 +168,6 @@ def report_stage(results: Path, out: Path, stage_fp: str | None = None) -> dict:
 
 
 # --------------------------------------------------------------------------- reproduce
-GAINS = (0.2, 0.5, 0.8)  # the paper's K of Fig. 5
-FULL = ["sim.duration_s=150"]  # K = 0.2 needs about 250 steps to converge
-QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5"]
-
-
 def weights_key(weights: WeightFile) -> str:
     """The weights' numbers (their provenance, a time stamp among it, left out)."""
     w = weights.model_dump(mode="json")
@@ -182,84 +184,3 @@ def _stage_fp(stage: str, cfg: Config, inputs: dict) -> str:
         dump.pop("sweep", None)
     blob = json.dumps([stage, dump, inputs], sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
-def walk_runs(cfg: Config) -> list[tuple[str, str, Config]]:
-    """The walks of ``reproduce`` as (label, folder, config): one per K = 0.2, 0.5, 0.8 (Fig. 5), or, with the
-    annealed gain K = K0/n (the paper's hardware settings, Section 6), the one walk."""
-    if cfg.cpg.anneal:
-        return [(f"K={cfg.cpg.anneal_k0:g}/n", "walk_anneal", cfg)]
-    runs = []
-    for k in GAINS:
-        ck = cfg.model_copy(deep=True)
-        ck.cpg.adaptation_gain = k
-        runs.append((f"K={k:g}", f"walk_K{k:g}", ck))
-    return runs
-
-
-def analyses(cfg: Config, weights: WeightFile, out: Path, sweep_dir: Path, workers: int, run) -> None:
-    """The stability analyses of reproduce (``biped analyze``): Floquet multipliers, then the PRC on the sweep's
-    grid with 10% of its smallest tolerated push, then the GSN from the PRC's pushes."""
-
-    acfg = AnalyzeConfig()
-    fq_dir, prc_dir, gsn_dir = out / "floquet", out / "prc", out / "gsn"
-    force, _ = push_force(acfg, sweep_dir)  # 10% of the finished sweep's smallest tolerated push
-    run("floquet", fq_dir, analysis_fingerprint("floquet", cfg, weights, acfg), FLOQUET_FILES,
-        lambda fp: floquet_stage(cfg, weights, fq_dir, acfg=acfg, workers=workers, stage_fp=fp))
-    run("prc", prc_dir, analysis_fingerprint("prc", cfg, weights, acfg, force), PRC_FILES,
-        lambda fp: prc_stage(cfg, weights, prc_dir, acfg=acfg, workers=workers, sweep_dir=sweep_dir, stage_fp=fp))
-    run("gsn", gsn_dir, analysis_fingerprint("gsn", cfg, weights, acfg, force), GSN_FILES,
-        lambda fp: gsn_stage(cfg, weights, gsn_dir, acfg=acfg, workers=workers, sweep_dir=sweep_dir, prc_dir=prc_dir,
-                             stage_fp=fp))
-
-
-def reproduce(cfg: Config, out: Path, workers: int, echo=print, progress_factory=None) -> dict:
-    """learn -> walk with K = 0.2, 0.5, 0.8 -> push sweep -> stability analyses -> report, skipping stages that
-    are up to date."""
-
-    t_all = time.perf_counter()
-    out = check_out(out)
-    done: dict[str, str] = {}
-
-    def run(name: str, folder: Path, fp: str, required: list[str], fn) -> None:
-        check_out(folder, expect=required)
-        with folder_lock(folder, fp):  # the check and the run under one lock
-            if is_current(folder, fp, required):
-                done[name] = "up to date"
-                echo(f"{name:<10} up to date ({folder})")
-                return
-            t0 = time.perf_counter()
-            fn(fp)
-        done[name] = f"computed in {time.perf_counter() - t0:.1f} s"
-        echo(f"{name:<10} {done[name]} ({folder})")
-
-    learn_dir = out / "learn"
-    run("learn", learn_dir, _stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))}), LEARN_FILES,
-        lambda fp: learn_stage(cfg, learn_dir, stage_fp=fp))
-    weights, inputs = weights_and_inputs(learn_dir / "weights.json", cfg)
-    wsha = weights_key(weights)  # the numbers, not the file: a re-learned identical weight file keeps the walks
-    for label, folder_name, ck in walk_runs(cfg):
-        folder = out / folder_name
-        prog, update = progress_factory(ck.sim.duration_s, f"walk {label}") if progress_factory else (None, None)
-
-        def go(fp, ck=ck, folder=folder, prog=prog, update=update):
-            if prog is None:
-                walk_stage(ck, weights, inputs, folder, stage_fp=fp)
-            else:
-                with prog:
-                    walk_stage(ck, weights, inputs, folder, progress=update, stage_fp=fp)
-
-        run(f"walk {label}", folder, _stage_fp("walk", ck, {"weights": wsha}), WALK_FILES, go)
-    sweep_dir = out / "sweep"
-    run("sweep", sweep_dir, sweep_fingerprint(cfg, weights), SWEEP_FILES,
-        lambda fp: sweep_stage(cfg, weights, inputs, sweep_dir, workers=workers, stage_fp=fp))
-    analyses(cfg, weights, out, sweep_dir, workers, run)
-    t0 = time.perf_counter()
-    data = report_stage(out, out / "report")
-    done["report"] = f"built in {time.perf_counter() - t0:.1f} s"
-    echo(f"{'report':<10} {done['report']} ({out / 'report' / 'report.html'})")
-
-    score = results_score(out, cfg)  # the score D of issue 11 and its terms
-    for line in describe(score) if score else []:
-        echo(line)
-    return {"stages": done, "wall_time_s": time.perf_counter() - t_all, "report": data, "score": score}

@@ -42,7 +42,6 @@ from typing import Any
 
 import numpy as np
 
-from bipedcli.core.weights import WeightFile
 from bipedcli.experiments import terrain_table as terrain_study
 from bipedcli.experiments.stability.floquet import FLOQUET_FILES
 from bipedcli.experiments.stability.options import AnalyzeConfig
@@ -56,12 +55,6 @@ from bipedcli.experiments.sweep import (
     table,
 )
 from bipedcli.experiments.sweep import fingerprint as sweep_fp
-from bipedcli.experiments.walk import (
-    STEPS_FIELDS,
-    artefacts,
-    parquet_with_units,
-    run_walk,
-)
 from bipedcli.graphics.plots import sweep_figure
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.outputs import (
@@ -90,6 +83,7 @@ from bipedcli.runs.stages import (
     _stage_fp,
     demo_path,
     learn_stage,
+    walk_task,
     weights_and_inputs,
     weights_key,
 )
@@ -115,18 +109,6 @@ from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml
 
 
 # --------------------------------------------------------------------------- worker tasks (picklable, self-contained)
-def walk_task(cfg_json: str, weights_json: str, keep: str = "all") -> tuple[dict, dict]:
-    """A walk stage's files (bytes) and summary, computed in a worker; the caller writes them.
-    ``keep``: the study's ``walk_files`` (summary: the steps table only, no recording or figures)."""
-
-    cfg = Config.model_validate_json(cfg_json)
-    weights = WeightFile.model_validate_json(weights_json)
-    result = run_walk(cfg, weights)
-    if keep == "summary":
-        return {"steps.parquet": parquet_with_units(result.steps, STEPS_FIELDS)}, result.summary
-    return dict(artefacts(result)), result.summary
-
-
 def sweep_figure_task(rows: list[dict]) -> bytes:
     return sweep_figure(table(rows))
 

@@ -1,0 +1,206 @@
+"""``biped reproduce``: the paper's Section 5 as one chain of stages, each in its own folder under OUT.
+
+learn -> walks with K = 0.2, 0.5, 0.8 (Fig. 5) -> push sweep -> stability analyses (Floquet,
+PRC, GSN) -> report. A stage whose config and inputs are unchanged since it last ran (its stage
+record, ``runs.records``) is not recomputed. Everything that runs in parallel shares ONE
+process pool (the three walks side by side, then the sweep's series, then the analyses'
+forks): workers start once, not once per stage. Workers compute, this process writes.
+
+``only`` / ``skip`` choose stages (``STAGES``); a stage needs the folders of those before it,
+which must then be there already (a clear error otherwise).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from bipedcli.core.weights import WeightFile
+from bipedcli.experiments.score import describe, results_score
+from bipedcli.experiments.stability.floquet import FLOQUET_FILES
+from bipedcli.experiments.stability.options import AnalyzeConfig
+from bipedcli.experiments.stability.prc import GSN_FILES, PRC_FILES, push_force
+from bipedcli.experiments.sweep import fingerprint as sweep_fingerprint
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.outputs import check_out, folder_lock, sha256_file, stage_guard
+from bipedcli.infra.pool import process_pool, release
+from bipedcli.runs.analyses import (
+    analysis_fingerprint,
+    floquet_stage,
+    gsn_stage,
+    prc_stage,
+)
+from bipedcli.runs.records import is_current
+from bipedcli.runs.stages import (
+    LEARN_FILES,
+    SWEEP_FILES,
+    WALK_FILES,
+    _stage_fp,
+    demo_path,
+    learn_stage,
+    report_stage,
+    sweep_stage,
+    walk_task,
+    weights_and_inputs,
+    weights_key,
+    write_walk,
+)
+from bipedcli.settings.config import Config
+
+GAINS = (0.2, 0.5, 0.8)  # the paper's K of Fig. 5
+FULL = ["sim.duration_s=150"]  # K = 0.2 needs about 250 steps to converge
+#: --quick: 40 s walks, a 0.5 rad push grid searched to 0.25 N, and cheaper analyses (below)
+QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25"]
+#: the analyses' settings under --quick: the PRC on a 1 rad grid over 8 strides, Newton to 1e-8
+QUICK_ANALYZE = {"prc_phase_step_rad": 1.0, "prc_strides": 8, "newton_tol": 1e-8, "selfcheck_strides": 3}
+STAGES = ("learn", "walk", "sweep", "floquet", "prc", "gsn", "report")
+
+
+def walk_runs(cfg: Config) -> list[tuple[str, str, Config]]:
+    """The walks of ``reproduce`` as (label, folder, config): one per K = 0.2, 0.5, 0.8 (Fig. 5), or, with the
+    annealed gain K = K0/n (the paper's hardware settings, Section 6), the one walk."""
+    if cfg.cpg.anneal:
+        return [(f"K={cfg.cpg.anneal_k0:g}/n", "walk_anneal", cfg)]
+    runs = []
+    for k in GAINS:
+        ck = cfg.model_copy(deep=True)
+        ck.cpg.adaptation_gain = k
+        runs.append((f"K={k:g}", f"walk_K{k:g}", ck))
+    return runs
+
+
+def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
+    """The stages to run, in chain order; an unknown name is one line naming the choices."""
+    for name in (only or []) + (skip or []):
+        if name not in STAGES:
+            raise BipedError(f"unknown stage {name!r}; the stages are {', '.join(STAGES)}")
+    return [s for s in STAGES if (not only or s in only) and s not in (skip or [])]
+
+
+class _Chain:
+    """One reproduce run: where it writes, what it did, the shared pool."""
+
+    def __init__(self, cfg: Config, out: Path, workers: int, stages: list[str], echo, analyze: AnalyzeConfig):
+        self.cfg, self.out, self.workers, self.stages, self.echo = cfg, out, workers, stages, echo
+        self.acfg = analyze
+        self.done: dict[str, str] = {}
+        self._pool = None
+
+    @property
+    def pool(self):
+        if self._pool is None:
+            self._pool = process_pool(self.workers)
+        return self._pool
+
+    def close(self, ok: bool) -> None:
+        if self._pool is not None:
+            release(self._pool, [], True, ok)
+
+    def run(self, name: str, folder: Path, fp: str, required: list[str], fn) -> None:
+        """A stage, unless its folder holds its current result."""
+        check_out(folder, expect=required)
+        with folder_lock(folder, fp):  # the check and the run under one lock
+            if is_current(folder, fp, required):
+                self._say(name, "up to date", folder)
+                return
+            t0 = time.perf_counter()
+            fn(fp)
+        self._say(name, f"computed in {time.perf_counter() - t0:.1f} s", folder)
+
+    def _say(self, name: str, what: str, folder: Path) -> None:
+        self.done[name] = what
+        self.echo(f"{name:<10} {what} ({folder})")
+
+    def need(self, folder: Path, what: str) -> None:
+        if not folder.is_dir():
+            raise BipedError(f"{folder} holds no {what} (run that stage first, or leave it in --only)")
+
+    # ---------------------------------------------------------------- the stages
+    def learn(self) -> tuple[WeightFile, dict]:
+        cfg, learn_dir = self.cfg, self.out / "learn"
+        if "learn" in self.stages:
+            self.run("learn", learn_dir, _stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))}), LEARN_FILES,
+                     lambda fp: learn_stage(cfg, learn_dir, stage_fp=fp))
+        else:
+            self.need(learn_dir, "weights.json")
+        return weights_and_inputs(learn_dir / "weights.json", cfg)
+
+    def walks(self, weights: WeightFile, inputs: dict) -> None:
+        """The walks side by side on the pool; each is written (as a set, under its lock) as it finishes."""
+        wsha = weights_key(weights)  # the numbers, not the file: a re-learned identical weight file keeps the walks
+        todo = []
+        for label, folder_name, ck in walk_runs(self.cfg):
+            folder, fp = self.out / folder_name, _stage_fp("walk", ck, {"weights": wsha})
+            check_out(folder, expect=WALK_FILES)
+            with folder_lock(folder, fp):
+                if is_current(folder, fp, WALK_FILES):
+                    self._say(f"walk {label}", "up to date", folder)
+                    continue
+            todo.append((label, folder, fp, ck))
+        t0 = time.perf_counter()
+        futures = [self.pool.submit(walk_task, ck.model_dump_json(), weights.model_dump_json()) if len(todo) > 1
+                   else None for _, _, _, ck in todo]
+        for (label, folder, fp, ck), fut in zip(todo, futures):
+            files, summary = fut.result() if fut is not None else walk_task(ck.model_dump_json(),
+                                                                            weights.model_dump_json())
+            with stage_guard(folder, fp, expect=WALK_FILES):
+                write_walk(ck, inputs, folder, files, summary, fp)
+            self._say(f"walk {label}", f"computed in {time.perf_counter() - t0:.1f} s", folder)
+
+    def sweep(self, weights: WeightFile, inputs: dict) -> Path:
+        cfg, sweep_dir = self.cfg, self.out / "sweep"
+        if "sweep" in self.stages:
+            self.run("sweep", sweep_dir, sweep_fingerprint(cfg, weights), SWEEP_FILES,
+                     lambda fp: sweep_stage(cfg, weights, inputs, sweep_dir, executor=self.pool,
+                                            label=f"{self.workers} worker process(es)", stage_fp=fp))
+        return sweep_dir
+
+    def analyses(self, weights: WeightFile, sweep_dir: Path) -> None:
+        """Floquet multipliers, then the PRC on the sweep's grid with 10% of its smallest tolerated push (the
+        default force without a finished sweep), then the GSN from the PRC's pushes."""
+        cfg, out, acfg = self.cfg, self.out, self.acfg
+        fq_dir, prc_dir, gsn_dir = out / "floquet", out / "prc", out / "gsn"
+        swept = sweep_dir if (sweep_dir / "summary.json").is_file() else None
+        force, _ = push_force(acfg, swept)
+        if "floquet" in self.stages:
+            self.run("floquet", fq_dir, analysis_fingerprint("floquet", cfg, weights, acfg), FLOQUET_FILES,
+                     lambda fp: floquet_stage(cfg, weights, fq_dir, executor=self.pool, acfg=acfg, stage_fp=fp))
+        if "prc" in self.stages:
+            self.run("prc", prc_dir, analysis_fingerprint("prc", cfg, weights, acfg, force), PRC_FILES,
+                     lambda fp: prc_stage(cfg, weights, prc_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
+                                          stage_fp=fp))
+        if "gsn" in self.stages:
+            reuse = prc_dir if (prc_dir / "prc.json").is_file() else None
+            self.run("gsn", gsn_dir, analysis_fingerprint("gsn", cfg, weights, acfg, force), GSN_FILES,
+                     lambda fp: gsn_stage(cfg, weights, gsn_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
+                                          prc_dir=reuse, stage_fp=fp))
+
+
+def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str] | None = None,
+              analyze: AnalyzeConfig | None = None) -> dict:
+    """learn -> walk with K = 0.2, 0.5, 0.8 -> push sweep -> stability analyses -> report (``stages``: a subset
+    of ``STAGES``, default all), skipping stages that are up to date; returns what each stage did, the
+    report's data and the score D against the paper."""
+    t_all = time.perf_counter()
+    out = check_out(out)
+    chain = _Chain(cfg, out, workers, list(stages or STAGES), echo, analyze or AnalyzeConfig())
+    ok = False
+    try:
+        weights, inputs = chain.learn()
+        if "walk" in chain.stages:
+            chain.walks(weights, inputs)
+        sweep_dir = chain.sweep(weights, inputs)
+        chain.analyses(weights, sweep_dir)
+        ok = True
+    finally:
+        chain.close(ok)
+    data = None
+    if "report" in chain.stages:
+        t0 = time.perf_counter()
+        data = report_stage(out, out / "report")
+        chain._say("report", f"built in {time.perf_counter() - t0:.1f} s", out / "report" / "report.html")
+    score = results_score(out, cfg)  # the score D and its terms
+    for line in describe(score) if score else []:
+        echo(line)
+    return {"stages": chain.done, "wall_time_s": time.perf_counter() - t_all, "report": data, "score": score}
+
