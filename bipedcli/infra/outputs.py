@@ -34,6 +34,7 @@ import re
 import secrets
 import shutil
 import signal
+import stat
 import sys
 import threading
 import time
@@ -410,12 +411,62 @@ def command_line() -> str:
     return line if len(line) <= 300 else line[:297] + "..."
 
 
+def _mkdirs_nofollow(folder: Path) -> None:
+    """Create ``folder`` and its missing ancestors one by one; an existing one must be a folder (a dangling link is refused)."""
+    folder = Path(os.path.abspath(folder))
+    missing = []
+    while not os.path.lexists(folder):
+        missing.append(folder)
+        folder = folder.parent
+    if not folder.is_dir():
+        raise BipedError(f"cannot create {missing[-1] if missing else folder}: {folder} is not a folder")
+    for d in reversed(missing):
+        try:
+            os.mkdir(d, 0o777)
+        except FileExistsError:
+            pass
+        st = os.lstat(d)
+        if not stat.S_ISDIR(st.st_mode):
+            raise BipedError(f"cannot create {d}: something else than a folder appeared there")
+
+
+def _open_lock_file(path: Path) -> int:
+    """Open (create) the lock file without following a symbolic link; it must be a regular file of one link."""
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW | os.O_NONBLOCK, 0o666)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP or os.path.islink(path):
+            raise BipedError(f"the lock file {path} is a symbolic link; remove it (it is not ours)") from None
+        raise
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode) or st.st_nlink > 1:
+        os.close(fd)
+        what = "not a regular file" if not stat.S_ISREG(st.st_mode) else "a file with other hard links"
+        raise BipedError(f"the lock file {path} is {what}; remove it (it is not ours)")
+    return fd
+
+
+def _same_lock_file(path: Path, fd: int) -> bool:
+    """``path`` (not followed if a link) is still the file open as ``fd``."""
+    try:
+        a, b = os.lstat(path), os.fstat(fd)
+    except FileNotFoundError:
+        return False
+    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
+
+
+def _unlink_if_same(path: Path, fd: int) -> None:
+    with contextlib.suppress(OSError):
+        if _same_lock_file(path, fd):
+            os.unlink(path)  # unlink never follows a link
+
+
 def _open_locked(path: Path, fingerprint: str, out: Path, wait: bool, echo) -> int:
     """Open and flock ``path``; returns the descriptor. See :func:`folder_lock`."""
     announced = False
     empty_tries = 0
     while True:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+        fd = _open_lock_file(path)
         try:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -433,9 +484,7 @@ def _open_locked(path: Path, fingerprint: str, out: Path, wait: bool, echo) -> i
                         os.close(fd)
                         continue
                     # its holder is gone but something it started still has the descriptor: a new lock file
-                    with contextlib.suppress(OSError):
-                        if os.stat(path).st_ino == os.fstat(fd).st_ino:
-                            os.unlink(path)
+                    _unlink_if_same(path, fd)
                     os.close(fd)
                     continue
                 cmd = str(info.get("command", "unknown command"))
@@ -449,10 +498,7 @@ def _open_locked(path: Path, fingerprint: str, out: Path, wait: bool, echo) -> i
                         f"waiting for {who}, which is writing {out} with the same config")
                     announced = True
                 fcntl.flock(fd, fcntl.LOCK_EX)
-            try:
-                same_file = os.stat(path).st_ino == os.fstat(fd).st_ino
-            except FileNotFoundError:
-                same_file = False
+            same_file = _same_lock_file(path, fd)
             if not same_file:  # replaced while we waited: lock the file that is there now
                 os.close(fd)
                 continue
@@ -489,7 +535,7 @@ def folder_lock(out, fingerprint: str, wait: bool = True, echo=None):
             _HELD[key][1] -= 1
         return
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        _mkdirs_nofollow(path.parent)
         fd = _open_locked(path, fingerprint, out, wait, echo)
     except OSError as exc:
         raise BipedError(f"cannot lock output folder {out}: {_why(exc)}") from None
