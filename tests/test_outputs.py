@@ -167,10 +167,10 @@ def test_debris_of_killed_runs_is_recognised_by_name(tmp_path):
     (tmp_path / f".out.tmp-{dead}-00ff").mkdir()
     (tmp_path / f".out.tmp-{alive}-00fe").mkdir()  # a live writer's: left alone
     (out / f".summary.json.{dead}-abcd1234.tmp").write_text("half")
-    (out / ".summary.json.k3j_x8a.tmp").write_text("half, an older naming")
+    (out / ".summary.json.k3j_x8a.tmp").write_text("not our naming: a user's file, left alone")
     (out / "summary.json").write_text("finished")
     clean_stale(out)
-    assert sorted(p.name for p in out.iterdir()) == ["summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == [".summary.json.k3j_x8a.tmp", "summary.json"]
     assert siblings(out) == [f".out.tmp-{alive}-00fe"]
 
 
@@ -224,7 +224,8 @@ def test_walk_over_an_older_run_disk_full_and_a_blocked_path(tmp_path, weights, 
     out = tmp_path / "walk"
     ok = runner.invoke(app, ["walk", "--weights", str(weights), "--duration", "3", "--out", str(out)])
     assert ok.exit_code == 0, ok.output
-    (out / ".summary.json.x1y2z3.tmp").write_text("debris of an older killed run")
+    debris = f".summary.json.{dead_pid()}-0badf00d.tmp"
+    (out / debris).write_text("debris of an older killed run")
     before = entries(out)
     disk_full(monkeypatch)
     res = runner.invoke(app, ["walk", "--weights", str(weights), "--duration", "2", "--out", str(out)])
@@ -232,8 +233,8 @@ def test_walk_over_an_older_run_disk_full_and_a_blocked_path(tmp_path, weights, 
     assert res.exit_code == 2 and "No space left on device" in res.output and "Traceback" not in res.output
     assert len(res.output.strip().splitlines()) == 1
     after = entries(out)
-    after.pop(".summary.json.x1y2z3.tmp", None)  # debris may go, nothing else changes
-    before.pop(".summary.json.x1y2z3.tmp")
+    after.pop(debris, None)  # debris may go, nothing else changes
+    before.pop(debris)
     assert after == before and siblings(out) == []
     # a folder where summary.json should go: refused before simulating, nothing lost
     (out / "summary.json").unlink()

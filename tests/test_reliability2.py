@@ -81,3 +81,51 @@ def test_the_lock_parent_is_not_created_through_a_dangling_link(tmp_path):
         with folder_lock(tmp_path / "link" / "sub" / "out", "aaaa"):
             pass
     assert not (tmp_path / "nowhere").exists()
+
+
+# --------------------------------------------------------------------------- 2. only our own debris
+def test_user_files_that_look_like_temporaries_are_never_removed(tmp_path):
+    out = tmp_path / "out"
+    (out / "series").mkdir(parents=True)
+    dead = dead_pid()
+    user = [".notes.v2.tmp", ".a.b.tmp", f".x.{dead}-zz.tmp", f".x.{dead}-abcd.tmp"]
+    for name in user:
+        (out / name).write_text("the user's")
+        (out / "series" / name).write_text("the user's")
+        assert not is_debris(name)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / f".k.json.{dead}-0123abcd.tmp").write_text("in a folder series links to")
+    ours = f".summary.json.{dead}-0123abcd.tmp"
+    (out / ours).write_text("debris")
+    (out / f".linked.{dead}-0123abcd.tmp").symlink_to(elsewhere / f".k.json.{dead}-0123abcd.tmp")
+    assert is_debris(ours)
+    clean_stale(out)
+    assert sorted(p.name for p in out.iterdir()) == sorted(user + ["series", f".linked.{dead}-0123abcd.tmp"])
+    assert sorted(p.name for p in (out / "series").iterdir()) == sorted(user)
+    # a series folder that is a link to a user's folder: nothing in it is touched
+    (out / "series2").symlink_to(elsewhere)
+    os.rename(out / "series", out / "series.real")
+    os.rename(out / "series2", out / "series")
+    clean_stale(out)
+    assert (elsewhere / f".k.json.{dead}-0123abcd.tmp").exists()
+
+
+def test_a_write_over_a_folder_with_a_user_tmp_file_refuses_and_keeps_it(tmp_path):
+    out = tmp_path / "out"
+    write_set(out, {"a.json": "a"})
+    (out / ".draft.final.tmp").write_text("the user's")
+    with pytest.raises(BipedError, match="holds .draft.final.tmp, which is not an output of this command"):
+        write_set(out, {"a.json": "b"})
+    assert (out / ".draft.final.tmp").read_text() == "the user's" and (out / "a.json").read_text() == "a"
+
+
+def test_a_staging_folder_of_a_dead_pid_that_is_a_link_is_not_followed(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim"
+    victim.mkdir()
+    (victim / "keep.txt").write_text("precious")
+    (tmp_path / f".out.tmp-{dead_pid()}-0a0b0c0d").symlink_to(victim)
+    clean_stale(out)
+    assert (victim / "keep.txt").read_text() == "precious"

@@ -36,6 +36,7 @@ from bipedcli.experiments import score as sc
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.outputs import (
     prepare_dir,
+    remove_debris,
     stage_guard,
     table_parquet,
     to_json,
@@ -394,8 +395,7 @@ class Store:
 
         self.fp = fp
         prepare_dir(self.series_dir)
-        for tmp in self.series_dir.glob(".*.tmp"):
-            tmp.unlink(missing_ok=True)  # left by a killed run: never a finished series
+        remove_debris(self.series_dir)  # left by a killed run: never a finished series
         meta = {}
         if self.meta_path.is_file():
             try:

@@ -178,7 +178,32 @@ def _staging_re(name: str) -> re.Pattern:
     return re.compile(rf"^\.{re.escape(name)}\.(tmp|old)-(\d+)-[0-9a-f]+$")
 
 
-_FILE_TMP = re.compile(r"^\..+\.(?:(\d+)-)?[0-9a-z_]+\.tmp$")
+_FILE_TMP = re.compile(r"^\..+\.(\d+)-[0-9a-f]{8}\.tmp$")  # write_atomic's .NAME.PID-XXXXXXXX.tmp, nothing else
+
+
+def _ours(p: Path, is_dir: bool) -> bool:
+    """``p`` itself (a link is never followed) is a folder or regular file of this user: something we could have made."""
+    try:
+        st = os.lstat(p)
+    except OSError:
+        return False
+    kind = stat.S_ISDIR(st.st_mode) if is_dir else stat.S_ISREG(st.st_mode)
+    return kind and st.st_uid == os.geteuid()
+
+
+def remove_debris(folder: Path) -> list[str]:
+    """Remove, in ``folder`` (not a link), the temporaries ``.NAME.PID-XXXXXXXX.tmp`` of writers that are gone."""
+    done: list[str] = []
+    if folder.is_symlink() or not folder.is_dir():
+        return done
+    with contextlib.suppress(OSError):
+        for p in folder.iterdir():
+            m = _FILE_TMP.match(p.name)
+            if m and _ours(p, False) and not _pid_alive(int(m.group(1))):
+                with contextlib.suppress(OSError):
+                    p.unlink()
+                    done.append(f"removed {p.name}")
+    return done
 
 
 def _rmtree(p: Path) -> None:
@@ -192,7 +217,8 @@ def _rmtree(p: Path) -> None:
 def clean_stale(out: Path) -> list[str]:
     """Remove what killed runs left beside and inside ``out``: staging folders and ``.NAME.PID-XXXX.tmp`` files.
 
-    Only debris whose writer (the PID in its name) is gone is touched. A fallback swap killed between
+    Only debris in our own name format, a regular file or folder (never a link) of this user, whose writer
+    (the PID in its name) is gone is touched; a user's ``.notes.v2.tmp`` is not ours. A fallback swap killed between
     its two renames left OUT missing and the previous run under ``.OUT.old-PID-XXXX``: that is put back.
     Returns what was done, for tests and messages.
     """
@@ -205,7 +231,7 @@ def clean_stale(out: Path) -> list[str]:
         with contextlib.suppress(OSError):
             found = [(p, pat.match(p.name)) for p in parent.iterdir()]
         for p, m in found:
-            if not m or _pid_alive(int(m.group(2))):
+            if not m or not _ours(p, True) or _pid_alive(int(m.group(2))):
                 continue
             if m.group(1) == "old" and not out.exists() and not out.is_symlink():
                 with contextlib.suppress(OSError):
@@ -215,15 +241,7 @@ def clean_stale(out: Path) -> list[str]:
             _rmtree(p)
             done.append(f"removed {p.name}")
     for d in (out, out / "series"):
-        if not d.is_dir():
-            continue
-        with contextlib.suppress(OSError):
-            for p in d.iterdir():
-                m = _FILE_TMP.match(p.name)
-                if m and p.is_file() and not (m.group(1) and _pid_alive(int(m.group(1)))):
-                    with contextlib.suppress(OSError):
-                        p.unlink()
-                        done.append(f"removed {p.name}")
+        done += remove_debris(d)
     return done
 
 
