@@ -129,3 +129,38 @@ def test_a_staging_folder_of_a_dead_pid_that_is_a_link_is_not_followed(tmp_path)
     (tmp_path / f".out.tmp-{dead_pid()}-0a0b0c0d").symlink_to(victim)
     clean_stale(out)
     assert (victim / "keep.txt").read_text() == "precious"
+
+
+# --------------------------------------------------------------------------- 3. names that escape their folder
+@pytest.mark.parametrize("name", ["../../../x", "a/b", "/tmp/x", ".hidden", "..", "x" * 101, "a b", "é"])
+def test_a_study_or_calibration_name_that_is_not_one_plain_folder_name_is_refused(tmp_path, monkeypatch, name):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    study = work / "s.yaml"
+    study.write_text(f"name: {json.dumps(name)}\nstages: [walk]\n")
+    res = runner.invoke(app, ["study", str(study), "--workers", "1"])
+    one_line_error(res, "name")
+    calib = work / "c.yaml"
+    calib.write_text(f"name: {json.dumps(name)}\nparameters: {{robot.boom_pitch_stiffness: [8, 14]}}\n"
+                     f"targets: [step_period_s]\n")
+    res = runner.invoke(app, ["calibrate", str(calib), "--workers", "1"])
+    one_line_error(res, "name")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["work"]
+    assert sorted(p.name for p in work.iterdir()) == ["c.yaml", "s.yaml"]
+
+
+def test_plain_names_and_stems_pass(tmp_path):
+    from bipedcli.calibrate import load_calibration
+    from bipedcli.study import load_study
+
+    p = tmp_path / "my-study_1.v2.yaml"
+    p.write_text("stages: [walk]\n")
+    assert load_study(p).name == "my-study_1.v2"
+    p = tmp_path / ".hidden.yaml"  # a stem that is not a plain name: refused like a name
+    p.write_text("stages: [walk]\n")
+    with pytest.raises(BipedError, match="name"):
+        load_study(p)
+    p = tmp_path / "c.yaml"
+    p.write_text("name: fit-1\nparameters: {robot.boom_pitch_stiffness: [8, 14]}\ntargets: [step_period_s]\n")
+    assert load_calibration(p).name == "fit-1"

@@ -83,6 +83,7 @@ from bipedcli.runs.study_design import (
 )
 from bipedcli.settings.config import (
     LEARN_SECTIONS,
+    CalibrationName,
     Config,
     Float,
     Int,
@@ -119,7 +120,7 @@ class RobustConfig(_Strict):
 
 
 class CalibrationFile(_Strict):
-    name: str | None = None
+    name: CalibrationName | None = None
     description: str = ""
     config: str | None = None
     base: dict[str, Any] = {}

@@ -18,6 +18,7 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import (
     Config,
     Int,
+    SafeName,
     _Strict,
     bundled_config,
     flatten,
@@ -69,7 +70,7 @@ Design = Annotated[Union[GridDesign, OneAtATimeDesign, RandomDesign], Field(disc
 
 
 class StudyFile(_Strict):
-    name: str | None = None
+    name: SafeName | None = None
     description: str = ""
     config: str | None = None
     base: dict[str, Any] = {}
@@ -117,12 +118,12 @@ def load_named_file(path: Path, model, what: str, shape: str):
     raw = read_yaml_file(Path(path), what)
     if not isinstance(raw, dict):
         raise BipedError(f"{what} {path} must hold a mapping{shape}")
+    if raw.get("name") is None:  # the file's stem, validated like a name of its own
+        raw["name"] = Path(path).stem
     try:
         obj = model.model_validate(raw)
     except ValidationError as err:
         raise BipedError(f"{what} {path}: " + format_validation_error(err).replace("config key", "key")) from None
-    if obj.name is None:
-        obj.name = Path(path).stem
     if obj.config is not None and not Path(obj.config).is_absolute():
         obj.config = str((Path(path).parent / obj.config).resolve())
     return obj

@@ -8,11 +8,13 @@ overrides one key (the value is parsed as YAML: ``--set dmp.n_kernels=40``).
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import (
+    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -36,6 +38,22 @@ def _not_bool(value: Any) -> Any:
 Float = Annotated[float, BeforeValidator(_not_bool)]
 Int = Annotated[int, BeforeValidator(_not_bool)]
 Bool = StrictBool
+
+
+def safe_name(max_len: int = 100):
+    """A name that becomes one folder (``results/studies/NAME``): one path component of [A-Za-z0-9._-], not hidden."""
+
+    def check(value: str) -> str:
+        if not (value and len(value) <= max_len and value[0] != "." and re.fullmatch(r"[A-Za-z0-9._-]+", value)):
+            raise ValueError(f"a name is one plain folder name of at most {max_len} letters, digits, '.', '_' "
+                             f"or '-', not starting with '.' (got {value!r})")
+        return value
+
+    return Annotated[str, AfterValidator(check)]
+
+
+SafeName = safe_name(100)
+CalibrationName = safe_name(90)  # its check study is named NAME-check
 
 
 class _Strict(BaseModel):
