@@ -11,6 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from bipedcli.core.dmp import RhythmicDMP
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import check_input, read_text
 from bipedcli.settings.config import clip
 
 FORMAT = "bipedcli.core.weights"
@@ -70,10 +71,9 @@ class WeightFile(BaseModel):
 
 def load_weights(path: str | Path) -> WeightFile:
     path = Path(path)
-    if not path.is_file():
-        raise BipedError(f"weight file not found: {path}")
+    check_input(path, "weight file")
     try:
-        raw = json.loads(path.read_text())
+        raw = json.loads(read_text(path))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise BipedError(f"weight file {path} is corrupt (not JSON: {exc.msg if hasattr(exc, 'msg') else exc})") from None
     if not isinstance(raw, dict) or raw.get("format") != FORMAT:

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from bipedcli.infra.files import read_text, regular
 from bipedcli.settings.paper import SCORE_NUMBERS
 
 KEYS = tuple(n.key for n in SCORE_NUMBERS)
@@ -134,12 +135,12 @@ def results_score(results, cfg=None) -> dict | None:
     k = cfg.cpg.adaptation_gain if cfg is not None else 0.5
     walk = df = warm = None
     try:
-        walk = json.loads((results / f"walk_K{k:g}" / "summary.json").read_text())
+        walk = json.loads(read_text(results / f"walk_K{k:g}" / "summary.json"))
     except (OSError, ValueError):
         pass
     try:
-        df = pd.read_parquet(results / "sweep" / "sweep.parquet")
-        warm = json.loads((results / "sweep" / "summary.json").read_text()).get("warmup")
+        df = pd.read_parquet(regular(results / "sweep" / "sweep.parquet"))
+        warm = json.loads(read_text(results / "sweep" / "summary.json")).get("warmup")
     except (OSError, ValueError):
         pass
     if walk is None and df is None:

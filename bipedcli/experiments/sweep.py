@@ -34,6 +34,7 @@ import pandas as pd
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments import score as sc
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import (
     prepare_dir,
     remove_debris,
@@ -399,7 +400,7 @@ class Store:
         meta = {}
         if self.meta_path.is_file():
             try:
-                meta = json.loads(self.meta_path.read_text())
+                meta = json.loads(read_text(self.meta_path))
             except json.JSONDecodeError:
                 raise BipedError(f"{self.meta_path} is corrupt; remove {self.out} or choose another --out") from None
             if meta.get("fingerprint") != fp and not any(self.series_dir.glob("[0-9]*.json")):
@@ -427,7 +428,7 @@ class Store:
         rows = {}
         for p in sorted(self.series_dir.glob("[0-9]*.json")):
             try:
-                r = json.loads(p.read_text())
+                r = json.loads(read_text(p))
                 key = r["key"]
             except (OSError, ValueError, KeyError, TypeError):
                 continue  # cannot happen with atomic writes; a damaged file is recomputed

@@ -45,6 +45,7 @@ import numpy as np
 from bipedcli import __version__
 from bipedcli.infra.build_info import source_commit as git_commit
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import open_regular
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -92,7 +93,7 @@ def sha256_file(path: Path) -> str | None:
     """The file's sha256, or None if it cannot be read."""
     h = hashlib.sha256()
     try:
-        with open(path, "rb") as fh:
+        with open_regular(path) as fh:  # never a FIFO or /dev/zero
             for block in iter(lambda: fh.read(1 << 20), b""):
                 h.update(block)
     except OSError:

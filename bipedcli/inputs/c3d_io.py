@@ -29,6 +29,7 @@ import c3d
 import numpy as np
 
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import open_regular
 
 #: second byte of every C3D file (the header's "key")
 C3D_MAGIC = 0x50
@@ -43,7 +44,7 @@ SHOW_LABELS = 8
 def looks_like_c3d(path: Path) -> bool:
     """True if ``path`` starts with a C3D header (parameter-block pointer, then the key 0x50)."""
     try:
-        with open(path, "rb") as fh:
+        with open_regular(path) as fh:
             head = fh.read(512)
     except OSError:
         return False
@@ -174,7 +175,7 @@ def read_c3d(path: Path, points: dict[str, str], optional_points: list[str] = ()
     points that are present, and the ``analog`` channels (label -> config key)."""
     analog = analog or {}
     path = Path(path)
-    with open(path, "rb") as fh, warnings.catch_warnings(), np.errstate(all="ignore"):
+    with open_regular(path) as fh, warnings.catch_warnings(), np.errstate(all="ignore"):
         # the c3d package warns about harmless header details, and casts NaN residual words (they mark
         # the point invalid); errors that matter are checked below
         warnings.simplefilter("ignore")

@@ -43,6 +43,7 @@ import pandas as pd
 from scipy.signal import butter, resample_poly, sosfiltfilt
 
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import check_input, open_regular
 from bipedcli.inputs import c3d_io
 from bipedcli.settings.config import (
     AngleColumns,
@@ -112,7 +113,7 @@ class RawRecording:
 
 def file_sha256(path: Path) -> str:
     h = hashlib.sha256()
-    with open(path, "rb") as fh:
+    with open_regular(path) as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
@@ -121,7 +122,7 @@ def file_sha256(path: Path) -> str:
 # --------------------------------------------------------------------------- format sniffing
 def _head(path: Path, n: int = 60) -> list[str]:
     try:
-        with open(path, encoding="utf-8", errors="strict") as fh:
+        with open_regular(path, "r", encoding="utf-8") as fh:
             return [line for _, line in zip(range(n), fh)]
     except UnicodeDecodeError:
         raise BipedError(f"{path}: not a text file (unknown demonstration format)") from None
@@ -498,8 +499,7 @@ def load_demonstration(path: str | Path, cfg: DemoConfig, min_period_s: float | 
     ``MIN_SAMPLES_PER_CYCLE`` samples in it.
     """
     path = Path(path)
-    if not path.is_file():
-        raise BipedError(f"demonstration file not found: {path}")
+    check_input(path, "demonstration file")
     min_period_s = DEFAULT_MIN_PERIOD_S if min_period_s is None else float(min_period_s)
     fmt = detect_format(path, cfg)
     try:

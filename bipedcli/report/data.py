@@ -13,6 +13,7 @@ import pandas as pd
 import yaml
 
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import read_bytes, read_text, regular
 from bipedcli.settings import assumptions, paper
 from bipedcli.settings.assumptions import AssumptionRow
 from bipedcli.settings.config import safe_yaml
@@ -60,7 +61,7 @@ class Skip(Exception):
 
 def _summary(folder: Path) -> dict:
     try:
-        s = json.loads((folder / "summary.json").read_text())
+        s = json.loads(read_text(folder / "summary.json"))
     except FileNotFoundError:
         raise Skip("no summary.json (an unfinished or killed run)") from None
     except OSError as exc:
@@ -74,7 +75,7 @@ def _summary(folder: Path) -> dict:
 
 def _table(folder: Path, name: str, columns=()) -> pd.DataFrame:
     try:
-        df = pd.read_parquet(folder / name)
+        df = pd.read_parquet(regular(folder / name))
     except FileNotFoundError:
         raise Skip(f"no {name}") from None
     except Exception as exc:  # pyarrow's ArrowInvalid, OSError and the like: a truncated or damaged file
@@ -88,7 +89,7 @@ def _table(folder: Path, name: str, columns=()) -> pd.DataFrame:
 
 def _png(folder: Path, name: str) -> bytes:
     try:
-        raw = (folder / name).read_bytes()
+        raw = read_bytes(folder / name)
     except OSError:
         raise Skip(f"no {name}") from None
     if not raw.startswith(b"\x89PNG\r\n\x1a\n"):
@@ -101,7 +102,7 @@ def _load(d: Path):
     s = _summary(d)
     if (d / "weights.json").is_file() and "period_s" in s:
         try:
-            json.loads((d / "weights.json").read_text())
+            json.loads(read_text(d / "weights.json"))
         except (OSError, ValueError):
             raise Skip("weights.json is truncated or corrupt") from None
         return "learn", {"summary": s, "learn.png": _png(d, "learn.png")}
@@ -271,7 +272,7 @@ class ReportData:
 def _read_config(folder: Path) -> tuple[dict | None, str]:
     """A stage's config.yaml and its sha256 (12 hex digits), or (None, "n/a")."""
     try:
-        raw = (folder / "config.yaml").read_bytes()
+        raw = read_bytes(folder / "config.yaml")
     except OSError:
         return None, "n/a"
     try:

@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 from bipedcli.experiments.stability.options import CONDITIONS
+from bipedcli.infra.files import read_bytes, read_text
 from bipedcli.report.data import ANALYSIS_FILES, Figure, ReportData, Section
 
 
@@ -77,7 +78,7 @@ def _num(x, nd=3) -> str:
 
 
 def _floquet_html(fq_path: Path, parts: list, figs: dict) -> None:
-    r = json.loads(fq_path.read_text())
+    r = json.loads(read_text(fq_path))
     rows = []
     for name, c in r.get("conditions", {}).items():
         lead = c.get("eigenvectors", [{}])[0]
@@ -97,12 +98,12 @@ def _floquet_html(fq_path: Path, parts: list, figs: dict) -> None:
     parts.append(f"<p>{_esc(_floquet_sentence(r.get('conditions', {})))}</p>")
     png = fq_path.with_name("floquet.png")
     if png.is_file():
-        figs["stability_floquet.png"] = png.read_bytes()
+        figs["stability_floquet.png"] = read_bytes(png)
         parts.append('<img src="stability_floquet.png" alt="Floquet multipliers">')
 
 
 def _prc_html(prc_path: Path, parts: list, figs: dict) -> None:
-    r = json.loads(prc_path.read_text())
+    r = json.loads(read_text(prc_path))
     rows = []
     for name, c in r.get("conditions", {}).items():
         f, b = c.get("forward", {}), c.get("backward", {})
@@ -119,7 +120,7 @@ def _prc_html(prc_path: Path, parts: list, figs: dict) -> None:
     parts.append(f"<p>{_esc(_prc_sentence(r.get('conditions', {})))}</p>")
     png = prc_path.with_name("prc.png")
     if png.is_file():
-        figs["stability_prc.png"] = png.read_bytes()
+        figs["stability_prc.png"] = read_bytes(png)
         parts.append('<img src="stability_prc.png" alt="phase response curve">')
 
 
@@ -155,9 +156,9 @@ def stability_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
     else:
         missing.append("prc.json (biped analyze prc)")
     gsn_path = find_result(results_dir, "gsn.json")
-    g = json.loads(gsn_path.read_text()) if gsn_path is not None else None
+    g = json.loads(read_text(gsn_path)) if gsn_path is not None else None
     if g is None and prc_path is not None:
-        g = json.loads(prc_path.read_text()).get("gsn")
+        g = json.loads(read_text(prc_path)).get("gsn")
     if g is not None:
         _gsn_html(g, parts)
     else:

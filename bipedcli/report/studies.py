@@ -15,6 +15,7 @@ import pandas as pd
 from bipedcli.experiments import score as sc
 from bipedcli.experiments.score import KEYS, SHORT
 from bipedcli.graphics.plots import plt
+from bipedcli.infra.files import read_bytes, read_text, regular
 from bipedcli.report.data import Figure, ReportData, Section
 
 #: a score key's column in study.parquet where the names differ (the walk's final omega)
@@ -90,8 +91,8 @@ def studies_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
         if (folder / "terrain_table.json").is_file():
             continue  # a terrain study: the report's "Terrain (Section 6)" shows it (report.terrain)
         try:
-            df = pd.read_parquet(folder / "study.parquet")
-            summ = json.loads((folder / "summary.json").read_text())
+            df = pd.read_parquet(regular(folder / "study.parquet"))
+            summ = json.loads(read_text(folder / "summary.json"))
         except (OSError, ValueError):
             parts.append(f"<p>study {html.escape(str(folder))}: unreadable, skipped</p>")
             continue
@@ -106,7 +107,7 @@ def studies_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
                          f"lowest and the highest value tried; the push numbers' phases are phi_ref.</p>"
                          f'<img src="assumptions_{stem}.png" style="max-width:100%">')
         if (folder / "study.png").is_file():
-            figs[name] = (folder / "study.png").read_bytes()
+            figs[name] = read_bytes(folder / "study.png")
             parts.append(f"<h4>{html.escape(summ.get('study', rel))}: every metric against every key</h4>"
                          f'<img src="{name}" style="max-width:100%">')
         cols = [c for c in ["point", "varied", *keys, "seed", "fell", *(STUDY_COLUMN.get(k, k) for k in KEYS), "D"]
@@ -127,12 +128,12 @@ def studies_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
 
 def calibration_html(folder: Path, results_dir: Path) -> tuple[str, dict[str, bytes]]:
     """HTML of a calibration: the fitted vs held-out table with D before/after, and its convergence plot."""
-    s = json.loads((Path(folder) / "calibration.json").read_text())
+    s = json.loads(read_text(Path(folder) / "calibration.json"))
     rel = Path(folder).relative_to(results_dir).as_posix() or "."
     stem = rel.replace("/", "_").strip(".") or "calibration"
     figs = {}
     if (Path(folder) / "convergence.png").is_file():
-        figs[f"calibration_{stem}.png"] = (Path(folder) / "convergence.png").read_bytes()
+        figs[f"calibration_{stem}.png"] = read_bytes(Path(folder) / "convergence.png")
     sc_ = s["check"]["scores"]
     d, c = sc_["defaults"], sc_["calibrated"]
     def f(x):

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 from bipedcli.experiments.terrain_table import limits_line, table_rows, terrain_figure
+from bipedcli.infra.files import read_text
 from bipedcli.report.data import Figure, ReportData, Section
 from bipedcli.report.studies import find_results
 from bipedcli.settings import paper
@@ -19,8 +20,8 @@ def terrain_html(results_dir: Path) -> tuple[str, dict[str, bytes], list[tuple[s
     for folder in find_results(results_dir, "terrain_table.json"):
         rel = folder.relative_to(results_dir).as_posix() or "."
         try:
-            res = json.loads((folder / "terrain_table.json").read_text())
-            summ = json.loads((folder / "summary.json").read_text())
+            res = json.loads(read_text(folder / "terrain_table.json"))
+            summ = json.loads(read_text(folder / "summary.json"))
         except (OSError, ValueError) as exc:
             skipped.append((rel, f"terrain study unreadable ({exc})"))
             continue

@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import check_input
 from bipedcli.infra.paths import MODELS
 from bipedcli.settings.config import PDConfig, RobotConfig, TerrainConfig
 
@@ -28,8 +29,7 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
     """The MJCF with the config's robot parameters and, given ``terrain`` (not flat or not the default
     surface), the ground of ``bipedcli.robot.terrain`` (flat ground with the default surface: the file's floor)."""
     path = Path(cfg.model) if cfg.model else DEFAULT_MODEL
-    if not path.is_file():
-        raise BipedError(f"robot model not found: {path}")
+    check_input(path, "robot model")
     try:
         spec = mujoco.MjSpec.from_file(str(path))
     except Exception as exc:  # mujoco raises a bare ValueError with the parser message

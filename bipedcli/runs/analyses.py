@@ -26,6 +26,7 @@ from bipedcli.experiments.stability.prc import (
 )
 from bipedcli.experiments.sweep import fingerprint
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import read_text, regular
 from bipedcli.infra.outputs import stage_guard, table_parquet, to_json, write_set
 from bipedcli.runs.records import STAGE_FILE, with_record
 from bipedcli.settings.config import Config, config_to_yaml
@@ -91,8 +92,8 @@ def gsn_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, acfg: 
         res = None
         if prc_dir is not None:
             try:
-                meta = json.loads((Path(prc_dir) / "prc.json").read_text())
-                df = pd.read_parquet(Path(prc_dir) / "prc.parquet")
+                meta = json.loads(read_text(Path(prc_dir) / "prc.json"))
+                df = pd.read_parquet(regular(Path(prc_dir) / "prc.parquet"))
             except (OSError, ValueError):
                 raise BipedError(f"--prc {prc_dir}: no PRC results there (prc.json, prc.parquet)") from None
             if meta.get("fingerprint") != fp_prc:

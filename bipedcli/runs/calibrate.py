@@ -53,6 +53,7 @@ from bipedcli.experiments.sweep import all_series, run_series, snapshot_task, ta
 from bipedcli.experiments.walk import walk_result
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.errors import BipedError as _BE
+from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import (
     check_out,
     folder_lock,
@@ -276,7 +277,7 @@ class _Evaluator:
                 continue
             path = self.out / "evals" / f"{fp}.json"
             try:
-                results[fp] = json.loads(path.read_text())
+                results[fp] = json.loads(read_text(path))
                 self.reused += 1
                 continue
             except (OSError, ValueError):

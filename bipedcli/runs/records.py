@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import sha256_bytes, sha256_file, to_json
 
 STAGE_FILE = "stage.json"
@@ -15,7 +16,7 @@ STAGE_FILE = "stage.json"
 def is_current(out: Path, fp: str, required: list[str]) -> bool:
     """Does ``out`` hold a finished stage of fingerprint ``fp`` whose required files are those it wrote?"""
     try:
-        rec = json.loads((Path(out) / STAGE_FILE).read_text())
+        rec = json.loads(read_text(Path(out) / STAGE_FILE))
     except (OSError, ValueError):
         return False
     if not isinstance(rec, dict) or rec.get("fingerprint") != fp:

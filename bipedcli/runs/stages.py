@@ -24,6 +24,7 @@ from bipedcli.experiments.walk import (
     run_walk,
 )
 from bipedcli.graphics.plots import learn_figure, sweep_figure
+from bipedcli.infra.files import check_input
 from bipedcli.infra.outputs import (
     provenance,
     sha256_file,
@@ -78,7 +79,7 @@ def adopt_learn_sections(cfg: Config, weights: WeightFile) -> None:
 
 
 def learn_stage(cfg: Config, out: Path, stage_fp: str | None = None) -> dict:
-    path = demo_path(cfg)
+    path = check_input(demo_path(cfg), "demonstration file")
     lock_fp = stage_fp or _stage_fp("learn", cfg, {"demo": sha256_file(path)})
     with stage_guard(out, lock_fp, expect=LEARN_FILES):
         t0 = time.perf_counter()

@@ -57,6 +57,7 @@ from bipedcli.experiments.sweep import (
 from bipedcli.experiments.sweep import fingerprint as sweep_fp
 from bipedcli.graphics.plots import sweep_figure
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import (
     check_out,
     folder_lock,
@@ -154,7 +155,7 @@ class StudyRunner:
         meta_path = self.out / "study.json"
         if meta_path.is_file():
             try:
-                meta = json.loads(meta_path.read_text())
+                meta = json.loads(read_text(meta_path))
             except ValueError:
                 raise BipedError(f"{meta_path} is corrupt; remove {self.out} or choose another --out") from None
             if meta.get("fingerprint") != self.fp:

@@ -13,6 +13,7 @@ import pandas as pd
 
 from bipedcli.experiments import score as sc
 from bipedcli.graphics.plots import plt
+from bipedcli.infra.files import read_text, regular
 from bipedcli.report.studies import is_numeric
 from bipedcli.runs.study_design import (
     GridDesign,
@@ -48,7 +49,7 @@ PLOTTED = ["step_period_s", "omega_final_rad_s", "mean_speed_m_s", "fwd_reset_ma
 
 def _read_json(path: Path) -> dict | None:
     try:
-        return json.loads(path.read_text())
+        return json.loads(read_text(path))
     except (OSError, ValueError):
         return None
 
@@ -121,7 +122,7 @@ def study_table(out: Path, study: StudyFile, points: list[Point]):
             if failed is None:
                 sweep = _read_json(out / "sweeps" / p.sweep_fp / "summary.json")
                 try:
-                    sweep_df = pd.read_parquet(out / "sweeps" / p.sweep_fp / "sweep.parquet")
+                    sweep_df = pd.read_parquet(regular(out / "sweeps" / p.sweep_fp / "sweep.parquet"))
                 except (OSError, ValueError):
                     sweep_df = None
         rows.append(point_row(p, walk, sweep, sweep_df, failed, keys) | analysis_metrics(out, study, p))

@@ -25,6 +25,7 @@ from pydantic import (
 )
 
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import check_input, read_text
 from bipedcli.infra.paths import CONFIGS, DEFAULT_CONFIG
 
 
@@ -535,10 +536,9 @@ def format_validation_error(err: ValidationError) -> str:
 
 def read_yaml_file(src: Path, what: str = "config file") -> Any:
     """A YAML file's content, or a one-line BipedError."""
-    if not src.is_file():
-        raise BipedError(f"{what} not found: {src}")
+    check_input(src, what)
     try:
-        return safe_yaml(src.read_text())
+        return safe_yaml(read_text(src))
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise BipedError(clip(f"{what} {src} is not valid YAML: {first}")) from None

@@ -23,6 +23,7 @@ from bipedcli.experiments.stability.walker import Fell, Walker
 from bipedcli.experiments.sweep import phases as sweep_phases
 from bipedcli.graphics.plots import plt, to_png
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import read_text
 from bipedcli.settings.config import Config
 
 # =========================================================================== phase response and gait sensitivity
@@ -41,7 +42,7 @@ def push_force(acfg: AnalyzeConfig, sweep_dir: Path | None = None) -> tuple[floa
     if sweep_dir is not None:
         path = Path(sweep_dir) / "summary.json"
         try:
-            res = json.loads(path.read_text())["results"]
+            res = json.loads(read_text(path))["results"]
             smallest = min(abs(float(r["min_force_n"])) for r in res.values())
         except (OSError, ValueError, KeyError, TypeError, AttributeError):
             raise BipedError(f"--sweep {sweep_dir}: no sweep results there (summary.json with results)") from None
