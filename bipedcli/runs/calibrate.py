@@ -89,6 +89,7 @@ from bipedcli.settings.config import (
     Float,
     Int,
     _Strict,
+    check_calibration_size,
     config_to_yaml,
     load_config,
 )
@@ -145,6 +146,7 @@ class CalibrationFile(_Strict):
         bad = [t for t in self.targets if t not in KEYS]
         if bad or not self.targets or len(set(self.targets)) != len(self.targets):
             raise ValueError(f"targets: a subset of {', '.join(KEYS)}, each once (got {bad or self.targets})")
+        check_calibration_size(self.optimizer.popsize, len(self.parameters), self.optimizer.maxiter)
         return self
 
 

@@ -21,6 +21,7 @@ from bipedcli.settings.config import (
     SafeName,
     _Strict,
     bundled_config,
+    check_study_size,
     flatten,
     format_validation_error,
     load_config,
@@ -100,6 +101,7 @@ class StudyFile(_Strict):
             raise ValueError("seeds: a count from 1 to 10000 (or a list of seeds)")
         if isinstance(self.seeds, list) and (not self.seeds or min(self.seeds) < 0):
             raise ValueError("seeds: a non-empty list of seeds >= 0")
+        check_study_size(self.design, self.seeds)
         return self
 
 

@@ -54,6 +54,35 @@ def safe_name(max_len: int = 100):
 
 
 SafeName = safe_name(100)
+
+#: the most points a study may expand to (grid or design points x seeds), and evaluations a calibration may make
+MAX_STUDY_POINTS = 10000
+MAX_CALIBRATION_EVALUATIONS = 20000
+
+
+def check_study_size(design, seeds) -> int:
+    """The number of points a study's ``design`` and ``seeds`` expand to, counted without expanding (ValueError above
+    MAX_STUDY_POINTS): a grid is the product of its value counts, one at a time 1 + their sum, random its n."""
+    import math
+
+    n_seeds = 1 if seeds is None else seeds if isinstance(seeds, int) else len(seeds)
+    kind = getattr(design, "kind", None)
+    n = (1 if design is None else math.prod(len(v) for v in design.keys.values()) if kind == "grid"
+         else 1 + sum(len(v) for v in design.keys.values()) if kind == "one_at_a_time" else design.n)
+    total = n * n_seeds
+    if total > MAX_STUDY_POINTS:
+        raise ValueError(f"the study expands to {total:,} points ({n:,} design points x {n_seeds:,} seeds); at most "
+                         f"{MAX_STUDY_POINTS:,}: fewer values, keys or seeds")
+    return total
+
+
+def check_calibration_size(popsize: int, n_parameters: int, maxiter: int) -> int:
+    """Differential evolution's most evaluations (ValueError above MAX_CALIBRATION_EVALUATIONS)."""
+    total = popsize * n_parameters * (maxiter + 1)
+    if total > MAX_CALIBRATION_EVALUATIONS:
+        raise ValueError(f"the calibration may make {total:,} evaluations (optimizer.popsize x parameters x "
+                         f"(optimizer.maxiter + 1)); at most {MAX_CALIBRATION_EVALUATIONS:,}")
+    return total
 CalibrationName = safe_name(90)  # its check study is named NAME-check
 
 
@@ -534,9 +563,20 @@ def format_validation_error(err: ValidationError) -> str:
     return clip(f"config key '{loc}': {msg}")
 
 
+#: a config, study or calibration file is a few KB; a larger one would take the YAML parser long (about 7 s per MB)
+MAX_YAML_BYTES = 256 * 1024
+
+
+def check_yaml_size(src: Path, what: str) -> None:
+    size = os.stat(src).st_size
+    if size > MAX_YAML_BYTES:
+        raise BipedError(f"{what} {src} is {size:,} bytes; at most {MAX_YAML_BYTES // 1024} KiB are read")
+
+
 def read_yaml_file(src: Path, what: str = "config file") -> Any:
     """A YAML file's content, or a one-line BipedError."""
     check_input(src, what)
+    check_yaml_size(src, what)
     try:
         return safe_yaml(read_text(src))
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
