@@ -8,6 +8,7 @@ overrides one key (the value is parsed as YAML: ``--set dmp.n_kernels=40``).
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
