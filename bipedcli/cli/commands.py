@@ -22,7 +22,7 @@ from bipedcli.cli.common import (
     sweep_progress,
     user_errors,
 )
-from bipedcli.settings.config import load_config
+from bipedcli.settings.config import check_stop_within, load_config
 
 
 @app.command()
@@ -103,6 +103,7 @@ def walk(
     if stop_at is not None:
         values["sim.stop_at_s"] = stop_at
     cfg = load_config(config, list(set_ or []), values)
+    check_stop_within(cfg, duration)
     if duration is None and cfg.sim.stop_at_s is not None:
         from bipedcli.sim.loop import walk_duration
 

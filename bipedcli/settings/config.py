@@ -552,6 +552,14 @@ def parse_override(item: str) -> tuple[str, Any]:
     return key, value
 
 
+def check_stop_within(cfg: "Config", duration: float | None) -> None:
+    """A stop (sim.stop_at_s) must come before the end of an explicit ``--duration``; without one the walk is
+    lengthened to the stop plus its settling time (simulation.walk_duration; also over a config's sim.duration_s)."""
+    if duration is not None and cfg.sim.stop_at_s is not None and cfg.sim.stop_at_s >= cfg.sim.duration_s:
+        raise BipedError(f"--stop-at {cfg.sim.stop_at_s:g} s is not before the end of the walk (--duration "
+                         f"{cfg.sim.duration_s:g} s); stop earlier, or give no duration to walk until the stop + 6 s")
+
+
 def format_validation_error(err: ValidationError) -> str:
     """One line naming the first bad key and why."""
     e = err.errors()[0]
