@@ -12,6 +12,7 @@ from typing import Annotated, Optional
 import typer
 
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import shown
 from bipedcli.settings.config import clip
 
 CONTEXT = {"help_option_names": ["-h", "--help"]}
@@ -45,7 +46,7 @@ class Echo:
 
     def __call__(self, line: str) -> None:
         if not self.quiet:
-            typer.echo(line, err=self.as_json)
+            typer.echo(shown(line), err=self.as_json)  # a file name that is not UTF-8: its bytes as \xNN
 
     def result(self, summary: dict) -> None:
         """The summary as one JSON object on stdout (with --json)."""

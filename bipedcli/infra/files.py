@@ -76,4 +76,7 @@ def shown(path) -> str:
     s = os.fspath(path)
     if isinstance(s, bytes):
         s = os.fsdecode(s)
-    return s.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+    try:
+        return s.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+    except UnicodeEncodeError:  # a surrogate that is no escaped byte
+        return s.encode("utf-8", "backslashreplace").decode("utf-8")

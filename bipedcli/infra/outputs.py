@@ -85,8 +85,13 @@ def table_parquet(df) -> bytes:
     return buf.getvalue()
 
 
+def text_bytes(data: bytes | str) -> bytes:
+    """A file's text as UTF-8; the bytes of a file name that is not UTF-8 (in a message or report) as \\xNN."""
+    return data.encode("utf-8", "backslashreplace") if isinstance(data, str) else data
+
+
 def sha256_bytes(raw: bytes | str) -> str:
-    return hashlib.sha256(raw.encode() if isinstance(raw, str) else raw).hexdigest()
+    return hashlib.sha256(raw.encode("utf-8", "surrogateescape") if isinstance(raw, str) else raw).hexdigest()
 
 
 def sha256_file(path: Path) -> str | None:
@@ -283,7 +288,7 @@ def write_atomic(path: Path, data: bytes | str) -> None:
     A failure (disk full, a folder in the way) is a BipedError; the old file is unchanged.
     """
     path = Path(path)
-    raw = data.encode() if isinstance(data, str) else data
+    raw = text_bytes(data)
     tmp = path.parent / f".{path.name}.{_token()}.tmp"
     try:
         if path.is_dir() and not path.is_symlink():
@@ -365,7 +370,7 @@ def write_set(out, files: dict[str, bytes | str], keep=(), known=()) -> None:
     try:
         os.mkdir(tmp)
         for name, data in files.items():
-            _write_file(tmp / name, data.encode() if isinstance(data, str) else data)
+            _write_file(tmp / name, text_bytes(data))
         for name in keep:
             if (out / name).exists():
                 _link_tree(out / name, tmp / name)

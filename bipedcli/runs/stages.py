@@ -157,7 +157,7 @@ def sweep_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, execu
 # --------------------------------------------------------------------------- report
 def report_stage(results: Path, out: Path, stage_fp: str | None = None) -> dict:
     check_results(results)
-    fp = stage_fp or hashlib.sha256(str(Path(results).resolve()).encode()).hexdigest()[:16]
+    fp = stage_fp or hashlib.sha256(os.fsencode(Path(results).resolve())).hexdigest()[:16]
     with stage_guard(out, fp, expect=["report.html", "report.json"]):
         doc, figs, data = build(results)
         files = dict(figs)

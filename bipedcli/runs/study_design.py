@@ -122,12 +122,12 @@ def load_named_file(path: Path, model, what: str, shape: str):
         raise BipedError(f"{what} {path} must hold a mapping{shape}")
     if raw.get("name") is None:  # the file's stem, validated like a name of its own
         raw["name"] = Path(path).stem
+    if isinstance(raw.get("config"), str) and not Path(raw["config"]).is_absolute():  # validated as given here
+        raw["config"] = str((Path(path).parent / raw["config"]).resolve())
     try:
         obj = model.model_validate(raw)
     except ValidationError as err:
         raise BipedError(f"{what} {path}: " + format_validation_error(err).replace("config key", "key")) from None
-    if obj.config is not None and not Path(obj.config).is_absolute():
-        obj.config = str((Path(path).parent / obj.config).resolve())
     return obj
 
 

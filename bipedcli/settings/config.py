@@ -26,7 +26,7 @@ from pydantic import (
 )
 
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.files import check_input, read_text
+from bipedcli.infra.files import check_input, read_text, shown
 from bipedcli.infra.paths import CONFIGS, DEFAULT_CONFIG
 
 
@@ -89,6 +89,21 @@ CalibrationName = safe_name(90)  # its check study is named NAME-check
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _utf8(cls, value: Any) -> Any:
+        return check_utf8(value) if isinstance(value, str) else value
+
+
+def check_utf8(value: str) -> str:
+    """A text value (a file name from the command line) must be valid UTF-8: it goes into config.yaml and JSON."""
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError("not valid UTF-8 (a file name with such bytes cannot be recorded in config.yaml and the "
+                         "provenance); rename the file") from None
+    return value
 
 
 # --------------------------------------------------------------------------- demonstration
@@ -517,12 +532,14 @@ def short(value: Any) -> str:
     if isinstance(value, int):
         return f"{value:.4g}" if abs(value) >= 10**6 else str(value)
     text = repr(value)
+    if isinstance(value, str) and "\\udc" in text:  # the bytes of a file name that is not UTF-8: shown as \xNN
+        text = "'" + shown(value) + "'"
     return text if len(text) <= 60 else text[:57] + "..."
 
 
 def clip(message: str, limit: int = MAX_MESSAGE) -> str:
     """One line of at most ``limit`` characters."""
-    line = " ".join(str(message).split())
+    line = " ".join(shown(str(message)).split())
     return line if len(line) <= limit else line[: limit - 3] + "..."
 
 
