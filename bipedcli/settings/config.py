@@ -134,7 +134,7 @@ class MarkerColumns(_Strict):
     ankle: str = Field("RLM", description="ankle marker (lateral malleolus)")
     heel: str | None = Field("RHEE", description="heel marker, for kinematic heel strikes (optional)")
     vertical_force: str | None = Field("FP2.ForY", description="force-plate vertical force under the same leg (optional)")
-    force_threshold: Float = Field(0.1, gt=0, lt=1, description="heel strike when the force rises through this fraction of its peak")
+    force_threshold: Float = Field(0.1, ge=0.01, lt=1, description="heel strike when the force rises through this fraction of its peak")
 
 
 Axis = Literal["x", "-x", "y", "-y", "z", "-z"]
@@ -165,9 +165,9 @@ class DemoConfig(_Strict):
     mot: AngleColumns = AngleColumns(time_column="time", hip_column="hip_flexion_r", knee_column="knee_angle_r", knee_sign=-1)
     markers: MarkerColumns = MarkerColumns()
     c3d: C3DConfig = C3DConfig()
-    resample_hz: Float | None = Field(None, gt=0, le=10000, description="uniform resampling rate; null = the file's median rate")
+    resample_hz: Float | None = Field(None, ge=1, le=10000, description="uniform resampling rate; null = the file's median rate")
     max_gap_s: Float = Field(0.1, ge=0, le=2, description="NaN gaps up to this long are interpolated; longer ones are refused")
-    lowpass_hz: Float | None = Field(6.0, le=1000, gt=0, description="zero-phase Butterworth low-pass cut-off; null = off (our choice: 6 Hz)",
+    lowpass_hz: Float | None = Field(6.0, le=1000, ge=0.1, description="zero-phase Butterworth low-pass cut-off; null = off (our choice: 6 Hz)",
         json_schema_extra={"assumption": "the paper does not say how (or whether) its motion capture was filtered"})
     min_cycles: Float = Field(2.0, le=1000, ge=1.0, description="refuse recordings with fewer gait cycles than this")
     heel_strike: Literal["auto", "force", "events", "heel_marker", "kinematic"] = Field(
@@ -204,13 +204,13 @@ class PeriodConfig(_Strict):
 class DMPConfig(_Strict):
     n_kernels: Int = Field(30, ge=3, le=500, description="Gaussian kernels over the phase (eq 7); paper: not given",
         json_schema_extra={"assumption": "the paper does not give the number of kernels of eq 7"})
-    alpha_z: Float = Field(25.0, le=1000, gt=0, description="eq 4 time constant; paper: not given (25, Ijspeert et al.)",
+    alpha_z: Float = Field(25.0, le=1000, ge=0.01, description="eq 4 time constant; paper: not given (25, Ijspeert et al.)",
         json_schema_extra={"assumption": "the paper does not give alpha_z of eq 4 (ours: the value of Ijspeert et al.)"})
-    beta_z: Float = Field(6.25, le=1000, gt=0, description="eq 4 time constant; paper: not given (alpha_z/4, critical damping)",
+    beta_z: Float = Field(6.25, le=1000, ge=0.01, description="eq 4 time constant; paper: not given (alpha_z/4, critical damping)",
         json_schema_extra={"assumption": "the paper does not give beta_z of eq 4 (ours: alpha_z / 4, critically damped)"})
-    mu: Float = Field(1.0, le=100, gt=0, description="eq 2 amplitude convergence rate; paper: not given",
+    mu: Float = Field(1.0, le=100, ge=0.01, description="eq 2 amplitude convergence rate; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the amplitude convergence rate mu of eq 2"})
-    overlap: Float = Field(0.5, gt=0, lt=1, description="kernel value half-way between two centres (sets h_k)",
+    overlap: Float = Field(0.5, ge=0.01, lt=1, description="kernel value half-way between two centres (sets h_k)",
         json_schema_extra={"assumption": "the paper does not give the kernel widths h_k of eq 7 (ours: set by how much neighbours overlap)"})
     cycle_harmonics: Int = Field(10, ge=1, le=50, description="Fourier harmonics of the mean demo cycle (periodic derivatives)",
         json_schema_extra={"assumption": "the paper does not say how the demonstration's derivatives for f_target (eq 8) were obtained"})
@@ -221,11 +221,11 @@ class LWRConfig(_Strict):
         "batch", description="batch weighted least squares, or the incremental update of eq 9",
         json_schema_extra={"assumption": "the paper learns incrementally (eq 9); batch least squares gives the same "
                            "weights for lambda = 1 (tested) and is our default"})
-    forgetting: Float = Field(1.0, gt=0, le=1, description="lambda of eq 9 (incremental only)",
+    forgetting: Float = Field(1.0, ge=0.1, le=1, description="lambda of eq 9 (incremental only)",
         json_schema_extra={"assumption": "the paper does not give the forgetting factor lambda of eq 9"})
     epochs: Int = Field(20, ge=1, le=10000, description="passes over the demo cycle (incremental only)",
         json_schema_extra={"assumption": "the paper does not say how often the incremental regression saw the demonstration"})
-    p0: Float = Field(1e6, le=1e12, gt=0, description="initial P_k = p0 * I (incremental only)",
+    p0: Float = Field(1e6, le=1e12, ge=1e-6, description="initial P_k = p0 * I (incremental only)",
         json_schema_extra={"assumption": "the paper does not give the initial P_k of eq 9"})
     samples: Int = Field(400, ge=20, le=100000, description="samples of the demo cycle the regression sees",
         json_schema_extra={"assumption": "the paper does not say how densely the demonstration cycle was sampled for the regression"})
@@ -240,13 +240,13 @@ class RobotConfig(_Strict):
         json_schema_extra={"assumption": "the paper does not say whether the boom restrains torso pitch (with no spring the model never walked)"})
     boom_pitch_damping: Float = Field(0.5, le=1e3, ge=0, description="boom's torso-pitch damper (Nms/rad); paper: not given",
         json_schema_extra={"assumption": "the paper does not say whether the boom damps torso pitch"})
-    knee_gear: Float = Field(2.0, le=100, gt=0, description="knee transmission ratio (paper: 2.0)",
+    knee_gear: Float = Field(2.0, le=100, ge=0.1, description="knee transmission ratio (paper: 2.0)",
         json_schema_extra={"paper": "Sec. 2: the knees' wire transmission ratio", "paper_value": "KNEE_GEAR"})
-    motor_torque_limit_nm: Float = Field(1.5, le=100, gt=0, description="motor torque limit (paper's experiment: 1.5 Nm)",
+    motor_torque_limit_nm: Float = Field(1.5, le=100, ge=0.01, description="motor torque limit (paper's experiment: 1.5 Nm)",
         json_schema_extra={"paper": "Sec. 6: the real robot's torque command limit (applied in our simulation as well)", "paper_value": "TORQUE_LIMIT_NM"})
-    foot_friction: Float = Field(1.0, le=10, gt=0, description="foot-floor friction coefficient; paper: not given",
+    foot_friction: Float = Field(1.0, le=10, ge=0.01, description="foot-floor friction coefficient; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the friction between foot and floor"})
-    contact_timeconst_s: Float = Field(0.004, gt=0, le=0.1, description="MuJoCo contact stiffness as a time constant "
+    contact_timeconst_s: Float = Field(0.004, ge=0.0005, le=0.1, description="MuJoCo contact stiffness as a time constant "
                                        "(paper: linear spring-damper, constants not given)",
         json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants; MuJoCo's soft contact stands in"})
 
@@ -265,7 +265,7 @@ class PDConfig(_Strict):
 
 
 class CPGConfig(_Strict):
-    omega0_rad_s: Float = Field(4.83, gt=0, le=50, description="initial CPG frequency (paper: 4.83 rad/s, period 1.3 s)",
+    omega0_rad_s: Float = Field(4.83, ge=0.1, le=50, description="initial CPG frequency (paper: 4.83 rad/s, period 1.3 s)",
         json_schema_extra={"paper": "Sec. 5: the initial CPG frequency", "paper_value": "OMEGA0_RAD_S"})
     adaptation: Bool = Field(True, description="frequency adaptation of eq 18-19",
         json_schema_extra={"paper": "Sec. 4.2: frequency adaptation at heel strike (eq 18-19)"})
@@ -273,7 +273,7 @@ class CPGConfig(_Strict):
         json_schema_extra={"paper": "Sec. 5, Fig. 5: the adaptation gain K of eq 18", "paper_value": "ADAPTATION_GAINS"})
     anneal: Bool = Field(False, description="K = anneal_k0 / n (the paper's experiment) instead of a constant K",
         json_schema_extra={"paper": "Sec. 5 keeps K constant; the annealed K = K0 / n is the experiment's (Sec. 6)"})
-    anneal_k0: Float = Field(0.05, gt=0, le=1, description="K0 of the annealed gain (paper: 0.05)",
+    anneal_k0: Float = Field(0.05, ge=1e-4, le=1, description="K0 of the annealed gain (paper: 0.05)",
         json_schema_extra={"paper": "Sec. 6: K0 of the annealed gain", "paper_value": "EXPERIMENT_K0"})
     phase_reset: Bool = Field(True, description="phase resetting at heel strike (eq 17)",
         json_schema_extra={"paper": "Sec. 4.2: phase resetting at heel strike (eq 17)"})
@@ -284,7 +284,7 @@ class CPGConfig(_Strict):
                               "(phi_robot + alpha - phi_ref) at heel strike (1 = the paper's reset, 0 = none)",
         json_schema_extra={"paper": "eq 17: phi_ref is reset to phi_robot (k = 1); k < 1 is our extension",
                            "paper_value": "RESET_GAIN"})
-    amplitude_r0: Float = Field(0.7, gt=0, le=2, description="r0 of eq 2 (paper: 0.7)",
+    amplitude_r0: Float = Field(0.7, ge=0.01, le=2, description="r0 of eq 2 (paper: 0.7)",
         json_schema_extra={"paper": "Sec. 5: the amplitude r0 of eq 2", "paper_value": "R0"})
     knee_offset_rad: Float = Field(0.375, ge=-3.2, le=3.2, description="y_m of the knees (paper: 0.375 rad)",
         json_schema_extra={"paper": "Sec. 5: the knees' offset y_m", "paper_value": "KNEE_OFFSET_RAD"})
@@ -299,7 +299,7 @@ class CPGConfig(_Strict):
 class HeelStrikeConfig(_Strict):
     """Heel strike from the foot's touch sensor, with hysteresis and a refractory time (contact chatters)."""
 
-    on_threshold_n: Float = Field(1.0, le=1e4, gt=0, description="contact when the normal force exceeds this",
+    on_threshold_n: Float = Field(1.0, le=1e4, ge=0.01, description="contact when the normal force exceeds this",
         json_schema_extra={"assumption": "the paper's foot switches have no threshold given: contact above this force"})
     off_threshold_n: Float = Field(0.2, le=1e4, ge=0, description="no contact when it falls below this",
         json_schema_extra={"assumption": "the paper's foot switches have no threshold given: lift-off below this force"})
@@ -336,30 +336,30 @@ class FirstStepConfig(_Strict):
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip after the weight shift"})
     shift_rear_knee_rad: Float = Field(0.63, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee's flexion during the weight shift"})
-    shift_s: Float = Field(0.27, le=10, gt=0, description="roll the body forward over the front foot while the rear foot lifts",
+    shift_s: Float = Field(0.27, le=10, ge=0.01, description="roll the body forward over the front foot while the rear foot lifts",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the weight shift"})
-    swing_s: Float = Field(0.11, le=10, gt=0, description="swing the rear leg forward into the CPG's hand-over posture",
+    swing_s: Float = Field(0.11, le=10, ge=0.01, description="swing the rear leg forward into the CPG's hand-over posture",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the rear leg's swing"})
     swing_knee_rad: Float = Field(0.68, ge=0, le=2.0, description="peak knee flexion of the swing leg",
         json_schema_extra={"assumption": "the paper's first step is not given: the swing knee's peak flexion"})
-    timeout_s: Float = Field(1.0, le=10, gt=0, description="after the script, wait this long for the first heel strike",
+    timeout_s: Float = Field(1.0, le=10, ge=0.01, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})
 
 
 class SimConfig(_Strict):
-    duration_s: Float = Field(20.0, gt=0, le=3600, description="simulated time (s)",
+    duration_s: Float = Field(20.0, ge=0.01, le=3600, description="simulated time (s)",
         json_schema_extra={"assumption": "the paper shows 100 steps (Fig. 5), not a simulated time"})
-    timestep_s: Float = Field(0.001, gt=0, le=0.01, description="physics step (paper: 1 ms)",
+    timestep_s: Float = Field(0.001, ge=1e-4, le=0.01, description="physics step (paper: 1 ms)",
         json_schema_extra={"paper": "Sec. 5: the integration step (MuJoCo's implicitfast integrator here, the paper's Runge-Kutta)", "paper_value": "TIMESTEP_S"})
     log_every: Int = Field(5, ge=1, le=1000, description="log one row every this many steps",
         json_schema_extra={"assumption": "the paper does not give a logging rate (output only, the walk is the same)"})
-    fall_height_m: Float = Field(0.25, le=2, gt=0, description="a fall: torso (hip) height below this",
+    fall_height_m: Float = Field(0.25, le=2, ge=0.01, description="a fall: torso (hip) height below this",
         json_schema_extra={"assumption": "the paper does not define a fall: torso height"})
-    fall_pitch_rad: Float = Field(1.2, le=3.2, gt=0, description="a fall: torso pitch beyond this",
+    fall_pitch_rad: Float = Field(1.2, le=3.2, ge=0.01, description="a fall: torso pitch beyond this",
         json_schema_extra={"assumption": "the paper does not define a fall: torso pitch"})
     init_noise_rad: Float = Field(0.02, ge=0, le=0.2, description="std of the initial-posture perturbation for seed > 0",
         json_schema_extra={"assumption": "the paper starts from one posture; the perturbation for seeds above 0 is ours"})
-    stop_at_s: Float | None = Field(None, gt=0, le=3600, description="from this time the CPG brings the robot to rest "
+    stop_at_s: Float | None = Field(None, ge=0.01, le=3600, description="from this time the CPG brings the robot to rest "
                                     "standing (from the next heel strike: r0 -> 0 by eq 2, the offsets move with r to a double "
                                     "support, hips +-0.25 rad about their offset); the walk then lasts at least until this "
                                     "+ 6 s; null = walk on",
@@ -386,16 +386,16 @@ class TerrainConfig(_Strict):
         json_schema_extra={"assumption": "the paper does not give the seesaw plate's size"})
     plate_width_m: Float = Field(0.3, gt=0.09, le=10, description="seesaw: plate width (m)",
         json_schema_extra={"assumption": "the paper does not give the seesaw plate's size"})
-    plate_thickness_m: Float = Field(0.002, gt=0, le=0.1, description="seesaw: plate thickness (paper: 2 mm)",
+    plate_thickness_m: Float = Field(0.002, ge=0.0005, le=0.1, description="seesaw: plate thickness (paper: 2 mm)",
         json_schema_extra={"paper": "Sec. 6: the seesaw-like metal plate is 2 mm thick", "paper_value": "SEESAW_PLATE_THICKNESS_M"})
-    plate_density_kg_m3: Float = Field(7850.0, gt=0, le=25000, description="seesaw: plate density (steel: 7850)",
+    plate_density_kg_m3: Float = Field(7850.0, ge=100, le=25000, description="seesaw: plate density (steel: 7850)",
         json_schema_extra={"assumption": "the paper says a metal plate: steel assumed"})
-    pivot_height_m: Float = Field(0.007, gt=0, le=0.2, description="seesaw: the pivot's top above the floor, at the "
+    pivot_height_m: Float = Field(0.007, ge=0.001, le=0.2, description="seesaw: the pivot's top above the floor, at the "
                                   "plate's centre (paper: 7 mm)",
         json_schema_extra={"paper": "Sec. 6: the seesaw-like plate's centre is 7 mm high", "paper_value": "SEESAW_CENTRE_HEIGHT_M"})
     slope_deg: Float = Field(0.0, ge=-20, le=20, description="slope: inclination, positive uphill (deg)",
         json_schema_extra={"assumption": "the paper walks no slopes: a test of ours"})
-    slope_length_m: Float = Field(2.0, gt=0, le=100, description="slope: horizontal length of the ramp, level ground after it (m)",
+    slope_length_m: Float = Field(2.0, ge=0.1, le=100, description="slope: horizontal length of the ramp, level ground after it (m)",
         json_schema_extra={"assumption": "the paper walks no slopes: a test of ours"})
     step_height_m: Float = Field(0.0, ge=-0.1, le=0.1, description="step: the level change at feature_x_m, positive up (m)",
         json_schema_extra={"assumption": "the paper walks no steps: a test of ours"})
@@ -403,7 +403,7 @@ class TerrainConfig(_Strict):
         json_schema_extra={"assumption": "the paper walks no rough ground: a test of ours"})
     rough_correlation_m: Float = Field(0.05, ge=0.01, le=2, description="rough: correlation length (Gaussian) of the profile (m)",
         json_schema_extra={"assumption": "the paper walks no rough ground: a test of ours"})
-    rough_length_m: Float = Field(3.0, gt=0, le=100, description="rough: length of the rough stretch (m)",
+    rough_length_m: Float = Field(3.0, ge=0.1, le=100, description="rough: length of the rough stretch (m)",
         json_schema_extra={"assumption": "the paper walks no rough ground: a test of ours"})
     rough_seed: Int = Field(0, ge=0, le=2**31 - 1, description="rough: seed of the random profile",
         json_schema_extra={"assumption": "the paper walks no rough ground: a test of ours"})
@@ -414,9 +414,9 @@ class SweepConfig(_Strict):
 
     phase_step_rad: Float = Field(0.1, ge=0.01, le=3.2, description="phases 0, step, 2 step, ... < 2 pi (paper: 0.1)",
         json_schema_extra={"paper": "Sec. 5: pushes at an interval of this many rad of the reference phase", "paper_value": "PUSH_PHASE_STEP_RAD"})
-    push_duration_s: Float = Field(0.1, gt=0, le=2, description="push length (paper: 0.1 s)",
+    push_duration_s: Float = Field(0.1, ge=0.01, le=2, description="push length (paper: 0.1 s)",
         json_schema_extra={"paper": "Sec. 5: the push's length", "paper_value": "PUSH_DURATION_S"})
-    force_max_n: Float = Field(20.0, gt=0, le=500, description="largest force tried",
+    force_max_n: Float = Field(20.0, ge=0.1, le=500, description="largest force tried",
         json_schema_extra={"assumption": "the paper does not say how the largest tolerated force was searched: the largest force tried"})
     coarse_step_n: Float = Field(2.0, ge=0.01, description="coarse scan step before bisection",
         json_schema_extra={"assumption": "the paper does not say how the largest tolerated force was searched: the coarse scan's step"})
@@ -425,18 +425,18 @@ class SweepConfig(_Strict):
     scan_past_failure: Int = Field(2, ge=0, le=100, description="coarse forces tried past the first failure "
                                    "(a later survivor flags the series as non-monotonic)",
         json_schema_extra={"assumption": "the paper does not say whether a force above a failing one was tried"})
-    judge_s: Float = Field(2.0, gt=0, le=30, description="time after the push start over which survival is judged",
+    judge_s: Float = Field(2.0, ge=0.1, le=30, description="time after the push start over which survival is judged",
         json_schema_extra={"assumption": "the paper does not define 'could cope with': survival is judged over this time from the push"})
-    progress_window_s: Float = Field(1.5, le=30, gt=0, description="survival: forward progress over the last this many s",
+    progress_window_s: Float = Field(1.5, le=30, ge=0.1, description="survival: forward progress over the last this many s",
         json_schema_extra={"assumption": "the paper does not define 'could cope with': forward progress is measured over this last window"})
     min_progress_m: Float = Field(0.3, le=10, ge=0, description="survival: at least this much forward progress in that window",
         json_schema_extra={"assumption": "the paper does not define 'could cope with': at least this much forward progress in that window"})
-    warmup_s: Float = Field(20.0, gt=0, le=600, description="walk this long before the snapshot (gait converged)",
+    warmup_s: Float = Field(20.0, ge=0.1, le=600, description="walk this long before the snapshot (gait converged)",
         json_schema_extra={"assumption": "the paper does not say how long the robot walked before it was pushed"})
-    warmup_tolerance: Float | None = Field(0.002, gt=0, le=1, description="after warmup_s, walk on until omega's "
+    warmup_tolerance: Float | None = Field(0.002, ge=1e-6, le=1, description="after warmup_s, walk on until omega's "
                                            "relative change over the last 20 steps is below this; null = a fixed warmup_s",
         json_schema_extra={"assumption": "the paper pushes the converged gait without saying how converged"})
-    warmup_max_s: Float = Field(150.0, gt=0, le=3600, description="give up (an error) if omega has not converged by then",
+    warmup_max_s: Float = Field(150.0, ge=0.1, le=3600, description="give up (an error) if omega has not converged by then",
         json_schema_extra={"assumption": "a time limit of ours: a gait that never converges is an error, not a sweep"})
     bracket: Literal["scan", "neighbour"] = Field("scan", description="scan: every series scans up from 0 N; "
                                                   "neighbour: a series starts from the previous phase's result (30% "
