@@ -17,6 +17,7 @@ from pydantic import Field, ValidationError, model_validator
 from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import (
     Config,
+    Float,
     Int,
     SafeName,
     _Strict,
@@ -48,7 +49,7 @@ class OneAtATimeDesign(_Strict):
 
 class RandomDesign(_Strict):
     kind: Literal["random"]
-    bounds: dict[str, tuple[float, float]] = Field(description="config key -> [low, high], uniform")
+    bounds: dict[str, tuple[Float, Float]] = Field(description="config key -> [low, high], uniform")
     n: Int = Field(ge=1, le=10000)
     seed: Int = Field(0, ge=0)
     log: list[str] = Field([], description="keys drawn log-uniformly (bounds > 0)")

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from bipedcli.infra.errors import BipedError
-from bipedcli.settings.config import Config, parse_override
+from bipedcli.settings.config import Config, Float, Int, parse_override
 
 TWO_PI = 2.0 * math.pi
 JOINTS = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
@@ -21,24 +21,24 @@ class AnalyzeConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, validate_assignment=True)
 
-    eps: float = Field(1e-6, gt=0, le=1e-2, description="finite-difference step, relative to max(|x_i|, 1)")
-    eps2: float | None = Field(None, gt=0, le=1e-2, description="the second step for the check; null = eps / 10")
-    section_delay_s: float = Field(0.05, ge=0.005, le=0.2, description="the section: this long after a left heel "
+    eps: Float = Field(1e-6, ge=1e-9, le=1e-2, description="finite-difference step, relative to max(|x_i|, 1)")
+    eps2: Float | None = Field(None, ge=1e-10, le=1e-2, description="the second step for the check; null = eps / 10")
+    section_delay_s: Float = Field(0.05, ge=0.005, le=0.2, description="the section: this long after a left heel "
                                    "strike (after the impact)")
-    newton_tol: float = Field(1e-10, gt=0, le=1e-3, description="fixed point: max |P(x) - x| / max(|x|, 1)")
-    newton_max_iter: int = Field(12, ge=0, le=100, description="Newton iterations at most")
-    selfcheck_strides: int = Field(5, ge=1, le=50, description="strides of the linear-prediction check")
-    selfcheck_size: float = Field(1e-5, gt=0, le=1e-2, description="size of its random perturbation (relative)")
-    seed: int = Field(0, ge=0, description="seed of the self-check's perturbation")
-    prc_strides: int = Field(20, ge=4, le=500, description="PRC and GSN: strides simulated from the fork's start "
+    newton_tol: Float = Field(1e-10, ge=1e-14, le=1e-3, description="fixed point: max |P(x) - x| / max(|x|, 1)")
+    newton_max_iter: Int = Field(12, ge=0, le=100, description="Newton iterations at most")
+    selfcheck_strides: Int = Field(5, ge=1, le=50, description="strides of the linear-prediction check")
+    selfcheck_size: Float = Field(1e-5, ge=1e-9, le=1e-2, description="size of its random perturbation (relative)")
+    seed: Int = Field(0, ge=0, description="seed of the self-check's perturbation")
+    prc_strides: Int = Field(20, ge=4, le=500, description="PRC and GSN: strides simulated from the fork's start "
                              "(the asymptotic phase shift is extrapolated from the last ones)")
-    prc_force_fraction: float = Field(0.1, gt=0, le=1, description="PRC push: this fraction of the smallest "
+    prc_force_fraction: Float = Field(0.1, ge=1e-3, le=1, description="PRC push: this fraction of the smallest "
                                       "tolerated push of a sweep (--sweep)")
-    prc_default_force_n: float = Field(0.5, gt=0, le=100, description="PRC push without a sweep result (N)")
-    prc_force_n: float | None = Field(None, gt=0, le=100, description="PRC push force (N); null = from the sweep "
+    prc_default_force_n: Float = Field(0.5, ge=0.01, le=100, description="PRC push without a sweep result (N)")
+    prc_force_n: Float | None = Field(None, ge=0.01, le=100, description="PRC push force (N); null = from the sweep "
                                       "or the default")
-    prc_duration_s: float | None = Field(None, gt=0, le=2, description="PRC push duration; null = sweep.push_duration_s")
-    prc_phase_step_rad: float | None = Field(None, ge=0.01, le=3.2, description="PRC phase grid; null = "
+    prc_duration_s: Float | None = Field(None, ge=0.01, le=2, description="PRC push duration; null = sweep.push_duration_s")
+    prc_phase_step_rad: Float | None = Field(None, ge=0.01, le=3.2, description="PRC phase grid; null = "
                                              "sweep.phase_step_rad")
 
     @property
