@@ -28,12 +28,20 @@ ROOT = Path(__file__).resolve().parent.parent
 
 SIDE = textwrap.dedent("""
     import hashlib, json, sys, tempfile, time
-    from bipedcli.settings.config import load_config
-    from bipedcli.inputs.demonstration import load_demonstration
-    from bipedcli.inputs.learn import learn
-    from bipedcli.infra.paths import DEFAULT_DEMO
-    import bipedcli.sim.loop as simulation
-    from bipedcli.experiments.sweep import run_sweep
+    try:  # the layered package
+        from bipedcli.settings.config import load_config
+        from bipedcli.inputs.demonstration import load_demonstration
+        from bipedcli.inputs.learn import learn
+        from bipedcli.infra.paths import DEFAULT_DEMO
+        import bipedcli.sim.loop as simulation
+        from bipedcli.experiments.sweep import run_sweep
+    except ImportError:  # a revision before the layers (one module per concept at the top)
+        from bipedcli.config import load_config
+        from bipedcli.demonstration import load_demonstration
+        from bipedcli.learn import learn
+        from bipedcli.paths import DEFAULT_DEMO
+        import bipedcli.simulation as simulation
+        from bipedcli.sweep import run_sweep
     sets, workers = json.loads(sys.argv[1]), int(sys.argv[2])
     cfg = load_config(None, sets)
     weights = learn(cfg, load_demonstration(DEFAULT_DEMO, cfg.demo)).weights
@@ -47,9 +55,10 @@ SIDE = textwrap.dedent("""
 """)
 
 BUILD = textwrap.dedent("""
+    import sys
     from setuptools import Extension, setup
     setup(name="baseline", script_args=["build_ext", "--inplace", "-q"],
-          ext_modules=[Extension("bipedcli.sim._cpgloop", ["bipedcli/_cpgloop.c"], extra_compile_args=["-O2", "-ffp-contract=off"])])
+          ext_modules=[Extension(sys.argv[1], [sys.argv[2]], extra_compile_args=["-O2", "-ffp-contract=off"])])
 """)
 
 
@@ -60,13 +69,15 @@ def _export(rev: str, dest: Path) -> Path:
     with tarfile.open(archive) as tar:
         tar.extractall(dest / "src", filter="data")
     src = dest / "src"
-    build = dest / "build" / "bipedcli"  # outside the tree: setuptools would read its pyproject.toml
+    rel = "bipedcli/sim" if (src / "bipedcli" / "sim" / "_cpgloop.c").is_file() else "bipedcli"  # layers or not
+    build = dest / "build" / rel  # outside the tree: setuptools would read its pyproject.toml
     build.mkdir(parents=True)
-    shutil.copy(src / "bipedcli" / "_cpgloop.c", build)
-    subprocess.run([sys.executable, "-c", BUILD], cwd=build.parent, check=True, capture_output=True)
+    shutil.copy(src / rel / "_cpgloop.c", build)
+    subprocess.run([sys.executable, "-c", BUILD, rel.replace("/", ".") + "._cpgloop", f"{rel}/_cpgloop.c"],
+                   cwd=dest / "build", check=True, capture_output=True)
     for lib in build.glob("_cpgloop*"):
         if lib.suffix != ".c":
-            shutil.copy(lib, src / "bipedcli")
+            shutil.copy(lib, src / rel)
     return src
 
 

@@ -207,7 +207,7 @@ def test_failed_run_keeps_previous_outputs(tmp_path, synthetic_csv):
 
 @pytest.mark.parametrize("content,message", [
     ("{not json", "corrupt"),
-    ('{"format": "bipedcli.core.weights", "version": 99}', "version 99"),
+    ('{"format": "bipedcli.weights", "version": 99}', "version 99"),
     ('{"format": "something.else", "version": 1}', "not a bipedcli weight file"),
 ])
 def test_bad_weight_file(tmp_path, content, message):

@@ -10,9 +10,16 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from bipedcli.cli import app
-from bipedcli.errors import BipedError
-from bipedcli.outputs import clean_stale, folder_lock, is_debris, lock_path, write_set
+from bipedcli.cli.app import app
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.outputs import (
+    clean_stale,
+    folder_lock,
+    is_debris,
+    lock_path,
+    write_set,
+)
+from bipedcli.infra.paths import CONFIGS
 
 runner = CliRunner()
 
@@ -151,8 +158,8 @@ def test_a_study_or_calibration_name_that_is_not_one_plain_folder_name_is_refuse
 
 
 def test_plain_names_and_stems_pass(tmp_path):
-    from bipedcli.calibrate import load_calibration
-    from bipedcli.study import load_study
+    from bipedcli.runs.calibrate import load_calibration
+    from bipedcli.runs.study_design import load_study
 
     p = tmp_path / "my-study_1.v2.yaml"
     p.write_text("stages: [walk]\n")
@@ -164,3 +171,203 @@ def test_plain_names_and_stems_pass(tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text("name: fit-1\nparameters: {robot.boom_pitch_stiffness: [8, 14]}\ntargets: [step_period_s]\n")
     assert load_calibration(p).name == "fit-1"
+
+
+# --------------------------------------------------------------------------- 4. inputs must be regular files
+@pytest.fixture
+def alarm():
+    """Fail (instead of hanging) if a command blocks: a FIFO opened, /dev/zero read."""
+    import signal
+
+    def boom(*_):
+        raise AssertionError("blocked on an input that is not a regular file")
+
+    old = signal.signal(signal.SIGALRM, boom)
+    signal.alarm(20)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, old)
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    p = tmp_path / "fifo.csv"
+    os.mkfifo(p)
+    return p
+
+
+def quick(args, *needles):
+    """Refused in one line without the input being read (the alarm fixture fails a call that blocks on it;
+    how fast the refusal is stands in benchmarks, not here)."""
+    one_line_error(runner.invoke(app, args), *needles)
+
+
+def test_a_demo_that_is_a_device_or_fifo_is_refused_at_once(tmp_path, fifo, alarm):
+    for demo in ("/dev/zero", str(fifo)):
+        quick(["learn", "--demo", demo, "--out", str(tmp_path / "l")], "is not a regular file")
+        quick(["learn", "--set", f"demo.path={demo}", "--out", str(tmp_path / "l")], "is not a regular file")
+    quick(["learn", "--demo", str(tmp_path), "--out", str(tmp_path / "l")], "is not a regular file (a folder)")
+
+
+def test_weights_config_study_and_model_that_are_fifos_are_refused(tmp_path, fifo, alarm):
+    quick(["walk", "--weights", str(fifo), "--out", str(tmp_path / "w")], "weight file", "FIFO")
+    quick(["walk", "--weights", "/dev/zero", "--out", str(tmp_path / "w")], "weight file", "character device")
+    quick(["learn", "--config", str(fifo), "--out", str(tmp_path / "l")], "config file", "FIFO")
+    quick(["study", str(fifo), "--out", str(tmp_path / "s")], "study file", "FIFO")
+    quick(["calibrate", str(fifo), "--out", str(tmp_path / "c")], "calibration file", "FIFO")
+    from bipedcli.robot.model import build_model
+    from bipedcli.settings.config import RobotConfig
+
+    with pytest.raises(BipedError, match="robot model .* is not a regular file"):
+        build_model(RobotConfig(model=str(fifo)))
+
+
+def test_the_hash_and_readers_never_open_a_fifo(tmp_path, fifo, alarm):
+    from bipedcli.infra.files import NotRegularFile, read_text
+    from bipedcli.infra.outputs import sha256_file
+
+    assert sha256_file(fifo) is None and sha256_file(Path("/dev/zero")) is None
+    with pytest.raises(NotRegularFile):
+        read_text(fifo)
+
+
+def test_a_report_over_results_with_a_fifo_for_a_json_file_does_not_block(tmp_path, alarm):
+    res = tmp_path / "results"
+    (res / "walk_K1").mkdir(parents=True)
+    os.mkfifo(res / "walk_K1" / "summary.json")
+    (res / "sweep").mkdir()
+    os.mkfifo(res / "sweep" / "summary.json")
+    out = runner.invoke(app, ["report", "--results", str(res), "--out", str(tmp_path / "rep")])
+    assert "Traceback" not in out.output and out.exit_code in (0, 2), out.output
+
+
+# --------------------------------------------------------------------------- 5. sizes counted before expanding
+def test_a_huge_study_grid_or_seed_list_is_refused_before_expansion(tmp_path, alarm):
+
+    keys = ", ".join(f"k{i}.x: [{', '.join(str(v) for v in range(10))}]" for i in range(6))
+    p = tmp_path / "big.yaml"
+    p.write_text(f"design: {{kind: grid, keys: {{{keys}}}}}\nseeds: 10\n")
+    quick(["study", str(p), "--out", str(tmp_path / "s")], "10,000,000 points", "at most 10,000")
+    p.write_text("seeds: [" + ", ".join(str(i) for i in range(200000)) + "]\n")
+    quick(["study", str(p), "--out", str(tmp_path / "s")], "at most 256 KiB")  # too long a file to parse
+    p.write_text("seeds: [" + ", ".join(str(i) for i in range(20000)) + "]\n")
+    quick(["study", str(p), "--out", str(tmp_path / "s")], "20,000 points")
+    p.write_text("design: {kind: one_at_a_time, keys: {k.x: [1, 2]}}\nseeds: 10000\n")
+    quick(["study", str(p), "--out", str(tmp_path / "s")], "30,000 points")
+    quick(["study", "--set", "robot.foot_friction=" + ",".join(f"0.{i + 1}" for i in range(9)),
+           "--set", "robot.knee_gear=" + ",".join(str(i + 1) for i in range(9)), "--seeds", "200",
+           "--out", str(tmp_path / "s")], "16,200 points")
+    assert not (tmp_path / "s").exists()
+
+
+def test_a_huge_calibration_is_refused(tmp_path, alarm):
+    params = ", ".join(f"robot.p{i}: [0, 1]" for i in range(50))
+    p = tmp_path / "c.yaml"
+    p.write_text(f"parameters: {{{params}}}\ntargets: [step_period_s]\noptimizer: {{popsize: 100, maxiter: 1000}}\n")
+    quick(["calibrate", str(p), "--out", str(tmp_path / "c")], "5,005,000 evaluations")
+
+
+# --------------------------------------------------------------------------- 6. a stop after an explicit end
+def test_a_stop_after_the_end_of_an_explicit_duration_is_refused(tmp_path, monkeypatch):
+    import bipedcli.experiments.walk
+
+    def no(*a, **k):
+        raise AssertionError("simulated before refusing")
+
+    monkeypatch.setattr(bipedcli.experiments.walk, "run_walk", no)
+    for stop, dur in (("1000", "2"), ("2", "2"), ("5", "4")):
+        quick(["walk", "--stop-at", stop, "--duration", dur, "--out", str(tmp_path / "w")], "--stop-at", "--duration")
+    quick(["walk", "--set", "sim.stop_at_s=1000", "--duration", "2", "--out", str(tmp_path / "w")], "--stop-at")
+    assert not (tmp_path / "w").exists()
+
+
+# --------------------------------------------------------------------------- 7. file names that are not UTF-8
+def test_a_demo_named_with_bytes_that_are_not_utf8_is_one_line(tmp_path, monkeypatch):
+    from bipedcli.infra.paths import DEFAULT_DEMO
+
+    monkeypatch.chdir(tmp_path)
+    demo = os.fsdecode(b"demo\xff" + os.fsencode(DEFAULT_DEMO.suffix))
+    Path(demo).write_bytes(DEFAULT_DEMO.read_bytes())
+    for args in (["--demo", demo], ["--set", f"demo.path={demo}"]):
+        res = runner.invoke(app, ["learn", *args, "--out", str(tmp_path / "l")])
+        one_line_error(res, "not valid UTF-8", "demo\\xff")
+    folder = Path(os.fsdecode(b"r\xff"))
+    folder.mkdir()
+    (folder / "s.yaml").write_text("config: default.yaml\nstages: [walk]\n")
+    (folder / "default.yaml").write_text("{}\n")
+    res = runner.invoke(app, ["study", str(folder / "s.yaml"), "--out", str(tmp_path / "s")])
+    one_line_error(res, "not valid UTF-8", "r\\xff")
+
+
+def test_outputs_and_a_report_under_a_folder_not_named_in_utf8(tmp_path):
+    import bipedcli.runs.stages as stages
+    from bipedcli.infra.outputs import sha256_bytes, text_bytes
+
+    results = Path(os.fsdecode(os.fsencode(tmp_path) + b"/res\xff"))
+    res = runner.invoke(app, ["learn", "--out", str(results / "learn")])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(app, ["report", "--results", str(results), "--out", str(tmp_path / "rep")])
+    assert res.exit_code == 0 and "Traceback" not in res.output, res.output
+    assert (tmp_path / "rep" / "report.html").is_file()
+    assert text_bytes("a\udcffb") == b"a\\udcffb" and sha256_bytes("a\udcff") != sha256_bytes("a\udcfe")
+    _ = stages
+
+
+# --------------------------------------------------------------------------- 8. meaningful lower bounds
+@pytest.mark.parametrize("key", ["terrain.plate_density_kg_m3", "robot.knee_gear", "sim.timestep_s",
+                                 "robot.foot_friction", "robot.contact_timeconst_s", "sweep.push_duration_s",
+                                 "cpg.omega0_rad_s", "demo.resample_hz", "dmp.alpha_z", "sim.duration_s"])
+def test_tiny_positive_physical_values_are_refused(key):
+    from bipedcli.settings.config import load_config
+
+    with pytest.raises(BipedError, match=key.replace(".", r"\.") + ".*greater than or equal"):
+        load_config(None, [f"{key}=1e-300"])
+
+
+def test_every_positive_float_field_has_a_lower_bound_above_zero_and_the_defaults_pass():
+    import annotated_types
+
+    from bipedcli.settings import config
+
+    config.Config.model_validate(config.Config().model_dump(mode="json"))  # defaults are not validated otherwise
+    for f in ("default.yaml", "experiment.yaml"):
+        config.load_config(CONFIGS / f)
+    loose = []
+    for model in (config.DemoConfig, config.PeriodConfig, config.DMPConfig, config.LWRConfig, config.RobotConfig,
+                  config.CPGConfig, config.HeelStrikeConfig, config.FirstStepConfig, config.SimConfig,
+                  config.TerrainConfig, config.SweepConfig, config.MarkerColumns):
+        for name, info in model.model_fields.items():
+            for m in info.metadata:
+                if isinstance(m, annotated_types.Gt) and m.gt == 0:
+                    loose.append(f"{model.__name__}.{name}")
+    assert not loose, loose
+
+
+# --------------------------------------------------------------------------- 9. booleans are not numbers
+@pytest.mark.parametrize("item", ["analyze.newton_max_iter=false", "analyze.eps=true", "analyze.seed=true",
+                                  "analyze.prc_force_n=true"])
+def test_analyze_settings_refuse_booleans_as_numbers(tmp_path, item):
+    res = runner.invoke(app, ["analyze", "floquet", "--set", item, "--out", str(tmp_path / "f")])
+    one_line_error(res, "analyze." + item.split(".")[1].split("=")[0], "not true/false")
+
+
+def test_numbers_stay_numbers_and_other_models_refuse_booleans(tmp_path):
+    from bipedcli.core.weights import load_weights
+    from bipedcli.experiments.stability.options import analyze_config
+    from bipedcli.runs.study_design import load_study
+
+    a = analyze_config({"newton_max_iter": 3, "prc_default_force_n": 1, "prc_force_n": 2})  # YAML 1 is a float here
+    assert a.prc_default_force_n == 1.0 and isinstance(a.prc_force_n, float) and a.newton_max_iter == 3
+    with pytest.raises(BipedError, match="analyze.eps: .*greater than or equal"):
+        analyze_config({"eps": 1e-300})
+    p = tmp_path / "s.yaml"
+    p.write_text("design: {kind: random, bounds: {robot.foot_friction: [true, 2]}, n: 2}\n")
+    with pytest.raises(BipedError, match="not true/false"):
+        load_study(p)
+    learn = tmp_path / "learn"
+    assert runner.invoke(app, ["learn", "--out", str(learn)]).exit_code == 0
+    raw = json.loads((learn / "weights.json").read_text())
+    raw["period_s"] = True
+    (tmp_path / "w.json").write_text(json.dumps(raw))
+    with pytest.raises(BipedError, match="period_s"):
+        load_weights(tmp_path / "w.json")

@@ -12,37 +12,37 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from bipedcli.core.dmp import RhythmicDMP
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, read_text
-from bipedcli.settings.config import clip
+from bipedcli.settings.config import Float, Int, clip
 
-FORMAT = "bipedcli.core.weights"
+FORMAT = "bipedcli.weights"
 VERSION = 1
 
 
 class JointPrimitive(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    y_m: float = Field(description="offset of the learned cycle (rad), eq 4")
-    weights: list[tuple[float, float]] = Field(description="w_k of eq 6, one [cos, sin] pair per kernel")
-    fit_nrmse: float
-    demo_cycle: list[float] = Field(description="the demo's mean cycle (rad) on cycle_phase")
-    dmp_cycle: list[float] = Field(description="the DMP's reproduction (rad) on cycle_phase")
+    y_m: Float = Field(description="offset of the learned cycle (rad), eq 4")
+    weights: list[tuple[Float, Float]] = Field(description="w_k of eq 6, one [cos, sin] pair per kernel")
+    fit_nrmse: Float
+    demo_cycle: list[Float] = Field(description="the demo's mean cycle (rad) on cycle_phase")
+    dmp_cycle: list[Float] = Field(description="the DMP's reproduction (rad) on cycle_phase")
 
 
 class WeightFile(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    format: Literal["bipedcli.core.weights"] = FORMAT
-    version: int
-    period_s: float = Field(gt=0)
-    frequency_hz: float = Field(gt=0)
-    omega_rad_s: float = Field(gt=0, description="2 pi / period")
+    format: Literal["bipedcli.weights"] = FORMAT
+    version: Int
+    period_s: Float = Field(gt=0)
+    frequency_hz: Float = Field(gt=0)
+    omega_rad_s: Float = Field(gt=0, description="2 pi / period")
     phase_zero: str = "heel strike of the demonstrated leg"
     heel_strike_source: str
-    alpha_z: float = Field(gt=0)
-    beta_z: float = Field(gt=0)
-    mu: float = Field(gt=0)
-    r_learn: float = Field(1.0, gt=0, description="amplitude r the weights were learned at")
-    centres: list[float]
-    widths: list[float]
-    cycle_phase: list[float]
+    alpha_z: Float = Field(gt=0)
+    beta_z: Float = Field(gt=0)
+    mu: Float = Field(gt=0)
+    r_learn: Float = Field(1.0, gt=0, description="amplitude r the weights were learned at")
+    centres: list[Float]
+    widths: list[Float]
+    cycle_phase: list[Float]
     joints: dict[Literal["hip", "knee"], JointPrimitive]
     provenance: dict
 
