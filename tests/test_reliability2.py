@@ -371,3 +371,98 @@ def test_numbers_stay_numbers_and_other_models_refuse_booleans(tmp_path):
     (tmp_path / "w.json").write_text(json.dumps(raw))
     with pytest.raises(BipedError, match="period_s"):
         load_weights(tmp_path / "w.json")
+
+
+# --------------------------------------------------------------------------- 6-7. JSON of the wrong shape
+def test_a_study_record_or_prc_of_the_wrong_shape_is_one_line(tmp_path):
+    out = tmp_path / "st"
+    out.mkdir()
+    (out / "study.json").write_text("[]")
+    one_line_error(runner.invoke(app, ["study", "--set", "cpg.adaptation_gain=0.2,0.5", "--stages", "walk",
+                                       "-q", "--out", str(out)]), "study.json is corrupt")
+    prc = tmp_path / "prc"
+    prc.mkdir()
+    (prc / "prc.json").write_text("[]")
+    (prc / "prc.parquet").write_bytes(b"")
+    res = runner.invoke(app, ["analyze", "gsn", "--prc", str(prc), "--out", str(tmp_path / "g")])
+    one_line_error(res, "--prc")
+
+
+@pytest.mark.parametrize("name,content", [("floquet.json", '{"conditions": {"phase_reset": {"max_abs": 0.5'),
+                                          ("floquet.json", "[]"), ("prc.json", '{"conditions": []}'),
+                                          ("prc.json", "[1, 2]")])
+def test_a_report_skips_a_damaged_analysis_with_its_reason(tmp_path, name, content):
+    from bipedcli.report.stability import stability_html
+
+    (tmp_path / "an").mkdir()
+    (tmp_path / "an" / name).write_text(content)
+    skipped: list = []
+    html, figs = stability_html(tmp_path, skipped)
+    assert skipped and skipped[0][0] == "an" and name in skipped[0][1] and "unreadable" in html
+
+
+def test_a_report_skips_a_study_or_calibration_of_the_wrong_shape(tmp_path):
+    import pandas as pd
+
+    from bipedcli.report.studies import studies_html
+
+    st = tmp_path / "st"
+    st.mkdir()
+    pd.DataFrame({"point": [0]}).to_parquet(st / "study.parquet")
+    (st / "summary.json").write_text("[]")
+    cal = tmp_path / "cal"
+    cal.mkdir()
+    pd.DataFrame({"x": [0]}).to_parquet(cal / "calibration.parquet")
+    (cal / "calibration.json").write_text('{"check": null, "targets": []}')
+    html, _ = studies_html(tmp_path)
+    assert "study" in html and "calibration" in html and html.count("skipped") == 2
+
+
+# --------------------------------------------------------------------------- 10, 12. the command line itself
+def test_python_m_bipedcli_cli_has_every_command():
+    res = subprocess.run([sys.executable, "-m", "bipedcli.cli", "-h"], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0
+    for cmd in ("learn", "walk", "reproduce", "study", "calibrate", "analyze", "perturb", "report"):
+        assert f"  {cmd} " in res.stdout, res.stdout
+
+
+@pytest.mark.parametrize("argv", [["walk", "--bogus"], ["nope"], ["walk", "--seed", "x"], ["study", "--workers", "0"]])
+def test_a_usage_error_is_one_line_and_exit_2(argv, capsys):
+    from bipedcli.cli.app import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("error: ") and " -h)" in err, err
+
+
+# --------------------------------------------------------------------------- 13-14. silent wrong results
+def _sweep_summary(folder: Path, results: dict) -> Path:
+    folder.mkdir()
+    (folder / "summary.json").write_text(json.dumps({"results": results}))
+    return folder
+
+
+def test_a_derived_prc_force_is_finite_and_capped(tmp_path):
+    from bipedcli.experiments.stability.options import AnalyzeConfig
+    from bipedcli.experiments.stability.prc import MAX_PRC_FORCE_N, push_force
+
+    nan = _sweep_summary(tmp_path / "nan", {"a": {"min_force_n": 2.0}, "b": {"min_force_n": float("nan")}})
+    with pytest.raises(BipedError, match="non-finite"):
+        push_force(AnalyzeConfig(), nan)
+    big = _sweep_summary(tmp_path / "big", {"a": {"min_force_n": 5000.0}})
+    with pytest.raises(BipedError, match=f"{MAX_PRC_FORCE_N:g} N"):
+        push_force(AnalyzeConfig(prc_force_fraction=0.5), big)
+    ok = _sweep_summary(tmp_path / "ok", {"a": {"min_force_n": -4.0}, "b": {"min_force_n": 2.0}})
+    assert push_force(AnalyzeConfig(), ok)[0] == pytest.approx(0.2)
+
+
+def test_a_failed_floquet_self_check_fails_the_result(tmp_path):
+    """A Jacobian that does not predict the map claims no multipliers (issue 21, 14): a step so small that the
+    differences are rounding is refused (the bound), and the self-check's own limit is enforced."""
+    one_line_error(runner.invoke(app, ["analyze", "floquet", "--eps", "1e-300", "--out", str(tmp_path / "f")]),
+                   "eps")
+    from bipedcli.experiments.stability.options import AnalyzeConfig
+
+    assert AnalyzeConfig().selfcheck_max_error == 0.5
+    with pytest.raises(Exception):
+        AnalyzeConfig(selfcheck_max_error=0)

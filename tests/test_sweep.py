@@ -55,6 +55,8 @@ def test_small_sweep_outputs_resume_and_determinism(tmp_path):
     assert (df.loc[df["direction"] == "forward", "max_force_n"] >= 0).all()
     assert (df.loc[df["direction"] == "backward", "max_force_n"] <= 0).all()
     assert s["trials_run"] > 0 and s["unpushed_survives"] == {"phase_reset": True, "no_phase_reset": True}
+    # a fresh sweep computed every push of its table, and the unpushed checks are counted apart (issue 21)
+    assert s["trials_run"] == s["trials_total"] and s["unpushed_checks_run"] == 2
     for key in ("phase_reset.forward", "no_phase_reset.backward"):
         assert {"max_force_n", "max_at_phase_rad", "min_force_n", "min_at_phase_rad"} <= set(s["results"][key])
     for name in ("sweep.png", "config.yaml"):

@@ -8,12 +8,35 @@ and exit code 2.
 
 import sys
 
-from bipedcli.cli import analyze, commands, study  # noqa: F401  (each registers its commands on the app)
-from bipedcli.cli.common import app
+import typer
+from typer.exceptions import TyperException
+
+# the order in which the modules register their commands is the order of `biped -h`
+# isort: off
+from bipedcli.cli import commands  # noqa: F401
+from bipedcli.cli import study  # noqa: F401
+from bipedcli.cli import analyze  # noqa: F401
+# isort: on
+from bipedcli.cli.common import app, fail_line
 
 
-def main() -> None:
-    app()
+def main(argv: list[str] | None = None) -> int:
+    """The ``biped`` command: a usage error (unknown option, bad value, unknown command) is one line on
+    stderr and exit code 2, like every other bad input; ``biped`` or a group alone prints its help."""
+    try:
+        code = app(argv, standalone_mode=False, prog_name="biped")
+    except typer.Abort:  # Ctrl-C outside a command's own handling (while parsing, say)
+        fail_line("interrupted")
+        return 130
+    except TyperException as exc:
+        if type(exc).__name__ == "NoArgsIsHelpError":  # `biped` alone: the help, as typer shows it
+            exc.show()
+            return 2
+        ctx = getattr(exc, "ctx", None)
+        where = f" (see {ctx.command_path} -h)" if ctx is not None else " (see biped -h)"
+        fail_line(exc.format_message() + where)
+        return getattr(exc, "exit_code", 2) or 2
+    return code if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -70,8 +70,13 @@ def _root(version: Annotated[bool, typer.Option("--version", callback=_version, 
     """Learn biped walking from a human demonstration and test it in MuJoCo."""
 
 
-def fail(msg: str, code: int = 2) -> None:
+def fail_line(msg: str) -> None:
+    """The one line on stderr of every refusal: ``error: MESSAGE`` (clipped, on one line)."""
     typer.echo(f"error: {clip(msg)}", err=True)
+
+
+def fail(msg: str, code: int = 2) -> None:
+    fail_line(msg)
     raise typer.Exit(code)
 
 

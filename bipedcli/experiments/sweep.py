@@ -25,6 +25,7 @@ import json
 import math
 import threading
 import time
+from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -471,7 +472,7 @@ def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers
     done = store.done()
     series = all_series(cfg)
     todo = [s for s in series if s.key not in done]
-    trials_run = 0
+    trials_run = checks_run = 0  # pushes computed now (all in the table); unpushed survival checks
     if progress is not None:
         progress(len(done), len(series), 0)
     if todo:
@@ -480,7 +481,7 @@ def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers
         if "unpushed_survives" not in meta or "warmup" not in meta:
             meta["unpushed_survives"] = {c: unpushed_survival(cfg_json, weights_json, snap, c) for c in cfg.sweep.conditions}
             meta["warmup"] = info
-            trials_run += len(cfg.sweep.conditions)
+            checks_run = len(cfg.sweep.conditions)
             store.update_meta(meta)
         own = executor is None
         t_trials = time.perf_counter()
@@ -488,8 +489,6 @@ def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers
         futures = []
         finished = False
         try:
-            from concurrent.futures import FIRST_COMPLETED, wait
-
             plan = SeriesPlan(cfg, done)
             pending = {ex.submit(run_series, cfg_json, weights_json, snap, s, h) for s, h in plan.ready()}
             futures = list(pending)
@@ -521,6 +520,7 @@ def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers
     write_atomic(store.out / "sweep.parquet", table_parquet(df))
     summary = sweep_summary(cfg, rows, df, meta, trials_run=trials_run, wall_time_s=time.perf_counter() - t0,
                             trial_wall_time_s=trial_wall)
+    summary["unpushed_checks_run"] = checks_run
     return summary, df
 
 
@@ -533,7 +533,7 @@ def sweep_summary(cfg: Config, rows: list[dict], df, meta: dict, trials_run: int
     warm = meta.get("warmup")
     s = sc.score(sc.numbers(None, df, warm), floor_n=sw.resolution_n)
     return {
-        "trials_run": trials_run,
+        "trials_run": trials_run,  # pushes computed by this run: at most trials_total
         "wall_time_s": wall_time_s,
         "trial_wall_time_s": trial_wall_time_s,
         "series": len(rows),

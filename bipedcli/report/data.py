@@ -33,6 +33,9 @@ STAGE_MARKERS = ("weights.json", "summary.json", "steps.parquet", "timeseries.pa
 STUDY_MARKERS = ("study.json", "calibration.parquet")
 MAIN_GAIN = paper.ADAPTATION_GAINS[1]  # the walk of Fig. 2-4 (the paper shows one run; ours: K = 0.5)
 
+#: what a damaged or foreign results file raises while a section reads it (JSON of another shape, truncated)
+DAMAGED = (OSError, ValueError, AttributeError, KeyError, TypeError, IndexError)
+
 
 @dataclass
 class Results:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from bipedcli.experiments.stability.options import CONDITIONS
 from bipedcli.infra.files import read_bytes, read_text
-from bipedcli.report.data import ANALYSIS_FILES, Figure, ReportData, Section
+from bipedcli.report.data import ANALYSIS_FILES, DAMAGED, Figure, ReportData, Section
 
 
 # =========================================================================== the report's section
@@ -135,10 +135,25 @@ def _gsn_html(g: dict, parts: list) -> None:
     parts.append(f"<p>{_esc(_gsn_sentence(g))}</p>")
 
 
-def stability_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
+def _part(results_dir: Path, path: Path, draw, skipped: list | None, missing: list) -> bool:
+    """Draw one analysis' part; a damaged file is skipped with its reason (the report lists it), not a traceback."""
+    try:
+        draw()
+        return True
+    except DAMAGED as exc:
+        rel = path.parent.relative_to(results_dir).as_posix() if path.is_relative_to(results_dir) else str(path.parent)
+        why = f"{path.name} unreadable ({type(exc).__name__}: {str(exc)[:80]})"
+        if skipped is not None:
+            skipped.append((rel or ".", why))
+        missing.append(why)
+        return False
+
+
+def stability_html(results_dir: Path, skipped: list | None = None) -> tuple[str, dict[str, bytes]]:
     """The report's "Stability" section from finished analyses under ``results_dir`` (floquet.json,
     prc.json + prc.parquet, gsn.json, in it or a subfolder up to two levels down): (HTML, figures by
-    file name). The HTML places the figures with ``<img src="NAME">``; no simulation is run."""
+    file name). The HTML places the figures with ``<img src="NAME">``; no simulation is run. A damaged
+    file is named in ``skipped`` (folder, reason) and left out."""
     parts = ["<p>What the paper leaves to future work, numerically: the Floquet multipliers of the stride map "
              "(the gait is asymptotically stable when every |lambda| &lt; 1), the phase response curve of the "
              "closed loop and the gait sensitivity norm, each with and without phase resetting "
@@ -147,22 +162,26 @@ def stability_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
     missing = []
     fq_path = find_result(results_dir, "floquet.json")
     if fq_path is not None:
-        _floquet_html(fq_path, parts, figs)
+        _part(results_dir, fq_path, lambda: _floquet_html(fq_path, parts, figs), skipped, missing)
     else:
         missing.append("floquet.json (biped analyze floquet)")
     prc_path = find_result(results_dir, "prc.json")
     if prc_path is not None:
-        _prc_html(prc_path, parts, figs)
+        _part(results_dir, prc_path, lambda: _prc_html(prc_path, parts, figs), skipped, missing)
     else:
         missing.append("prc.json (biped analyze prc)")
-    gsn_path = find_result(results_dir, "gsn.json")
-    g = json.loads(read_text(gsn_path)) if gsn_path is not None else None
-    if g is None and prc_path is not None:
-        g = json.loads(read_text(prc_path)).get("gsn")
-    if g is not None:
-        _gsn_html(g, parts)
-    else:
+    gsn_path = find_result(results_dir, "gsn.json") or prc_path
+    if gsn_path is None:
         missing.append("gsn.json (biped analyze gsn)")
+    else:
+        def gsn() -> None:
+            g = json.loads(read_text(gsn_path))
+            g = g if gsn_path.name == "gsn.json" else g.get("gsn")
+            if g is None:
+                missing.append("gsn.json (biped analyze gsn)")
+            else:
+                _gsn_html(g, parts)
+        _part(results_dir, gsn_path, gsn, skipped, missing)
     if missing:
         parts.append(f"<p class='missing'>missing: {_esc('; '.join(missing))}</p>")
     return "\n".join(parts), figs
@@ -172,6 +191,6 @@ def stability_section(data: ReportData) -> Section | None:
     """Floquet multipliers, PRC and GSN (``biped analyze``), where any of them is under the results folder."""
     if not any(find_result(data.root, name) for name in ANALYSIS_FILES):
         return None
-    text, pngs = stability_html(data.root)
+    text, pngs = stability_html(data.root, data.results.skipped)
     return Section("Stability (the paper's future work)", text,
                    figures=[Figure(name, name, lambda png=png: png) for name, png in pngs.items()])

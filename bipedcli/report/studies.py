@@ -16,7 +16,7 @@ from bipedcli.experiments import score as sc
 from bipedcli.experiments.score import KEYS, SHORT
 from bipedcli.graphics.plots import plt
 from bipedcli.infra.files import read_bytes, read_text, regular
-from bipedcli.report.data import Figure, ReportData, Section
+from bipedcli.report.data import DAMAGED, Figure, ReportData, Section
 
 #: a score key's column in study.parquet where the names differ (the walk's final omega)
 STUDY_COLUMN = {"omega_rad_s": "omega_final_rad_s"}
@@ -78,6 +78,34 @@ def assumptions_figure(df, keys: list[str]) -> bytes:
     return buf.getvalue()
 
 
+def _study_html(folder: Path, results_dir: Path) -> tuple[str, dict[str, bytes]]:
+    """One study's part of the section: its figures and its table (a damaged folder raises one of DAMAGED)."""
+    figs: dict[str, bytes] = {}
+    parts: list[str] = []
+    df = pd.read_parquet(regular(folder / "study.parquet"))
+    summ = json.loads(read_text(folder / "summary.json"))
+    if not isinstance(summ, dict):
+        raise TypeError("summary.json is not a JSON object")
+    rel = folder.relative_to(results_dir).as_posix() or "."
+    stem = rel.replace("/", "_").strip(".") or "study"
+    name = f"study_{stem}.png"
+    keys = summ.get("keys") or []
+    if summ.get("design") == "one_at_a_time" and keys:
+        figs[f"assumptions_{stem}.png"] = assumptions_figure(df, keys)
+        parts.append(f"<h3>{html.escape(summ.get('study', rel))} ({html.escape(rel)}): one assumption at a time"
+                     f"</h3><p>{html.escape(summ.get('description', ''))}. Bars: ln(value / base value) at the "
+                     f"lowest and the highest value tried; the push numbers' phases are phi_ref.</p>"
+                     f'<img src="assumptions_{stem}.png" style="max-width:100%">')
+    if (folder / "study.png").is_file():
+        figs[name] = read_bytes(folder / "study.png")
+        parts.append(f"<h4>{html.escape(summ.get('study', rel))}: every metric against every key</h4>"
+                     f'<img src="{name}" style="max-width:100%">')
+    cols = [c for c in ["point", "varied", *keys, "seed", "fell", *(STUDY_COLUMN.get(k, k) for k in KEYS), "D"]
+            if c in df]
+    parts.append(df[cols].to_html(index=False, float_format=lambda x: f"{x:.3g}", na_rep="-", border=0))
+    return "\n".join(parts), figs
+
+
 def studies_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
     """HTML of the section "What the silent assumptions do" (without its heading) and its figures (name -> PNG bytes).
 
@@ -91,32 +119,17 @@ def studies_html(results_dir: Path) -> tuple[str, dict[str, bytes]]:
         if (folder / "terrain_table.json").is_file():
             continue  # a terrain study: the report's "Terrain (Section 6)" shows it (report.terrain)
         try:
-            df = pd.read_parquet(regular(folder / "study.parquet"))
-            summ = json.loads(read_text(folder / "summary.json"))
-        except (OSError, ValueError):
-            parts.append(f"<p>study {html.escape(str(folder))}: unreadable, skipped</p>")
+            h, f = _study_html(folder, results_dir)
+        except DAMAGED as exc:
+            parts.append(f"<p>study {html.escape(str(folder))}: unreadable ({html.escape(type(exc).__name__)}), "
+                         "skipped</p>")
             continue
-        rel = folder.relative_to(results_dir).as_posix() or "."
-        stem = rel.replace("/", "_").strip(".") or "study"
-        name = f"study_{stem}.png"
-        keys = summ.get("keys") or []
-        if summ.get("design") == "one_at_a_time" and keys:
-            figs[f"assumptions_{stem}.png"] = assumptions_figure(df, keys)
-            parts.append(f"<h3>{html.escape(summ.get('study', rel))} ({html.escape(rel)}): one assumption at a time"
-                         f"</h3><p>{html.escape(summ.get('description', ''))}. Bars: ln(value / base value) at the "
-                         f"lowest and the highest value tried; the push numbers' phases are phi_ref.</p>"
-                         f'<img src="assumptions_{stem}.png" style="max-width:100%">')
-        if (folder / "study.png").is_file():
-            figs[name] = read_bytes(folder / "study.png")
-            parts.append(f"<h4>{html.escape(summ.get('study', rel))}: every metric against every key</h4>"
-                         f'<img src="{name}" style="max-width:100%">')
-        cols = [c for c in ["point", "varied", *keys, "seed", "fell", *(STUDY_COLUMN.get(k, k) for k in KEYS), "D"]
-                if c in df]
-        parts.append(df[cols].to_html(index=False, float_format=lambda x: f"{x:.3g}", na_rep="-", border=0))
+        parts.append(h)
+        figs.update(f)
     for folder in find_results(results_dir, "calibration.parquet"):
         try:
             h, f = calibration_html(folder, results_dir)
-        except (OSError, ValueError, KeyError) as exc:
+        except DAMAGED as exc:
             parts.append(f"<p>calibration {html.escape(str(folder))}: unreadable ({html.escape(str(exc))}), skipped</p>")
             continue
         parts.append(h)

@@ -96,6 +96,8 @@ def gsn_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, acfg: 
                 df = pd.read_parquet(regular(Path(prc_dir) / "prc.parquet"))
             except (OSError, ValueError):
                 raise BipedError(f"--prc {prc_dir}: no PRC results there (prc.json, prc.parquet)") from None
+            if not isinstance(meta, dict):
+                raise BipedError(f"--prc {prc_dir}: its prc.json is not a PRC's (not a JSON object)")
             if meta.get("fingerprint") != fp_prc:
                 raise BipedError(f"--prc {prc_dir}: that PRC was computed with another config, weights, settings "
                                  "or force; run without --prc or with the same options")

@@ -61,6 +61,7 @@ from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import (
     check_out,
     folder_lock,
+    is_debris,
     prepare_dir,
     provenance,
     sha256_file,
@@ -157,7 +158,10 @@ class StudyRunner:
             try:
                 meta = json.loads(read_text(meta_path))
             except ValueError:
-                raise BipedError(f"{meta_path} is corrupt; remove {self.out} or choose another --out") from None
+                meta = None
+            if not isinstance(meta, dict):
+                raise BipedError(f"{meta_path} is corrupt (not a study record); remove {self.out} or choose "
+                                 "another --out")
             if meta.get("fingerprint") != self.fp:
                 raise BipedError(f"{self.out} holds another study ({meta.get('name')!r}, fingerprint "
                                  f"{meta.get('fingerprint')}, now {self.fp}): its points differ; choose another "
@@ -165,8 +169,6 @@ class StudyRunner:
         else:
             allowed = {"study.json", "learn", "walks", "sweeps", "floquet", "prc", "failed", *TABLE_FILES,
                        *terrain_study.FILES}
-            from bipedcli.infra.outputs import is_debris
-
             foreign = [p.name for p in self.out.iterdir() if p.name not in allowed and not is_debris(p.name)]
             if foreign:
                 raise BipedError(f"{self.out} holds {sorted(foreign)[0]}, which is not a study's; choose another --out")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -144,6 +145,12 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
                      "rel_error": fq.relative_error(sim, pred, g.scale),
                      "dx_norm": float(np.linalg.norm(dx / g.scale)), "sim_norm": float(np.linalg.norm(sim / g.scale)),
                      "pred_norm": float(np.linalg.norm(pred / g.scale))}
+            err = check["rel_error"]
+            if err is None or not math.isfinite(err) or err > acfg.selfcheck_max_error:
+                raise BipedError(f"{name}: the self-check failed (relative error {err}, more than "
+                                 f"analyze.selfcheck_max_error = {acfg.selfcheck_max_error:g}): the Jacobian at "
+                                 f"eps = {acfg.eps:g} does not predict the stride map; no multipliers are "
+                                 "claimed (try another --eps)")
             numbers, ptp = gait_numbers(local, g)
             out[name] = _condition_result(g, Js[0], Js[1], check, ptp)
             out[name]["gait"] = numbers

@@ -28,6 +28,8 @@ class AnalyzeConfig(BaseModel):
     newton_tol: Float = Field(1e-10, ge=1e-14, le=1e-3, description="fixed point: max |P(x) - x| / max(|x|, 1)")
     newton_max_iter: Int = Field(12, ge=0, le=100, description="Newton iterations at most")
     selfcheck_strides: Int = Field(5, ge=1, le=50, description="strides of the linear-prediction check")
+    selfcheck_max_error: Float = Field(0.5, ge=0.01, le=10, description="the self-check fails the analysis "
+                                       "above this relative error: the Jacobian does not predict the map")
     selfcheck_size: Float = Field(1e-5, ge=1e-9, le=1e-2, description="size of its random perturbation (relative)")
     seed: Int = Field(0, ge=0, description="seed of the self-check's perturbation")
     prc_strides: Int = Field(20, ge=4, le=500, description="PRC and GSN: strides simulated from the fork's start "

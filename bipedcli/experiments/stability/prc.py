@@ -34,6 +34,10 @@ PRC_COLUMNS = ["phase_rad", "direction", "phase_reset", "force_n", "phase_shift_
 NULL_PRC_REL = 1e-3  # asymptotic shifts all below this fraction of the next stride's: none (the CPG keeps time)
 
 
+#: the largest PRC push, however it is derived (the limit of analyze.prc_force_n)
+MAX_PRC_FORCE_N = 100.0
+
+
 def push_force(acfg: AnalyzeConfig, sweep_dir: Path | None = None) -> tuple[float, str]:
     """The PRC's push: analyze.prc_force_n, else prc_force_fraction of the smallest tolerated push of
     the sweep in ``sweep_dir`` (its summary.json), else prc_default_force_n."""
@@ -43,13 +47,21 @@ def push_force(acfg: AnalyzeConfig, sweep_dir: Path | None = None) -> tuple[floa
         path = Path(sweep_dir) / "summary.json"
         try:
             res = json.loads(read_text(path))["results"]
-            smallest = min(abs(float(r["min_force_n"])) for r in res.values())
+            pushes = [abs(float(r["min_force_n"])) for r in res.values()]
+            smallest = min(pushes)
         except (OSError, ValueError, KeyError, TypeError, AttributeError):
             raise BipedError(f"--sweep {sweep_dir}: no sweep results there (summary.json with results)") from None
+        if not all(math.isfinite(f) for f in pushes):
+            raise BipedError(f"--sweep {sweep_dir}: its summary.json holds a non-finite push; "
+                             "rerun the sweep or give --force")
         if smallest <= 0:
             raise BipedError(f"--sweep {sweep_dir}: its smallest tolerated push is 0 N; give --force")
-        return acfg.prc_force_fraction * smallest, (f"{acfg.prc_force_fraction:g} x the smallest tolerated push "
-                                                    f"({smallest:g} N) of {path}")
+        force = acfg.prc_force_fraction * smallest
+        if force > MAX_PRC_FORCE_N:
+            raise BipedError(f"--sweep {sweep_dir}: {acfg.prc_force_fraction:g} x its smallest tolerated push "
+                             f"({smallest:g} N) is {force:g} N, above the {MAX_PRC_FORCE_N:g} N a PRC push may be; "
+                             "give --force")
+        return force, (f"{acfg.prc_force_fraction:g} x the smallest tolerated push ({smallest:g} N) of {path}")
     return acfg.prc_default_force_n, "analyze.prc_default_force_n (no sweep given)"
 
 
