@@ -79,3 +79,17 @@ def test_a_tiny_calibration_writes_its_outputs_and_a_rerun_reuses_every_evaluati
     s2 = json.loads(res.stdout)
     assert s2["evaluations_computed_now"] == 0 and s2["best"] == s["best"]
     pd.testing.assert_frame_equal(ev, pd.read_parquet(out / "calibration.parquet"))
+    # the four files are one set (issue 21, 16): a run that fails while writing them leaves the previous four
+    before = {n: (out / n).read_bytes() for n in ("calibrated.yaml", "calibration.parquet", "convergence.png")}
+    from bipedcli.runs import calibrate as cal
+
+    def broken(*_):
+        raise MemoryError("while drawing")
+    mp = pytest.MonkeyPatch()
+    mp.setattr(cal, "convergence_figure", broken)
+    try:
+        res = runner.invoke(app, ["calibrate", str(calib), "--workers", "2", "--out", str(out), "--json"])
+    finally:
+        mp.undo()
+    assert res.exit_code == 2
+    assert {n: (out / n).read_bytes() for n in before} == before

@@ -466,3 +466,60 @@ def test_a_failed_floquet_self_check_fails_the_result(tmp_path):
     assert AnalyzeConfig().selfcheck_max_error == 0.5
     with pytest.raises(Exception):
         AnalyzeConfig(selfcheck_max_error=0)
+
+
+# --------------------------------------------------------------------------- 11. Ctrl-C and the pool's workers
+def test_pool_workers_leave_ctrl_c_to_the_command():
+    """A worker ignores SIGINT (the command turns Ctrl-C into 'interrupted' and kills its workers), so one still
+    importing when Ctrl-C comes prints no traceback of its own; the command keeps its own handler."""
+    import signal
+
+    from bipedcli.infra.pool import process_pool, stop_pool
+
+    ex = process_pool(1)
+    try:
+        assert ex.submit(signal.getsignal, signal.SIGINT).result(timeout=120) == signal.SIG_IGN
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        stop_pool(ex)
+
+
+# --------------------------------------------------------------------------- 17, 18, 20. checks before computing
+CAL = """name: c
+parameters: {robot.foot_friction: [0.5, 1.5]}
+targets: [step_period_s]
+"""
+
+
+def test_a_calibration_folder_with_foreign_files_or_bounds_out_of_range_is_refused_first(tmp_path, monkeypatch):
+    from bipedcli.runs import calibrate as cal
+
+    def no(*_a, **_k):
+        raise AssertionError("learned or simulated before the checks")
+    monkeypatch.setattr(cal, "_run", no)
+    f = tmp_path / "c.yaml"
+    f.write_text(CAL)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "thesis.tex").write_text("mine")
+    one_line_error(runner.invoke(app, ["calibrate", str(f), "--out", str(out)]), "thesis.tex")
+    assert (out / "thesis.tex").read_text() == "mine"
+    f.write_text(CAL.replace("[0.5, 1.5]", "[0.5, 99]"))
+    one_line_error(runner.invoke(app, ["calibrate", str(f), "--out", str(tmp_path / "o2")]),
+                   "robot.foot_friction", "high bound 99")
+
+
+def test_an_out_with_foreign_files_or_a_name_too_long_is_refused_before_simulating(tmp_path, monkeypatch):
+    import bipedcli.runs.stages as stages
+
+    def no(*_a, **_k):
+        raise AssertionError("simulated before the checks")
+    monkeypatch.setattr(stages, "run_walk", no)
+    monkeypatch.setattr(stages, "run_sweep", no)
+    out = tmp_path / "w"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    for cmd in (["walk"], ["perturb", "sweep"]):
+        one_line_error(runner.invoke(app, [*cmd, "--out", str(out)]), "notes.txt")
+    one_line_error(runner.invoke(app, ["walk", "--out", str(tmp_path / ("x" * 240))]), "too long")
+    assert (out / "notes.txt").read_text() == "mine" and sorted(p.name for p in out.iterdir()) == ["notes.txt"]

@@ -100,7 +100,7 @@ def floquet(
 
     say = Echo(as_json, quiet)
     cfg, w, acfg = _setup(config, set_, weights, no_phase_reset, {"eps": eps, "eps2": eps2})
-    check_out_early(out, FLOQUET_FILES)
+    check_out_early(out, FLOQUET_FILES, FLOQUET_FILES + ['stage.json'])
     res = floquet_stage(cfg, w, out, acfg=acfg, workers=workers, echo=say)
     for name, c in res["conditions"].items():
         if not c.get("walking", True):
@@ -155,7 +155,7 @@ def prc(
     say = Echo(as_json, quiet)
     cfg, w, acfg = _setup(config, set_, weights, no_phase_reset,
                           _push_options(force, force_fraction, duration, strides, phase_step))
-    check_out_early(out, PRC_FILES)
+    check_out_early(out, PRC_FILES, PRC_FILES + ['stage.json'])
     s = prc_stage(cfg, w, out, acfg=acfg, workers=workers, sweep_dir=sweep, echo=say)
     for name, c in s["conditions"].items():
         if not c.get("walking", True):
@@ -204,7 +204,7 @@ def gsn(
     say = Echo(as_json, quiet)
     cfg, w, acfg = _setup(config, set_, weights, no_phase_reset,
                           _push_options(force, force_fraction, duration, strides, phase_step))
-    check_out_early(out, GSN_FILES)
+    check_out_early(out, GSN_FILES, GSN_FILES + ['stage.json'])
     s = gsn_stage(cfg, w, out, acfg=acfg, workers=workers, sweep_dir=sweep, prc_dir=prc_dir, echo=say)
     for name in ("phase_reset", "no_phase_reset"):
         d = s["detail"][name]

@@ -42,11 +42,11 @@ def learn(
     autocorrelation), fits one DMP per joint (hip, knee) by locally weighted
     regression and writes weights.json, summary.json, config.yaml and learn.png.
     """
-    from bipedcli.runs.stages import LEARN_FILES, demo_path, learn_stage
+    from bipedcli.runs.stages import LEARN_FILES, LEARN_KNOWN, demo_path, learn_stage
 
     say = Echo(as_json, quiet)
     cfg = load_config(config, list(set_ or []), {"demo.path": demo} if demo is not None else None)
-    check_out_early(out, LEARN_FILES)
+    check_out_early(out, LEARN_FILES, LEARN_KNOWN)
     path = demo_path(cfg)
     s = learn_stage(cfg, out)
     pe = s["period_estimates"]
@@ -90,7 +90,12 @@ def walk(
     timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
     filmstrip.png, walk.png and config.yaml.
     """
-    from bipedcli.runs.stages import WALK_FILES, walk_stage, weights_and_inputs
+    from bipedcli.runs.stages import (
+        WALK_FILES,
+        WALK_KNOWN,
+        walk_stage,
+        weights_and_inputs,
+    )
 
     say = Echo(as_json, quiet)
     values: dict = {}
@@ -108,7 +113,7 @@ def walk(
         from bipedcli.sim.loop import walk_duration
 
         cfg.sim.duration_s = walk_duration(cfg)
-    check_out_early(out, WALK_FILES)
+    check_out_early(out, WALK_FILES, WALK_KNOWN)
     run = None
     if view:
         from bipedcli.cli.viewer import check_display, view_walk
@@ -164,11 +169,16 @@ def perturb_sweep(
     """
     import os
 
-    from bipedcli.runs.stages import SWEEP_FILES, sweep_stage, weights_and_inputs
+    from bipedcli.runs.stages import (
+        SWEEP_FILES,
+        SWEEP_KNOWN,
+        sweep_stage,
+        weights_and_inputs,
+    )
 
     say = Echo(as_json, quiet)
     cfg = load_config(config, list(set_ or []))
-    check_out_early(out, SWEEP_FILES)
+    check_out_early(out, SWEEP_FILES, SWEEP_KNOWN)
     if scheduler is not None:
         check_scheduler(scheduler)
     w, inputs = weights_and_inputs(weights, cfg)
@@ -215,10 +225,10 @@ def report(
     and provenance. With only some stages present it builds a partial report that
     says what is missing.
     """
-    from bipedcli.runs.stages import report_stage
+    from bipedcli.runs.stages import report_known, report_stage
 
     out = out or results / "report"
-    check_out_early(out, ["report.html", "report.json"])
+    check_out_early(out, ["report.html", "report.json"], report_known)
     data = report_stage(results, out)
     say = Echo(as_json, quiet)
     say(f"report   {out / 'report.html'}")

@@ -106,11 +106,11 @@ def user_errors(fn):
     return wrapper
 
 
-def check_out_early(out: Path, expect) -> None:
-    """Refuse an unusable --out before any computation."""
+def check_out_early(out: Path, expect, allowed=None) -> None:
+    """Refuse an unusable --out before any computation (``allowed``: what the folder may hold besides)."""
     from bipedcli.infra.outputs import check_out
 
-    check_out(out, expect=expect)
+    check_out(out, expect=expect, allowed=allowed)
 
 
 def rich_progress(*columns, quiet: bool = False):

@@ -187,12 +187,19 @@ def calibrate(
     on the full sweep grid. Writes calibrated.yaml (a full config for `biped reproduce
     --config`), calibration.parquet, convergence.png, calibration.json.
     """
-    from bipedcli.runs.calibrate import CALIB_FILES, load_calibration, run_calibration
+    from bipedcli.runs.calibrate import (
+        CALIB_FILES,
+        CALIB_KNOWN,
+        check_bounds,
+        load_calibration,
+        run_calibration,
+    )
 
     say = Echo(as_json, quiet)
     calib = load_calibration(calib_file)
     out = out or Path("results/calibrate") / (calib.name or "calibration")
-    check_out_early(out, CALIB_FILES)
+    check_out_early(out, CALIB_FILES, CALIB_KNOWN)
+    check_bounds(calib)
     n_workers = workers or os.cpu_count() or 1
     client, ex = _executor(scheduler)
     try:

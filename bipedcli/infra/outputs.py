@@ -45,7 +45,7 @@ import numpy as np
 from bipedcli import __version__
 from bipedcli.infra.build_info import source_commit as git_commit
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.files import open_regular
+from bipedcli.infra.files import open_regular, shown
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -117,17 +117,39 @@ def out_path(path) -> Path:
     return Path(os.path.realpath(p)) if p.is_symlink() and p.is_dir() else Path(os.path.abspath(p))
 
 
-def check_out(path, expect=()) -> Path:
+#: the longest file name the file systems we write to take (bytes)
+NAME_MAX = 255
+
+
+def refuse_foreign(out: Path, allowed) -> None:
+    """Refuse an OUT holding an entry this command did not write (``allowed``: names, or a test of a name):
+    a mistyped --out (a results root, a home folder) loses nothing, and is refused before any computation."""
+    ok = allowed if callable(allowed) else set(allowed).__contains__
+    if not out.is_dir():
+        return
+    for p in sorted(out.iterdir()):
+        lock_of = p.name[1:-5] if p.name.startswith(".") and p.name.endswith(".lock") else None  # .X.lock
+        if not ok(p.name) and not is_debris(p.name) and not (lock_of and ok(lock_of)):
+            raise BipedError(f"{out} holds {p.name}, which is not an output of this command; nothing was "
+                             f"written: choose another --out or move it away")
+
+
+def check_out(path, expect=(), allowed=None) -> Path:
     """Refuse, before any computation, an --out that cannot hold a run's outputs.
 
     OUT must be a folder or not exist yet; its nearest existing ancestor must be a writable folder
     (the outputs are staged beside OUT, so its parent must be writable even when OUT exists);
-    no name in ``expect`` (the files the command writes) may be taken by a folder inside OUT.
-    Creates nothing.
+    no name in ``expect`` (the files the command writes) may be taken by a folder inside OUT; the
+    names staged beside it (``.OUT.tmp-PID-XXXXXXXX``, ``.OUT.lock``) must fit a file name; given
+    ``allowed`` (see :func:`refuse_foreign`), OUT holds nothing else. Creates nothing.
     """
     if Path(path).is_symlink() and not Path(path).exists():
         raise BipedError(f"--out {path} is a broken symbolic link")
     out = Path(path)
+    staged = len(os.fsencode(f".{out_path(out).name}.tmp-{os.getpid()}-{'0' * 8}"))
+    if staged > NAME_MAX:
+        raise BipedError(f"the name of --out is too long ({staged} bytes with the staging suffix, at most "
+                         f"{NAME_MAX}); choose a shorter --out than {shown(out.name)[:40]}...")
     if out.exists():
         if not out.is_dir():
             raise BipedError(f"--out {out} exists and is not a folder; choose another --out")
@@ -146,6 +168,8 @@ def check_out(path, expect=()) -> Path:
         raise BipedError(f"cannot write output folder {out}: {anc} is not writable")
     if out.exists() and not os.access(out, os.W_OK | os.X_OK):
         raise BipedError(f"output folder {out} is not writable")
+    if allowed is not None:
+        refuse_foreign(out_path(out), allowed)
     return out
 
 
@@ -359,12 +383,7 @@ def write_set(out, files: dict[str, bytes | str], keep=(), known=()) -> None:
     except OSError as exc:
         raise BipedError(f"cannot create output folder {out}: {_why(exc)}") from None
     clean_stale(out)
-    if out.is_dir():
-        allowed = names | set(keep) | set(known)
-        for p in sorted(out.iterdir()):
-            if p.name not in allowed and not is_debris(p.name):
-                raise BipedError(f"{out} holds {p.name}, which is not an output of this command; nothing was "
-                                 f"written: choose another --out or move it away")
+    refuse_foreign(out, names | set(keep) | set(known))
     tmp = out.parent / f".{out.name}.tmp-{_token()}"
     swapped = False
     try:
@@ -616,10 +635,11 @@ def terminate_on_signals(signals=(signal.SIGTERM, signal.SIGHUP)):
 
 
 @contextlib.contextmanager
-def stage_guard(out, fingerprint: str, expect=(), echo=None):
-    """What every stage runs inside: --out checked, its lock held, debris of killed runs removed, signals caught."""
+def stage_guard(out, fingerprint: str, expect=(), echo=None, allowed=None):
+    """What every stage runs inside: --out checked (``allowed``: see :func:`refuse_foreign`), its lock held,
+    debris of killed runs removed, signals caught."""
     out = Path(out)
-    check_out(out, expect=expect)
+    check_out(out, expect=expect, allowed=allowed)
     with terminate_on_signals(), folder_lock(out, fingerprint, echo=echo):
         clean_stale(out)
         yield out

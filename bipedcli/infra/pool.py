@@ -59,8 +59,22 @@ def process_pool(workers: int):
     the command. Workers are started fresh ("spawn"), not forked: a forked child inherits the parent's
     OpenGL/EGL state once the parent has rendered a filmstrip, and MuJoCo's renderer then hangs in it."""
 
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_worker_init, initargs=(os.getpid(),))
+    return _Pool(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                 initializer=_worker_init, initargs=(os.getpid(),))
+
+
+class _Pool(ProcessPoolExecutor):
+    """Workers start with Ctrl-C ignored: the command handles it (and kills them), so a worker that is still
+    importing when it comes prints no traceback of its own. The disposition is inherited across exec."""
+
+    def _spawn_process(self):
+        main = threading.current_thread() is threading.main_thread()
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            super()._spawn_process()
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, old)
 
 
 def release(ex, futures, own: bool, finished: bool) -> None:

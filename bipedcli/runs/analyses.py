@@ -50,7 +50,7 @@ def floquet_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, ac
 
     acfg = acfg or AnalyzeConfig()
     fp = stage_fp or analysis_fingerprint("floquet", cfg, weights, acfg)
-    with stage_guard(out, fp, expect=FLOQUET_FILES):
+    with stage_guard(out, fp, expect=FLOQUET_FILES, allowed=FLOQUET_FILES + [STAGE_FILE]):
         res = floquet_analysis(cfg, weights, acfg, executor, workers, echo)
         res["fingerprint"] = fp
         _write(out, {"floquet.json": to_json(res), "floquet.png": floquet_figure(res),
@@ -67,7 +67,7 @@ def prc_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, acfg: 
     acfg = acfg or AnalyzeConfig()
     force, _ = push_force(acfg, sweep_dir)
     fp = stage_fp or analysis_fingerprint("prc", cfg, weights, acfg, force)
-    with stage_guard(out, fp, expect=PRC_FILES):
+    with stage_guard(out, fp, expect=PRC_FILES, allowed=PRC_FILES + [STAGE_FILE]):
         df, meta = push_responses(cfg, weights, acfg, executor, workers, sweep_dir, echo)
         summary = prc_summary(df, meta)
         summary["fingerprint"] = fp
@@ -88,7 +88,7 @@ def gsn_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, acfg: 
     force, _ = push_force(acfg, sweep_dir)
     fp_prc = analysis_fingerprint("prc", cfg, weights, acfg, force)
     fp = stage_fp or analysis_fingerprint("gsn", cfg, weights, acfg, force)
-    with stage_guard(out, fp, expect=GSN_FILES):
+    with stage_guard(out, fp, expect=GSN_FILES, allowed=GSN_FILES + [STAGE_FILE]):
         res = None
         if prc_dir is not None:
             try:

@@ -63,6 +63,7 @@ from bipedcli.infra.outputs import (
     terminate_on_signals,
     to_json,
     write_atomic,
+    write_set,
 )
 from bipedcli.infra.pool import process_pool, stop_pool
 from bipedcli.runs.records import is_current
@@ -168,6 +169,18 @@ def config_at(calib: CalibrationFile, x, fitting: bool, where: str = "calibratio
         return load_config(calib.config, [], values)
     except BipedError as exc:
         raise BipedError(f"{where}: {exc}") from None
+
+
+def check_bounds(calib: CalibrationFile) -> None:
+    """Every parameter at its low and at its high bound (the others at their midpoints) is a valid config, with
+    and without the fit's overrides: checked before anything is learned or simulated, one line otherwise."""
+    mid = [(lo + hi) / 2 for lo, hi in calib.parameters.values()]
+    for i, (key, (lo, hi)) in enumerate(calib.parameters.items()):
+        for v, which in ((lo, "low"), (hi, "high")):
+            x = list(mid)
+            x[i] = v
+            for fitting in (True, False):
+                config_at(calib, x, fitting, where=f"calibration parameters.{key}: its {which} bound {v:g}")
 
 
 def needed_series(targets: list[str]) -> tuple[list[str], list[str]]:
@@ -325,8 +338,13 @@ def _placeholder_objective(x):  # pragma: no cover  (never called: the map compu
     raise RuntimeError("evaluated through the calibration's map")
 
 
+#: what a calibration folder holds: its files, the learned weights, the evaluation cache, the check's study
+CALIB_KNOWN = CALIB_FILES + ["learn", "evals", "check"]
+
+
 def run_calibration(calib: CalibrationFile, out: Path, executor=None, workers: int = 1, echo=print) -> dict:
-    out = check_out(out)
+    out = check_out(out, expect=CALIB_FILES, allowed=CALIB_KNOWN)
+    check_bounds(calib)
     fp = hashlib.sha256(json.dumps(calib.model_dump(mode="json"), sort_keys=True).encode()).hexdigest()[:16]
     with terminate_on_signals(), folder_lock(out, fp):
         prepare_dir(out)
@@ -374,9 +392,6 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
     final_cfg = config_at(calib, best_x, False)
     header = (f"# biped calibrate {calib.name}: {', '.join(f'{k} = {v:g}' for k, v in best.items())}\n"
               f"# fitted to {', '.join(calib.targets)}; D before/after in calibration.json\n")
-    write_atomic(out / "calibrated.yaml", header + config_to_yaml(final_cfg))
-    write_atomic(out / "calibration.parquet", table_parquet(_typed(evals)))
-    write_atomic(out / "convergence.png", convergence_figure(evals, calib))
     held = [k for k in KEYS if k not in calib.targets]
     summary = {
         "name": calib.name, "description": calib.description, "parameters": {k: list(v) for k, v in
@@ -389,7 +404,12 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
         **check,
     }
     summary["lines"] = summary_lines(summary)
-    write_atomic(out / "calibration.json", to_json({k: v for k, v in summary.items() if k != "lines"}))
+    # the four files as one set (staged, swapped in): a kill leaves the previous calibration's, never a mix
+    write_set(out, {"calibrated.yaml": header + config_to_yaml(final_cfg),
+                    "calibration.parquet": table_parquet(_typed(evals)),
+                    "convergence.png": convergence_figure(evals, calib),
+                    "calibration.json": to_json({k: v for k, v in summary.items() if k != "lines"})},
+              keep=("learn", "evals", "check"), known=CALIB_KNOWN)
     _ = np
     return summary
 

@@ -44,6 +44,7 @@ from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml
 
 # --------------------------------------------------------------------------- learn
 LEARN_FILES = ["weights.json", "summary.json", "config.yaml", "learn.png"]
+LEARN_KNOWN = LEARN_FILES + [STAGE_FILE]  # what a learn folder may hold (anything else: refused before computing)
 
 
 def demo_path(cfg: Config) -> Path:
@@ -82,7 +83,7 @@ def adopt_learn_sections(cfg: Config, weights: WeightFile) -> None:
 def learn_stage(cfg: Config, out: Path, stage_fp: str | None = None) -> dict:
     path = check_input(demo_path(cfg), "demonstration file")
     lock_fp = stage_fp or _stage_fp("learn", cfg, {"demo": sha256_file(path)})
-    with stage_guard(out, lock_fp, expect=LEARN_FILES):
+    with stage_guard(out, lock_fp, expect=LEARN_FILES, allowed=LEARN_KNOWN):
         t0 = time.perf_counter()
         result = learn(cfg, load_demonstration(path, cfg.demo, cfg.period.min_period_s))
         summary = dict(result.summary)
@@ -93,7 +94,7 @@ def learn_stage(cfg: Config, out: Path, stage_fp: str | None = None) -> dict:
             "summary.json": to_json(summary),
             "config.yaml": config_to_yaml(cfg),
             "learn.png": learn_figure(result),
-        }, stage_fp), known=LEARN_FILES + [STAGE_FILE])
+        }, stage_fp), known=LEARN_KNOWN)
     return summary
 
 
@@ -124,7 +125,7 @@ def walk_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, progre
                stage_fp: str | None = None, run=None) -> dict:
     """``run``: what simulates (default ``walk.run_walk``; ``viewer.view_walk`` for ``biped walk --view``)."""
 
-    with stage_guard(out, stage_fp or walk_fp(cfg, inputs), expect=WALK_FILES):
+    with stage_guard(out, stage_fp or walk_fp(cfg, inputs), expect=WALK_FILES, allowed=WALK_KNOWN):
         result = (run or run_walk)(cfg, weights, progress=progress)
         return write_walk(cfg, inputs, out, dict(artefacts(result)), result.summary, stage_fp)
 
@@ -140,26 +141,32 @@ def write_walk(cfg: Config, inputs: dict, out: Path, files: dict, summary: dict,
 # --------------------------------------------------------------------------- sweep
 SWEEP_FILES = ["summary.json", "config.yaml", "sweep.parquet", "sweep.png"]
 SWEEP_STORE = ("series", "store.json")  # the resumable store: carried over when the final files are swapped in
+SWEEP_KNOWN = SWEEP_FILES + list(SWEEP_STORE) + [STAGE_FILE]
 
 
 def sweep_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, executor=None, workers: int = 1,
                 progress=None, label: str | None = None, stage_fp: str | None = None) -> dict:
 
-    with stage_guard(out, stage_fp or fingerprint(cfg, weights), expect=SWEEP_FILES):
+    with stage_guard(out, stage_fp or fingerprint(cfg, weights), expect=SWEEP_FILES, allowed=SWEEP_KNOWN):
         summary, df = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress)
         summary["workers"] = label or workers
         summary["provenance"] = provenance(inputs)
         write_set(out, with_record({"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
                                      "sweep.parquet": table_parquet(df), "sweep.png": sweep_figure(df)}, stage_fp),
-                  keep=SWEEP_STORE, known=SWEEP_FILES + [STAGE_FILE])
+                  keep=SWEEP_STORE, known=SWEEP_KNOWN)
     return summary
 
 
 # --------------------------------------------------------------------------- report
+def report_known(name: str) -> bool:
+    """What a report folder may hold: its files, older reports' figures, the stage record."""
+    return name in REPORT_FILES or name == STAGE_FILE or is_report_file(name)
+
+
 def report_stage(results: Path, out: Path, stage_fp: str | None = None) -> dict:
     check_results(results)
     fp = stage_fp or hashlib.sha256(os.fsencode(Path(results).resolve())).hexdigest()[:16]
-    with stage_guard(out, fp, expect=["report.html", "report.json"]):
+    with stage_guard(out, fp, expect=["report.html", "report.json"], allowed=report_known):
         doc, figs, data = build(results)
         files = dict(figs)
         files["report.html"] = doc
