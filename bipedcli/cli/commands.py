@@ -59,6 +59,8 @@ def learn(
     say(f"fit      {s['n_kernels']} kernels, {s['lwr_method']} LWR: NRMSE hip {s['fit_nrmse']['hip']:.4f}, "
         f"knee {s['fit_nrmse']['knee']:.4f}")
     say(f"wrote    {out}/weights.json, summary.json, config.yaml, learn.png")
+    for line in s.get("warnings") or []:
+        say.warn(line)
     say.result(s)
 
 
@@ -76,6 +78,8 @@ def walk(
     stop_at: Annotated[Optional[float], typer.Option("--stop-at", help="From this time (s) the CPG brings the robot "
                                                      "to rest standing (sim.stop_at_s); without --duration the walk "
                                                      "then lasts until at least this + 6 s.")] = None,
+    fail_on_fall: Annotated[bool, typer.Option("--fail-on-fall", help="Exit with code 1 if the robot fell "
+                                               "(for scripts; the outputs are written as usual).")] = False,
     view: Annotated[bool, typer.Option("--view", help="Watch the robot in MuJoCo's viewer, in real time (needs a "
                                        "display); the outputs are written as usual.")] = False,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results/walk"),
@@ -90,6 +94,7 @@ def walk(
     timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
     filmstrip.png, walk.png and config.yaml.
     """
+    from bipedcli.experiments.walk import terrain_line, walk_warnings
     from bipedcli.runs.stages import (
         WALK_FILES,
         WALK_KNOWN,
@@ -131,6 +136,8 @@ def walk(
     else:
         say(f"walked   {s['sim_time_s']:.1f} s without falling: {s['n_steps']} steps, "
             f"{s['mean_speed_m_s']:.3f} m/s, {s['distance_m']:.2f} m")
+    if terrain_line(s):
+        say(f"terrain  {terrain_line(s)}")
     if s["step_period_s"]:
         cv = "" if s["step_period_cv"] is None else f" (cv {s['step_period_cv']:.4f})"
         say(f"gait     step period {s['step_period_s']:.4f} s{cv}, "
@@ -138,7 +145,11 @@ def walk(
     if not view:  # a viewed walk runs in real time
         say(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
     say(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")
+    for line in walk_warnings(s):
+        say.warn(line)
     say.result(s)
+    if fail_on_fall and s["fell"]:
+        raise typer.Exit(1)
 
 
 perturb_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, context_settings=CONTEXT,
@@ -213,7 +224,9 @@ def perturb_sweep(
 @app.command()
 @user_errors
 def report(
-    results: Annotated[Path, typer.Option(help="Folder holding the stage outputs (learn/, walk_K*/, sweep/).")] = Path("results"),
+    results: Annotated[Optional[Path], typer.Option(help="Folder holding the stage outputs (learn/, walk_K*/, sweep/); "
+                                                "default: results/reproduce (what biped reproduce writes) if it "
+                                                "holds any, else results.")] = None,
     out: Annotated[Optional[Path], typer.Option(help="Output folder (default: RESULTS/report).")] = None,
     as_json: JsonOpt = False,
     quiet: QuietOpt = False,
@@ -225,8 +238,10 @@ def report(
     and provenance. With only some stages present it builds a partial report that
     says what is missing.
     """
+    from bipedcli.report.data import default_results
     from bipedcli.runs.stages import report_known, report_stage
 
+    results = results if results is not None else default_results()
     out = out or results / "report"
     check_out_early(out, ["report.html", "report.json"], report_known)
     data = report_stage(results, out)

@@ -48,6 +48,10 @@ class Echo:
         if not self.quiet:
             typer.echo(shown(line), err=self.as_json)  # a file name that is not UTF-8: its bytes as \xNN
 
+    def warn(self, line: str) -> None:
+        """A result that is probably wrong, and what to do: on stderr, also with --json and -q."""
+        typer.echo(shown(f"warning  {line}"), err=True)
+
     def result(self, summary: dict) -> None:
         """The summary as one JSON object on stdout (with --json)."""
         if self.as_json:

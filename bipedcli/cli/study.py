@@ -155,6 +155,9 @@ def study(
     b = summary.get("best_point")
     if b:
         say(f"best D   {b['D']:.3f} at point {b['point']} {b['values']} seed {b['seed']}")
+        if b.get("D_complete") is False:
+            say.warn(f"that D is over {b.get('D_terms')} of 7 numbers only: not comparable with a complete D; "
+                     "a study needs stages [walk, sweep] for all seven")
     for m in ("step_period_s", "omega_final_rad_s", "fwd_reset_max_n", "fwd_reset_min_n", "D"):
         st = summary["metrics"].get(m) or {}
         if st.get("n"):

@@ -113,12 +113,26 @@ def score(ours: dict, keys=KEYS, floor_n: float = 0.1) -> dict:
             "ours": {k: _num(ours.get(k)) for k in keys}, "paper": {k: PAPER[k] for k in keys}}
 
 
+def partial_warning(s: dict) -> str:
+    """What a D over fewer than the seven numbers lacks, and how to get them."""
+    missing = [SHORT.get(k, k) for k, t in s["terms"].items() if t is None]
+    need = []
+    if {"period", "omega"} & set(missing):
+        need.append("a walk that does not fall (period, omega)")
+    if set(missing) - {"period", "omega"}:
+        need.append("a push sweep (the pushes)")
+    return (f"D is over {s['n_terms']} of {len(s['terms'])} numbers only (missing: {', '.join(missing)}): not "
+            f"comparable with a complete D; it needs {' and '.join(need)}")
+
+
 def describe(s: dict) -> list[str]:
     """Lines for a summary printout: D, then each term with ours vs paper."""
     if s["D"] is None:
         return ["score    D n/a (no number to compare)"]
     part = "" if s["complete"] else f" (over {s['n_terms']} of {len(s['terms'])} numbers)"
     lines = [f"score    D = {s['D']:.3f}{part}: RMS of ln(ours / paper)"]
+    if not s["complete"]:
+        lines.append("warning  " + partial_warning(s))
     for k, t in s["terms"].items():
         o = s["ours"][k]
         lines.append(f"  {SHORT.get(k, k):<18} ours {'n/a' if o is None else f'{abs(o):.3f}':>7}  paper "

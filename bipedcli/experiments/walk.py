@@ -239,3 +239,34 @@ def artefacts(result: WalkResult) -> dict[str, bytes]:
     return {"timeseries.parquet": parquet_with_units(ts, TIMESERIES_FIELDS),
             "steps.parquet": parquet_with_units(steps, STEPS_FIELDS),
             "walk.rrd": rrd, "filmstrip.png": png, "walk.png": walk_figure(ts, steps)}
+
+
+#: omega still moving by more than this over the last LAST_STEPS steps: the walk has not converged
+CONVERGED_OMEGA_CHANGE = 0.005
+
+
+def walk_warnings(s: dict) -> list[str]:
+    """What a walk's summary says may be wrong: a gait still converging (by how much, and how long to run)."""
+    out = []
+    d = s.get("omega_change_last_steps")
+    if not s.get("fell") and d is None and (s.get("n_steps") or 0) >= 2:
+        out.append(f"{s.get('n_steps')} steps are too few to tell whether the gait has converged (omega's change "
+                   f"is judged over the last {LAST_STEPS}): run longer, e.g. --duration 60")
+    if not s.get("fell") and d is not None and abs(d) > CONVERGED_OMEGA_CHANGE:
+        longer = max(2 * float(s.get("sim_time_s") or 0), 60.0)
+        out.append(f"the gait is still converging: omega changed {100 * d:+.1f}% over the last {LAST_STEPS} steps "
+                   f"(converged: below {100 * CONVERGED_OMEGA_CHANGE:g}%); its period and omega are not final: "
+                   f"run longer, e.g. --duration {longer:g}")
+    if s.get("crossed_feature") is False and not s.get("fell"):
+        out.append(f"the walk did not get over the {s.get('terrain_kind')} before it ended (torso "
+                   f"{s.get('torso_x_past_feature_m', 0):+.2f} m past its end): run longer")
+    return out
+
+
+def terrain_line(s: dict) -> str | None:
+    """The terrain's outcome in a line (None on flat ground): over the feature or not, steps on it."""
+    if s.get("crossed_feature") is None:
+        return None
+    how = "over it" if s["crossed_feature"] else ("fell" if s.get("fell") else "not over it when the walk ended")
+    return (f"{s.get('terrain_kind')} from x = {s.get('feature_start_x_m'):.2f} to {s.get('feature_end_x_m'):.2f} m: "
+            f"{how}; {s.get('steps_on_feature')} heel strikes on it")

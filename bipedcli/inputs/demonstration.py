@@ -1,11 +1,14 @@
 """Reading a human walking demonstration (right hip and knee, sagittal plane).
 
-Four formats are read as they come from the lab, the user converts nothing:
+Five formats are read as they come from the lab, the user converts nothing:
 
 - ``csv``: the canonical table ``time_s, hip_flexion_deg, knee_flexion_deg``;
-- ``mot``: OpenSim motion files (``hip_flexion_r``, ``knee_angle_r`` with flexion
+- ``mot``: OpenSim motion and storage files (``.mot``, ``.sto``) (``hip_flexion_r``, ``knee_angle_r`` with flexion
   negative), header ending in ``endheader``; its ``inDegrees`` line sets the units;
 - ``markers``: sagittal marker tables like Moore et al. (2015), X forward and Y up;
+- ``trc``: OpenSim's marker files (``bipedcli.inputs.trc``): the markers named in ``demo.markers``, projected
+  on the sagittal plane of ``demo.trc.forward_axis`` and ``demo.trc.vertical_axis`` (OpenSim: X forward,
+  Y up); heel strikes from the heel marker;
 - ``c3d``: C3D motion capture (``bipedcli.inputs.c3d_io``): the points named in
   ``demo.markers``, projected on the sagittal plane of ``demo.c3d.forward_axis`` and
   ``demo.c3d.vertical_axis``; invalid points (negative residual) are gaps like NaN;
@@ -45,6 +48,7 @@ from scipy.signal import butter, resample_poly, sosfiltfilt
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, open_regular
 from bipedcli.inputs import c3d_io
+from bipedcli.inputs.trc import looks_like_trc, read_trc
 from bipedcli.settings.config import (
     AngleColumns,
     DemoConfig,
@@ -129,7 +133,7 @@ def _head(path: Path, n: int = 60) -> list[str]:
 
 
 def detect_format(path: Path, cfg: DemoConfig) -> str:
-    """Pick csv | mot | markers | c3d from the extension and the header (a C3D file is never read as text)."""
+    """Pick csv | mot | markers | c3d | trc from the extension and the header (a C3D file is never read as text)."""
     if cfg.format != "auto":
         return cfg.format
     suffix = path.suffix.lower()
@@ -143,6 +147,8 @@ def detect_format(path: Path, cfg: DemoConfig) -> str:
         raise
     if not head:
         raise BipedError(f"{path}: file is empty")
+    if suffix == ".trc" or looks_like_trc(head):
+        return "trc"
     if suffix in (".mot", ".sto") or any(line.strip().lower() == "endheader" for line in head):
         return "mot"
     first = head[0].lstrip("%").replace(",", " ").split()
@@ -329,31 +335,39 @@ def to_point_rate(x: np.ndarray, per_frame: int) -> np.ndarray:
     return resample_poly(np.asarray(x, float), 1, per_frame, padtype="line")
 
 
+def _sagittal(path: Path, points: dict[str, np.ndarray], m: MarkerColumns, forward: str, vertical: str, key: str):
+    """3-D points (name -> (n, 3)) of ``demo.markers``' names on the sagittal plane of the axes ``forward`` and
+    ``vertical`` (``demo.<key>.forward_axis``/``vertical_axis``): the hip, knee (and heel) angles, checked
+    for an up axis upside down and a forward axis backwards (one line naming the option to set)."""
+    roles = {"trunk": m.trunk, "hip": m.hip, "knee": m.knee, "ankle": m.ankle}
+    (fi, fs), (vi, vs) = _axis(forward), _axis(vertical)
+    plane = {name: (fs * p[:, fi], vs * p[:, vi]) for name, p in points.items()}
+    pos = {role: plane[name] for role, name in roles.items()}
+    if m.heel and m.heel in plane:
+        pos["heel"] = plane[m.heel]
+    up = pos["trunk"][1] - pos["ankle"][1]
+    up = up[np.isfinite(up)]
+    if up.size and np.median(up) < 0:
+        raise BipedError(f"{path}: the trunk marker '{m.trunk}' is below the ankle marker '{m.ankle}' along "
+                         f"demo.{key}.vertical_axis = {vertical}: is the lab's up axis "
+                         f"{vertical[1:] if vertical.startswith('-') else '-' + vertical}?")
+    hip, knee, heel = sagittal_angles(pos)
+    k = knee[np.isfinite(knee)]
+    if k.size and np.rad2deg(np.median(k)) < MIN_MEDIAN_KNEE_DEG:
+        other = forward[1:] if forward.startswith("-") else "-" + forward
+        raise BipedError(f"{path}: knee flexion is mostly negative (median {np.rad2deg(np.median(k)):.4g} deg) "
+                         f"with demo.{key}.forward_axis = {forward}: does the subject walk along {other}? "
+                         f"(set demo.{key}.forward_axis={other})")
+    return hip, knee, heel
+
+
 def read_c3d(path: Path, cfg: DemoConfig) -> RawRecording:
     m, c = cfg.markers, cfg.c3d
     roles = {"trunk": m.trunk, "hip": m.hip, "knee": m.knee, "ankle": m.ankle}
     required = {name: f"demo.markers.{role}" for role, name in roles.items()}
     analog = {c.vertical_force: "demo.c3d.vertical_force"} if c.vertical_force else None
     rec = c3d_io.read_c3d(path, required, [m.heel] if m.heel else [], analog)
-    (fi, fs), (vi, vs) = _axis(c.forward_axis), _axis(c.vertical_axis)
-    plane = {name: (fs * p[:, fi], vs * p[:, vi]) for name, p in rec.points.items()}
-    pos = {role: plane[name] for role, name in roles.items()}
-    if m.heel and m.heel in plane:
-        pos["heel"] = plane[m.heel]
-
-    up = pos["trunk"][1] - pos["ankle"][1]
-    up = up[np.isfinite(up)]
-    if up.size and np.median(up) < 0:
-        raise BipedError(f"{path}: the trunk marker '{m.trunk}' is below the ankle marker '{m.ankle}' along "
-                         f"demo.c3d.vertical_axis = {c.vertical_axis}: is the lab's up axis "
-                         f"{c.vertical_axis[1:] if c.vertical_axis.startswith('-') else '-' + c.vertical_axis}?")
-    hip, knee, heel = sagittal_angles(pos)
-    k = knee[np.isfinite(knee)]
-    if k.size and np.rad2deg(np.median(k)) < MIN_MEDIAN_KNEE_DEG:
-        other = c.forward_axis[1:] if c.forward_axis.startswith("-") else "-" + c.forward_axis
-        raise BipedError(f"{path}: knee flexion is mostly negative (median {np.rad2deg(np.median(k)):.4g} deg) "
-                         f"with demo.c3d.forward_axis = {c.forward_axis}: does the subject walk along {other}? "
-                         f"(set demo.c3d.forward_axis={other})")
+    hip, knee, heel = _sagittal(path, rec.points, m, c.forward_axis, c.vertical_axis, "c3d")
     force = to_point_rate(rec.analog[c.vertical_force], rec.analog_per_frame)[:rec.n_frames] if analog else None
     if force is not None:
         _check_magnitude(force, MAX_ABS_FORCE_N, f"analog channel '{c.vertical_force}'", "a force in N", path)
@@ -362,7 +376,17 @@ def read_c3d(path: Path, cfg: DemoConfig) -> RawRecording:
                         strikes=strikes if strikes.size else None, notes=list(rec.notes))
 
 
-READERS = {"csv": read_csv, "mot": read_mot, "markers": read_markers, "c3d": read_c3d}
+def read_trc_file(path: Path, cfg: DemoConfig) -> RawRecording:
+    """A ``.trc`` marker file: the markers of ``demo.markers`` on the plane of ``demo.trc``'s axes; heel strikes
+    from the heel marker (a TRC file has no force channel)."""
+    m, c = cfg.markers, cfg.trc
+    roles = {"trunk": m.trunk, "hip": m.hip, "knee": m.knee, "ankle": m.ankle}
+    rec = read_trc(path, {name: f"demo.markers.{role}" for role, name in roles.items()}, [m.heel] if m.heel else [])
+    hip, knee, heel = _sagittal(path, rec.points, m, c.forward_axis, c.vertical_axis, "trc")
+    return RawRecording(t=rec.t, hip=hip, knee=knee, heel=heel, force=None)
+
+
+READERS = {"csv": read_csv, "mot": read_mot, "markers": read_markers, "c3d": read_c3d, "trc": read_trc_file}
 
 
 # --------------------------------------------------------------------------- cleaning

@@ -126,6 +126,29 @@ def check_results(root: Path) -> Path:
     return Path(root)
 
 
+#: where `biped report` looks without --results: what `biped reproduce` writes, then the results root
+DEFAULT_RESULTS = (Path("results/reproduce"), Path("results"))
+
+
+def has_stages(root: Path) -> bool:
+    """Does ``root`` hold a stage folder (learn, walk, sweep) or a study of its own?"""
+    root = Path(root)
+    if not root.is_dir():
+        return False
+    return any(d.is_dir() and not d.name.startswith(".") and any((d / m).exists() for m in STAGE_MARKERS)
+               for d in root.iterdir())
+
+
+def default_results() -> Path:
+    """The results folder of a bare `biped report`: results/reproduce (what `biped reproduce` wrote) if it has
+    stages, else results; neither: one line saying what to pass."""
+    for root in DEFAULT_RESULTS:
+        if has_stages(root):
+            return root
+    raise BipedError("no finished results in results/reproduce or results: run `biped reproduce` first, or pass "
+                     "--results FOLDER (the --out of biped reproduce)")
+
+
 def discover(root: Path) -> Results:
     check_results(root)
     res = Results(root)

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pandas as pd
 
+from bipedcli.experiments.score import force_at_phase
 from bipedcli.graphics import plots
 from bipedcli.graphics.plots import sweep_figure
 from bipedcli.report.data import (
@@ -65,12 +64,13 @@ def _gain_label(st: Stage) -> str:
     return f"K = {k0:g}/n" if k0 is not None else f"K = {st.summary.get('adaptation_gain'):g}"
 
 
-def _walk_paper_rows(s: dict) -> list[PaperRow]:
+def _walk_paper_rows(s: dict, folder: str | None = None) -> list[PaperRow]:
     k = s.get("adaptation_gain")
+    where = f", {folder}" if folder else ""
     period_note = "fell" if s.get("fell") else f"mean of the last 20 steps; cv {fmt(s.get('step_period_cv'), 4)}"
-    return [PaperRow.vs(f"stepping period, K = {k:g} (s)", paper.STEP_PERIOD_S.value, s.get("step_period_s"),
+    return [PaperRow.vs(f"stepping period, K = {k:g}{where} (s)", paper.STEP_PERIOD_S.value, s.get("step_period_s"),
                         period_note),
-            PaperRow.vs(f"CPG frequency omega, K = {k:g} (rad/s)", paper.OMEGA_RAD_S.value, s.get("omega_final_rad_s"),
+            PaperRow.vs(f"CPG frequency omega, K = {k:g}{where} (rad/s)", paper.OMEGA_RAD_S.value, s.get("omega_final_rad_s"),
                         f"pi/omega = {fmt(s.get('pi_over_omega_s'), 4)} s" + _converging(s))]
 
 
@@ -93,8 +93,16 @@ def walk_section(data: ReportData) -> Section:
             Figure("fig4.png", "Fig. 4 filmstrip", lambda: film, heading="Fig. 4: one step at 15 fps"),
             Figure("fig5.png", "Fig. 5", lambda: plots.fig5(runs))]
     title = "2. Walking (Fig. 2-5)" if constant else "2. Walking with the hardware settings (Fig. 6-8 analogues)"
-    return Section(title, tables=[Table("walks", [_walk_row(w) for w in walks])], figures=figs,
-                   paper_rows=[r for w in constant for r in _walk_paper_rows(w.summary)])
+    # a fallen walk is in the table but not in the comparison; a K walked in several folders names its folder
+    standing = [w for w in constant if not w.summary.get("fell")]
+    gains = [w.summary.get("adaptation_gain") for w in standing]
+    rows = [r for w in standing for r in _walk_paper_rows(w.summary, w.name if gains.count(
+        w.summary.get("adaptation_gain")) > 1 else None)]
+    fell = [w.name for w in constant if w.summary.get("fell")]
+    text = (f"<p>Left out of the comparison with the paper (the robot fell): {esc(', '.join(fell))}.</p>"
+            if fell else "")
+    return Section(title, text, tables=[Table("walks", [_walk_row(w) for w in walks])], figures=figs,
+                   paper_rows=rows)
 
 
 def experiment_section(data: ReportData) -> Section | None:
@@ -128,11 +136,12 @@ RESET_PUSHES = ((paper.FWD_RESET_MAX_N, "forward", "max"), (paper.FWD_RESET_MIN_
 
 
 def _sweep_value_at(df: pd.DataFrame, reset: bool, direction: str, phase: float) -> float | None:
+    """The tolerated force at ``phase`` (magnitude), by the score's rule (``score.force_at_phase``: linear between
+    the grid's phases), so that the report and the CLI show one value for each number."""
     sel = df[(df["phase_reset"] == reset) & (df["direction"] == direction)]
     if not len(sel):
         return None
-    i = int(np.argmin(np.abs(sel["phase_rad"].to_numpy() - phase)))
-    return float(sel["max_force_n"].iloc[i])
+    return force_at_phase(sel["phase_rad"].to_numpy(float), sel["max_force_n"].to_numpy(float), phase)
 
 
 def _sweep_paper_rows(summary: dict, df: pd.DataFrame) -> list[PaperRow]:
@@ -150,13 +159,22 @@ def _sweep_paper_rows(summary: dict, df: pd.DataFrame) -> list[PaperRow]:
     with_ = _sweep_value_at(df, True, "forward", phase)
     ours_max = r.get("no_phase_reset.forward", {})
     rows += [PaperRow.vs(f"push, forward, without reset, at phi = {phase:g} (N)", no_reset.value, without,
-                         f"our maximum without reset: {fmt(ours_max.get('max_force_n'), 1)} N at "
+                         f"interpolated between the grid's phases; our maximum without reset: "
+                         f"{fmt(ours_max.get('max_force_n'), 1)} N at "
                          f"{phase_list(ours_max.get('max_at_phase_rad'))}"),
              PaperRow(f"push, forward at phi = {phase:g}: with / without reset",
                       round(paper.FWD_RESET_MAX_N.value / no_reset.value, 2),
                       with_ / without if with_ and without else None, "",
                       "the paper's headline: phase resetting roughly doubles the tolerated forward push")]
     return rows
+
+
+def _unpushed(flags) -> str:
+    """{"phase_reset": true, "no_phase_reset": false} as words."""
+    if not isinstance(flags, dict):
+        return "not recorded"
+    said = {"phase_reset": "with phase resetting", "no_phase_reset": "without"}
+    return "; ".join(f"{said.get(k, k)}: {'yes' if v else 'no'}" for k, v in flags.items())
 
 
 def sweep_section(data: ReportData) -> Section:
@@ -166,7 +184,7 @@ def sweep_section(data: ReportData) -> Section:
     s, df = sweep[0].summary, sweep[0].got["df"]
     text = (f"<p>{esc(s.get('push'))}; {esc(s.get('search'))}. Survival: "
             f"{esc(s.get('survival_definition'))}. Unpushed, the robot keeps walking: "
-            f"{esc(json.dumps(s.get('unpushed_survives')))}. {s.get('series')} series, "
+            f"{esc(_unpushed(s.get('unpushed_survives')))}. {s.get('series')} series, "
             f"{s.get('trials_total')} pushes.</p>")
     return Section("3. Push test", text, paper_rows=_sweep_paper_rows(s, df),
                    figures=[Figure("push.png", "push tolerance", lambda: sweep_figure(df))])

@@ -65,6 +65,7 @@ from bipedcli.report.paper_sections import (
     walk_section,
 )
 from bipedcli.report.provenance import assumptions_section, provenance_section
+from bipedcli.report.score import score_section
 from bipedcli.report.stability import stability_section
 from bipedcli.report.studies import studies_section
 from bipedcli.report.terrain import terrain_section
@@ -78,7 +79,7 @@ def collect(res: Results) -> ReportData:
     data.sections = [s for s in (make(data) for make in SECTIONS) if s is not None]
     return data
 
-SECTIONS: list[Callable[[ReportData], Section | None]] = [demo_section, walk_section, sweep_section,
+SECTIONS: list[Callable[[ReportData], Section | None]] = [score_section, demo_section, walk_section, sweep_section,
                                                     experiment_section, terrain_section, stability_section,
                                                     studies_section,
                                                     assumptions_section, provenance_section]

@@ -12,6 +12,7 @@ which must then be there already (a clear error otherwise).
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 
@@ -22,6 +23,7 @@ from bipedcli.experiments.stability.options import AnalyzeConfig
 from bipedcli.experiments.stability.prc import GSN_FILES, PRC_FILES, push_force
 from bipedcli.experiments.sweep import fingerprint as sweep_fingerprint
 from bipedcli.infra.errors import BipedError
+from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import check_out, folder_lock, sha256_file, stage_guard
 from bipedcli.infra.pool import process_pool, release
 from bipedcli.runs.analyses import (
@@ -67,6 +69,15 @@ def walk_runs(cfg: Config) -> list[tuple[str, str, Config]]:
         ck.cpg.adaptation_gain = k
         runs.append((f"K={k:g}", f"walk_K{k:g}", ck))
     return runs
+
+
+def _learn_warnings(learn_dir: Path) -> list[str]:
+    """The learn stage's warnings (a joint outside its walking range: a sign mistake?), from its summary."""
+    try:
+        s = json.loads(read_text(learn_dir / "summary.json"))
+    except (OSError, ValueError):
+        return []
+    return [str(w) for w in s.get("warnings") or []] if isinstance(s, dict) else []
 
 
 def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
@@ -123,6 +134,8 @@ class _Chain:
                      lambda fp: learn_stage(cfg, learn_dir, stage_fp=fp))
         else:
             self.need(learn_dir, "weights.json")
+        for line in _learn_warnings(learn_dir):
+            self.echo(f"warning  {line}")
         return weights_and_inputs(learn_dir / "weights.json", cfg)
 
     def walks(self, weights: WeightFile, inputs: dict) -> None:

@@ -439,6 +439,10 @@ class StudyRunner:
             "fell": int(df["fell"].fillna(False).astype(bool).sum()) if "fell" in df else None,
             "sweep_failed": int((~df["sweep_ok"].fillna(True).astype(bool)).sum()) if "sweep_ok" in df else 0,
             "best_point": None if best is None else {"point": best, "D": float(d[best]),
+                                                     "D_complete": bool(df["D_complete"].iloc[best])
+                                                     if "D_complete" in df else None,
+                                                     "D_terms": int(sum(np.isfinite(df[c].iloc[best]) for c in df
+                                                                        if c.startswith("term_"))),
                                                      "values": self.points[best].values,
                                                      "seed": self.points[best].seed},
             "metrics": {m: _stats(df[m]) for m in METRICS if m in df},

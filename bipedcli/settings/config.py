@@ -158,14 +158,28 @@ class C3DConfig(_Strict):
         return self
 
 
+class TRCConfig(_Strict):
+    """How a .trc marker file's 3-D points map onto the sagittal plane (marker names come from ``demo.markers``)."""
+
+    forward_axis: Axis = Field("x", description="the lab axis the subject walks along (OpenSim: x)")
+    vertical_axis: Axis = Field("y", description="the lab's up axis (OpenSim: y)")
+
+    @model_validator(mode="after")
+    def _axes(self) -> "TRCConfig":
+        if self.forward_axis.lstrip("-") == self.vertical_axis.lstrip("-"):
+            raise ValueError("demo.trc.forward_axis and vertical_axis must be different axes")
+        return self
+
+
 class DemoConfig(_Strict):
     path: str | None = Field(None, description="demonstration file; null = the bundled Moore et al. (2015) subject-7 recording",
         json_schema_extra={"assumption": "the paper's recording (a 29-year-old male, its Ref. 35) is not available: the bundled Moore et al. (2015) subject 7 stands in"})
-    format: Literal["auto", "csv", "mot", "markers", "c3d"] = "auto"
+    format: Literal["auto", "csv", "mot", "markers", "c3d", "trc"] = "auto"
     csv: AngleColumns = AngleColumns(time_column="time_s", hip_column="hip_flexion_deg", knee_column="knee_flexion_deg")
     mot: AngleColumns = AngleColumns(time_column="time", hip_column="hip_flexion_r", knee_column="knee_angle_r", knee_sign=-1)
     markers: MarkerColumns = MarkerColumns()
     c3d: C3DConfig = C3DConfig()
+    trc: TRCConfig = TRCConfig()
     resample_hz: Float | None = Field(None, ge=1, le=10000, description="uniform resampling rate; null = the file's median rate")
     max_gap_s: Float = Field(0.1, ge=0, le=2, description="NaN gaps up to this long are interpolated; longer ones are refused")
     lowpass_hz: Float | None = Field(6.0, le=1000, ge=0.1, description="zero-phase Butterworth low-pass cut-off; null = off (our choice: 6 Hz)",
