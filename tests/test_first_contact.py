@@ -126,3 +126,32 @@ def test_report_after_reproduce_needs_no_arguments_and_shows_the_clis_d(tmp_path
     assert re.search(r"id='score-d'>([^<]*)<", page).group(1) == f"{d_cli:.3f}"
     # one value per number: the no-reset push at 1.1 rad is the score's (interpolated), in the table and the score
     assert page.count("push, forward, without reset, at phi = 1.1") == 1
+
+
+def test_biped_config_lists_every_key_and_a_typo_gets_the_nearest(tmp_path):
+    res = runner.invoke(app, ["config", "--json"])
+    assert res.exit_code == 0
+    keys = {k["key"]: k for k in json.loads(res.stdout)["keys"]}
+    assert keys["cpg.amplitude_r0"]["source"] == "paper" and keys["cpg.amplitude_r0"]["value"] == 0.7
+    assert keys["pd.kp_hip"]["source"] == "ours" and "low-gain" in keys["pd.kp_hip"]["why"]
+    assert keys["sim.duration_s"]["unit"] == "s" and keys["cpg.omega0_rad_s"]["unit"] == "rad/s"
+    res = runner.invoke(app, ["config", "cpg", "--set", "cpg.coupling_gain=2.5"])
+    assert res.exit_code == 0 and "cpg.coupling_gain" in res.output and "2.5" in res.output
+    assert "pd.kp_hip" not in res.output
+    res = runner.invoke(app, ["walk", "--set", "cpg.coupling_gian=1", "--out", str(tmp_path / "w")])
+    assert res.exit_code == 2 and "did you mean 'cpg.coupling_gain'" in res.output
+
+
+def test_biped_view_finds_the_recording_and_says_what_to_do_without_a_display(tmp_path, monkeypatch):
+    run = tmp_path / "walk"
+    run.mkdir()
+    (run / "walk.rrd").write_bytes(b"RRF2")
+    res = runner.invoke(app, ["view", str(tmp_path), "--dry-run"])
+    assert res.exit_code == 0 and res.output.strip().endswith(str(run / "walk.rrd"))
+    assert "--web-viewer" in runner.invoke(app, ["view", str(run / "walk.rrd"), "--web", "--dry-run"]).output
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    res = runner.invoke(app, ["view", str(run)])
+    assert res.exit_code == 2 and "biped view --web" in res.output
+    res = runner.invoke(app, ["view", str(tmp_path / "none")])
+    assert res.exit_code == 2 and "not a .rrd" in res.output

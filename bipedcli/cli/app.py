@@ -16,6 +16,7 @@ from typer.exceptions import TyperException
 from bipedcli.cli import commands  # noqa: F401
 from bipedcli.cli import study  # noqa: F401
 from bipedcli.cli import analyze  # noqa: F401
+from bipedcli.cli import view  # noqa: F401
 # isort: on
 from bipedcli.cli.common import app, fail_line
 

@@ -64,6 +64,30 @@ def learn(
     say.result(s)
 
 
+def _say_walk(say, s: dict, out: Path, view: bool) -> None:
+    """A walk's summary lines, then its warnings (on stderr)."""
+    from bipedcli.experiments.walk import terrain_line, walk_warnings
+
+    if view:
+        say(f"viewer   {s.get('viewer', {}).get('stopped', 'closed')}")
+    if s["fell"]:
+        say(f"FELL     at t = {s['fall_time_s']:.2f} s ({s['fall_reason']}) after {s['n_steps']} steps")
+    else:
+        say(f"walked   {s['sim_time_s']:.1f} s without falling: {s['n_steps']} steps, "
+            f"{s['mean_speed_m_s']:.3f} m/s, {s['distance_m']:.2f} m")
+    if terrain_line(s):
+        say(f"terrain  {terrain_line(s)}")
+    if s["step_period_s"]:
+        cv = "" if s["step_period_cv"] is None else f" (cv {s['step_period_cv']:.4f})"
+        say(f"gait     step period {s['step_period_s']:.4f} s{cv}, "
+            f"omega {s['omega_final_rad_s']:.3f} rad/s, pi/omega {s['pi_over_omega_s']:.4f} s")
+    if not view:  # a viewed walk runs in real time
+        say(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
+    say(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")
+    for line in walk_warnings(s):
+        say.warn(line)
+
+
 @app.command()
 @user_errors
 def walk(
@@ -94,7 +118,6 @@ def walk(
     timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
     filmstrip.png, walk.png and config.yaml.
     """
-    from bipedcli.experiments.walk import terrain_line, walk_warnings
     from bipedcli.runs.stages import (
         WALK_FILES,
         WALK_KNOWN,
@@ -129,24 +152,7 @@ def walk(
     prog, update = sim_progress(cfg.sim.duration_s, "walking", quiet or view)
     with prog:
         s = walk_stage(cfg, w, inputs, out, progress=update, run=run)
-    if view:
-        say(f"viewer   {s.get('viewer', {}).get('stopped', 'closed')}")
-    if s["fell"]:
-        say(f"FELL     at t = {s['fall_time_s']:.2f} s ({s['fall_reason']}) after {s['n_steps']} steps")
-    else:
-        say(f"walked   {s['sim_time_s']:.1f} s without falling: {s['n_steps']} steps, "
-            f"{s['mean_speed_m_s']:.3f} m/s, {s['distance_m']:.2f} m")
-    if terrain_line(s):
-        say(f"terrain  {terrain_line(s)}")
-    if s["step_period_s"]:
-        cv = "" if s["step_period_cv"] is None else f" (cv {s['step_period_cv']:.4f})"
-        say(f"gait     step period {s['step_period_s']:.4f} s{cv}, "
-            f"omega {s['omega_final_rad_s']:.3f} rad/s, pi/omega {s['pi_over_omega_s']:.4f} s")
-    if not view:  # a viewed walk runs in real time
-        say(f"speed    {s['sim_steps_per_s']:.0f} physics steps/s ({s['wall_time_s']:.1f} s wall)")
-    say(f"wrote    {out}/summary.json, timeseries.parquet, steps.parquet, walk.rrd, filmstrip.png, walk.png")
-    for line in walk_warnings(s):
-        say.warn(line)
+    _say_walk(say, s, out, view)
     say.result(s)
     if fail_on_fall and s["fell"]:
         raise typer.Exit(1)
@@ -295,6 +301,34 @@ def reproduce(
     res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=say, stages=stages, analyze=acfg)
     say(f"done     in {res['wall_time_s']:.1f} s: open {out / 'report' / 'report.html'}")
     say.result(res)
+
+
+@app.command("config")
+@user_errors
+def config_cmd(
+    prefix: Annotated[Optional[str], typer.Argument(metavar="[KEY]", help="Only the keys under this one, e.g. cpg or "
+                                                    "pd.kp_hip.")] = None,
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Every config key: its value (the defaults, or --config/--set applied), unit, whether the paper gives it
+    ("paper") or it is our assumption ("ours", with what the paper does not say), and what it does."""
+    from dataclasses import asdict
+
+    from bipedcli.infra.errors import BipedError
+    from bipedcli.settings import keys as config_keys
+    from bipedcli.settings.config import nearest_key
+
+    cfg = load_config(config, list(set_ or []))
+    rows = config_keys.keys(cfg, prefix or "")
+    if not rows:
+        near = nearest_key(prefix or "")
+        raise BipedError(f"no config key {prefix!r}" + (f"; did you mean {near!r}?" if near else ""))
+    say = Echo(as_json, False)
+    for line in config_keys.table(rows):
+        say(line)
+    say.result({"keys": [asdict(r) for r in rows]})
 
 
 @app.command()

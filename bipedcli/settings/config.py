@@ -8,6 +8,7 @@ overrides one key (the value is parsed as YAML: ``--set dmp.n_kernels=40``).
 
 from __future__ import annotations
 
+import difflib
 import os
 import re
 from pathlib import Path
@@ -592,12 +593,36 @@ def check_stop_within(cfg: "Config", duration: float | None) -> None:
                          f"{cfg.sim.duration_s:g} s); stop earlier, or give no duration to walk until the stop + 6 s")
 
 
+def config_keys(model: type[BaseModel] | None = None, prefix: str = "") -> list[str]:
+    """Every leaf key of the config, dotted (as --set takes them), in the config's order."""
+    model = model or Config
+    out = []
+    for name, info in model.model_fields.items():
+        sub = info.annotation if isinstance(info.annotation, type) and issubclass(info.annotation, BaseModel) else None
+        out += config_keys(sub, f"{prefix}{name}.") if sub is not None else [f"{prefix}{name}"]
+    return out
+
+
+def nearest_key(key: str) -> str | None:
+    """The config key closest to a mistyped one (difflib), or None when nothing is close."""
+    keys = config_keys()
+    got = difflib.get_close_matches(key, keys, n=1, cutoff=0.75)
+    if not got:  # the last part alone, within the section it names
+        section, _, leaf = key.rpartition(".")
+        same = [k for k in keys if k.rpartition(".")[0] == section]
+        leaf_hit = difflib.get_close_matches(leaf, [k.rpartition(".")[2] for k in same], n=1, cutoff=0.6)
+        got = [f"{section}.{leaf_hit[0]}"] if leaf_hit and section else []
+    return got[0] if got else None
+
+
 def format_validation_error(err: ValidationError) -> str:
     """One line naming the first bad key and why."""
     e = err.errors()[0]
     loc = ".".join(str(p) for p in e["loc"]) or "config"
     if e["type"] == "extra_forbidden":
-        return clip(f"unknown config key '{loc}'")
+        near = nearest_key(loc)
+        return clip(f"unknown config key '{loc}'" + (f"; did you mean '{near}'? (biped config lists every key)"
+                                                      if near else "; biped config lists every key"))
     msg = e["msg"].removeprefix("Value error, ")
     if "input" in e and e["type"] != "missing" and not isinstance(e["input"], dict):
         return clip(f"config key '{loc}': {msg} (got {short(e['input'])})")
