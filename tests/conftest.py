@@ -131,3 +131,28 @@ def disk_full(monkeypatch) -> None:
         return real(fd, data)
 
     monkeypatch.setattr(os, "write", full)
+
+
+# --------------------------------------------------------------------------- another recording, made here
+def _other_recording(folder: Path) -> dict[str, Path]:
+    """The bundled recording made into another one: 12% faster (a period of about 1.05 s), the hip's swing 10%
+    larger, written as an OpenSim .mot (degrees, knee flexion negative) and as the canonical CSV; the
+    recordings of ../shared/data may not be committed, so the tests that need a second recording use these."""
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.settings.config import Config
+
+    d = load_demonstration(BUNDLED_DEMO, Config().demo)
+    t = d.t / 1.12
+    hip = np.rad2deg(d.hip.mean() + 1.1 * (d.hip - d.hip.mean()))
+    knee = np.rad2deg(d.knee)
+    folder.mkdir(parents=True, exist_ok=True)
+    mot = folder / "other_walk.mot"
+    lines = ["other_walk", "version=1", f"nRows={t.size}", "nColumns=3", "inDegrees=yes", "endheader",
+             "time\thip_flexion_r\tknee_angle_r"] + [f"{a:.5f}\t{b:.5f}\t{c:.5f}" for a, b, c in zip(t, hip, -knee)]
+    mot.write_text("\n".join(lines) + "\n")
+    return {"mot": mot, "csv": write_csv(folder / "other_walk.csv", t, hip, knee)}
+
+
+@pytest.fixture(scope="session")
+def other_recordings(tmp_path_factory) -> dict[str, Path]:
+    return _other_recording(tmp_path_factory.mktemp("other"))

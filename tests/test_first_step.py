@@ -126,13 +126,10 @@ def test_unperturbed_start_hands_over_soon_after_the_script(weights):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["opensim-subject01/subject01_walk1_15s_angles.csv",
-                                  "opensim-subject01/subject01_walk1_ik.mot"])
-def test_first_step_starts_walking_on_weights_from_another_recording(name):
+@pytest.mark.parametrize("name", ["mot", "csv"])
+def test_first_step_starts_walking_on_weights_from_another_recording(name, other_recordings):
     """The script ends in the CPG's hand-over posture, which depends on the weights: with the
     weights of a recording the defaults were not tuned on, seeds 0..40 start walking too."""
-    from conftest import shared
-
     cfg = load_config()
-    w = learn(cfg, load_demonstration(shared(name), cfg.demo)).weights
+    w = learn(cfg, load_demonstration(other_recordings[name], cfg.demo)).weights
     assert _falls(w, range(0, 41), 20.0) == []

@@ -98,6 +98,22 @@ def test_opensim_recordings_period():
         assert res.summary["fit_nrmse"]["hip"] <= 0.03 and res.summary["fit_nrmse"]["knee"] <= 0.03
 
 
+@pytest.mark.parametrize("kind", ["mot", "csv"])
+def test_another_recording_is_learned_in_its_own_format_and_period(other_recordings, kind):
+    """A second recording (made from the bundled one, 12% faster, as OpenSim .mot and as CSV): its period is
+    found to 1%, the fit is as good, and the knee of the .mot (flexion negative) comes out flexion positive."""
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+    from bipedcli.settings.config import Config
+
+    cfg = Config()
+    base = learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).summary["period_s"]
+    res = learn(cfg, load_demonstration(other_recordings[kind], cfg.demo))
+    assert abs(res.summary["period_s"] - base / 1.12) / (base / 1.12) < 0.01
+    assert res.summary["fit_nrmse"]["hip"] <= 0.03 and res.summary["fit_nrmse"]["knee"] <= 0.03
+    assert res.summary["y_m_rad"]["knee"] > 0.2 and res.summary["warnings"] == []
+
+
 def test_shared_moore_file_equals_bundled():
     from bipedcli.inputs.demonstration import file_sha256
 

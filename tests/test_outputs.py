@@ -211,10 +211,9 @@ def test_walk_onto_an_existing_file_refuses_before_simulating(tmp_path, weights,
     monkeypatch.setattr(bipedcli.experiments.walk, "run_walk", no)
     f = tmp_path / "file"
     f.write_text("x")
-    t0 = time.perf_counter()
     res = runner.invoke(app, ["walk", "--weights", str(weights), "--duration", "600", "--out", str(f)])
     assert res.exit_code == 2 and "exists and is not a folder" in res.output and "Traceback" not in res.output
-    assert len(res.output.strip().splitlines()) == 1 and time.perf_counter() - t0 < 30
+    assert len(res.output.strip().splitlines()) == 1
     assert f.read_text() == "x"
 
 

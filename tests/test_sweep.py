@@ -253,8 +253,9 @@ def test_the_final_files_are_a_set_and_the_store_stays(tmp_path):
 
 
 def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
-    """What a Dask client gets on exit: every future cancelled, so the cluster drops the rest."""
-    from concurrent.futures import ThreadPoolExecutor
+    """What a Dask client gets on exit: every future cancelled, so the cluster drops the rest. The executor
+    runs the first task it is given and holds the others (as a busy cluster would): deterministic."""
+    from concurrent.futures import Executor, Future
 
     from bipedcli.experiments.sweep import run_sweep
     from bipedcli.runs.stages import weights_and_inputs
@@ -263,23 +264,26 @@ def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
     w, _ = weights_and_inputs(None, cfg)
     submitted = []
 
-    class Recording(ThreadPoolExecutor):
-        def submit(self, *a, **k):
-            f = super().submit(*a, **k)
+    class FirstOnly(Executor):
+        def submit(self, fn, *a, **k):
+            f = Future()
             submitted.append(f)
+            if len(submitted) == 1:
+                f.set_running_or_notify_cancel()
+                f.set_result(fn(*a, **k))
             return f
 
     def stop(done, total, trials):
         if done:
             raise BipedError("stop")
 
-    with Recording(max_workers=1) as ex:
-        with pytest.raises(BipedError, match="stop"):
-            run_sweep(cfg, w, tmp_path / "s", executor=ex, progress=stop)
-    # the neighbour bracket submits each chain's next series when the previous one is in: 4 chains here
+    with pytest.raises(BipedError, match="stop"):
+        run_sweep(cfg, w, tmp_path / "s", executor=FirstOnly(), progress=stop)
+    # the neighbour bracket submits each chain's first series at once: 4 chains here, then the first finished
     assert 4 <= len(submitted) <= 16
-    assert sum(not f.cancelled() for f in submitted) <= 2  # all but the finished one and the one running
-    assert len(list((tmp_path / "s" / "series").glob("[0-9]*.json"))) <= 2
+    assert submitted[0].done() and not submitted[0].cancelled()
+    assert all(f.cancelled() for f in submitted[1:])  # every future still pending was cancelled
+    assert len(list((tmp_path / "s" / "series").glob("[0-9]*.json"))) == 1
 
 
 def test_a_full_disk_at_the_end_keeps_the_finished_sweep(tmp_path, monkeypatch):

@@ -67,9 +67,8 @@ class FakeViewer:
 
 @pytest.fixture
 def fake(monkeypatch):
-    """A stand-in viewer, and a clock whose sleeps advance it at once (and are summed)."""
-    import time
-
+    """A stand-in viewer, and a clock that only its sleeps advance (summed): the test does not depend on how fast
+    this machine simulates (the loop waits for real time; here simulating takes no time at all)."""
     state = {"viewer": None, "slept": 0.0, "frames": None}
 
     def launch(m, d):
@@ -79,7 +78,7 @@ def fake(monkeypatch):
     def sleep(s):
         state["slept"] += s
 
-    clock = types.SimpleNamespace(perf_counter=lambda: time.perf_counter() + state["slept"], sleep=sleep)
+    clock = types.SimpleNamespace(perf_counter=lambda: state["slept"], sleep=sleep)
     monkeypatch.setattr(viewer, "_launch", launch)
     monkeypatch.setattr(viewer, "time", clock)
     monkeypatch.setattr(viewer, "HOLD_AFTER_FALL_S", 0.2)
@@ -96,7 +95,7 @@ def test_view_walk_logs_what_run_walk_logs_and_keeps_real_time(weights, fake):
     v = fake["viewer"]
     assert v.closed and v.cam.trackbodyid == res.sim.m.body("torso").id
     assert 2.0 * viewer.FPS * 0.8 <= v.syncs <= 2.0 * viewer.FPS * 1.2  # about 60 frames a second
-    assert 1.0 < fake["slept"] <= 2.0  # simulating is faster than real time: the loop waits the rest
+    assert 1.9 < fake["slept"] <= 2.0  # simulating took no (clock) time: the loop waited for real time
     assert res.summary["wall_time_s"] == pytest.approx(2.0, abs=0.3)
 
 

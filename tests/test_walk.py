@@ -215,14 +215,11 @@ def test_filmstrip_falls_back_to_stick_figures_without_opengl(weights, monkeypat
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["opensim-subject01/subject01_walk1_15s_angles.csv",
-                                  "opensim-subject01/subject01_walk1_ik.mot"])
-def test_walks_on_weights_from_another_recording(name):
+@pytest.mark.parametrize("name", ["mot", "csv"])
+def test_walks_on_weights_from_another_recording(name, other_recordings):
     """Weights learned from a recording the defaults were not tuned on (no force plate) still walk."""
-    from conftest import shared
-
     cfg = load_config()
-    w = learn(cfg, load_demonstration(shared(name), cfg.demo)).weights
+    w = learn(cfg, load_demonstration(other_recordings[name], cfg.demo)).weights
     s = run_walk(cfg, w, duration=40.0).summary
     assert not s["fell"] and s["mean_speed_m_s"] > 0.15 and s["step_period_cv"] < 0.02
 
