@@ -333,17 +333,23 @@ def config_cmd(
 
 @app.command()
 @user_errors
-def inspect(weights: Annotated[Path, typer.Argument(help="A weights.json written by `biped learn`.")]) -> None:
+def inspect(weights: Annotated[Path, typer.Argument(help="A weights.json written by `biped learn`.")],
+            as_json: JsonOpt = False) -> None:
     """Validate a weight file and print what it holds."""
     from bipedcli.core.weights import load_weights
 
     w = load_weights(weights)
     prov = w.provenance
-    typer.echo(f"weights  {weights} (format {w.format} v{w.version})")
-    typer.echo(f"period   {w.period_s:.4f} s, omega {w.omega_rad_s:.3f} rad/s; phase 0 = {w.phase_zero} "
-               f"({w.heel_strike_source})")
-    typer.echo(f"dmp      {len(w.centres)} kernels, alpha_z {w.alpha_z:g}, beta_z {w.beta_z:g}, mu {w.mu:g}")
+    say = Echo(as_json, False)
+    say(f"weights  {weights} (format {w.format} v{w.version})")
+    say(f"period   {w.period_s:.4f} s, omega {w.omega_rad_s:.3f} rad/s; phase 0 = {w.phase_zero} "
+        f"({w.heel_strike_source})")
+    say(f"dmp      {len(w.centres)} kernels, alpha_z {w.alpha_z:g}, beta_z {w.beta_z:g}, mu {w.mu:g}")
     for name, j in w.joints.items():
-        typer.echo(f"{name:<8} y_m {j.y_m:+.3f} rad, fit NRMSE {j.fit_nrmse:.4f}")
-    typer.echo(f"source   {prov.get('demo_path')} sha256 {str(prov.get('inputs', {}).get('demo'))[:12]}..., "
-               f"bipedcli {prov.get('package_version')}, commit {prov.get('git_commit')}")
+        say(f"{name:<8} y_m {j.y_m:+.3f} rad, fit NRMSE {j.fit_nrmse:.4f}")
+    say(f"source   {prov.get('demo_path')} sha256 {str(prov.get('inputs', {}).get('demo'))[:12]}..., "
+        f"bipedcli {prov.get('package_version')}, commit {prov.get('git_commit')}")
+    say.result({"weights": str(weights), "format": w.format, "version": w.version, "period_s": w.period_s,
+                "omega_rad_s": w.omega_rad_s, "n_kernels": len(w.centres), "heel_strike_source": w.heel_strike_source,
+                "joints": {n: {"y_m_rad": j.y_m, "fit_nrmse": j.fit_nrmse} for n, j in w.joints.items()},
+                "provenance": {k: v for k, v in prov.items() if k != "config"}})
