@@ -82,9 +82,9 @@ def test_sto_files_read_like_mot_and_a_knee_sign_mistake_is_warned_with_its_fix(
     assert res.exit_code == 0
     s = json.loads(res.stdout)
     assert s["y_m_rad"]["knee"] < 0 and len(s["warnings"]) == 1
-    assert "warning" in res.stderr and "--set demo.mot.knee_sign=-1" in res.stderr
+    assert "warning" in res.stderr and "demo.mot.knee_sign (now -1): try --set demo.mot.knee_sign=1" in res.stderr
     assert plausibility({"hip": 0.1, "knee": 0.4}, "csv") == []
-    assert "demo.csv.hip_sign" in plausibility({"hip": -1.2, "knee": 0.4}, "csv")[0]
+    assert "--set demo.csv.hip_sign=-1" in plausibility({"hip": -1.2, "knee": 0.4}, "csv", {"hip": 1})[0]
 
 
 def test_a_walk_still_converging_is_warned_with_how_long_to_run():

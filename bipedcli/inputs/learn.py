@@ -77,20 +77,28 @@ def nrmse(a: np.ndarray, b: np.ndarray) -> float:
 PLAUSIBLE_MEAN_RAD = {"hip": (-0.6, 0.8), "knee": (0.0, 1.2)}
 
 
-def plausibility(means: dict[str, float], fmt: str) -> list[str]:
+def plausibility(means: dict[str, float], fmt: str, signs: dict[str, int] | None = None) -> list[str]:
     """Warnings for a learned joint whose mean is outside the physiological range of walking, naming the option
-    that flips its sign (``demo.csv.knee_sign``, ``demo.mot.knee_sign``, ...) or the markers that define it."""
+    that flips its sign (``demo.csv.knee_sign``, ``demo.mot.knee_sign``, ...; ``signs``: their values now) or
+    the markers that define it."""
     out = []
     for kind, (lo, hi) in PLAUSIBLE_MEAN_RAD.items():
         m = means.get(kind)
         if m is None or lo <= m <= hi:
             continue
-        fix = (f"if the file's {kind} is flexion-negative, flip it with --set demo.{fmt}.{kind}_sign=-1 (or back "
-               f"with =1)" if fmt in ("csv", "mot") else
-               f"check the markers that define it (demo.markers.*) and demo.{fmt}.forward_axis")
+        if fmt in ("csv", "mot"):
+            now = (signs or {}).get(kind, 1)
+            fix = f"its sign is demo.{fmt}.{kind}_sign (now {now}): try --set demo.{fmt}.{kind}_sign={-now}"
+        else:
+            fix = f"check the markers that define it (demo.markers.*) and the axes (demo.{fmt}.forward_axis)"
         out.append(f"the learned {kind} angle has mean {m:+.2f} rad, outside walking's {lo:g} to {hi:g} rad "
                    f"(flexion positive): probably a sign or unit mistake; {fix}")
     return out
+
+
+def _signs(cfg: Config, fmt: str) -> dict[str, int]:
+    cols = getattr(cfg.demo, fmt, None)
+    return {"hip": getattr(cols, "hip_sign", 1), "knee": getattr(cols, "knee_sign", 1)}
 
 
 def learn(cfg: Config, demo: Demonstration) -> LearnResult:
@@ -149,7 +157,7 @@ def learn(cfg: Config, demo: Demonstration) -> LearnResult:
         "n_cycles": cycles,
         "fit_nrmse": {n: joints[n].fit_nrmse for n in JOINTS},
         "y_m_rad": {n: joints[n].y_m for n in JOINTS},
-        "warnings": plausibility({n: joints[n].y_m for n in JOINTS}, demo.format),
+        "warnings": plausibility({n: joints[n].y_m for n in JOINTS}, demo.format, _signs(cfg, demo.format)),
         "range_deg": {n: float(np.rad2deg(np.ptp(joints[n].demo_cycle))) for n in JOINTS},
         "n_kernels": k,
         "lwr_method": cfg.lwr.method,
