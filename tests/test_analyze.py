@@ -143,6 +143,9 @@ def test_floquet_command_on_the_defaults(tmp_path):
     # phase resetting: the slow mode is the frequency adaptation's
     assert r["conditions"]["phase_reset"]["eigenvectors"][0]["dominant"][0]["name"] == "omega_ref"
     assert r["unaligned_touchdowns"] == 0
+    # checked against the walk itself (issue 17): a push's omega_ref deviation decays at the dominant multiplier
+    c = r["conditions"]["phase_reset"]
+    assert c["walk_decay"]["fitted_strides"] >= 15 and c["walk_agreement"]["agrees"], c["walk_agreement"]
     assert (out / "floquet.png").read_bytes()[:4] == b"\x89PNG" and (out / "config.yaml").is_file()
     html, figs = stability_html(tmp_path)
     assert "Floquet multipliers" in html and 'src="stability_floquet.png"' in html and "stability_floquet.png" in figs

@@ -158,3 +158,14 @@ def test_helpers():
 def test_newton_reports_non_convergence():
     fp = fixed_point(lambda x: x + 1.0, np.zeros(1), max_iter=3)  # no fixed point
     assert not fp.converged and 1 <= fp.iterations <= 3 and fp.residual == pytest.approx(1.0)
+
+
+def test_the_walks_decay_and_the_agreement_rule():
+    """The check of floquet.json against the walk: a decay fitted as exp(slope of ln |d_k|), the agreement
+    within 0.05 (issue 17, 6). The end-to-end value on the defaults is in tests/test_analyze.py."""
+    from bipedcli.experiments.stability.decay import agreement
+
+    assert agreement(0.886, {"decay_per_stride": 0.887}) == {"difference": pytest.approx(0.001), "agrees": True,
+                                                              "tolerance": 0.05}
+    assert agreement(0.76, {"decay_per_stride": 0.84})["agrees"] is False
+    assert agreement(None, {"decay_per_stride": 0.8})["agrees"] is None

@@ -77,6 +77,23 @@ def _num(x, nd=3) -> str:
     return f"{x:.{nd}g}"
 
 
+def _walk_check_html(conditions: dict) -> str:
+    """The dominant multiplier against the decay of a push in the plain walk, flagged where they disagree."""
+    c = conditions.get("phase_reset") or {}
+    decay, agree = c.get("walk_decay") or {}, c.get("walk_agreement") or {}
+    rate = decay.get("decay_per_stride")
+    if rate is None:
+        why = decay.get("why")
+        return f"<p>Check against the walk: {_esc(why)}.</p>" if why else ""
+    text = (f"Check against the walk: after a {_num(decay.get('push_n'))} N push, omega_ref's deviation in the plain "
+            f"walk shrinks by {_num(rate)} per stride (fitted over its last {decay.get('fitted_strides')} strides), "
+            f"the dominant multiplier is {_num(c.get('max_abs'))}: a difference of {_num(agree.get('difference'))}")
+    if agree.get("agrees") is False:
+        return (f"<p class='missing'>{_esc(text)}, more than {_num(agree.get('tolerance'))}: the stride map does not "
+                "describe the walk's slowest mode here; read the multipliers with care.</p>")
+    return f"<p>{_esc(text)}, within {_num(agree.get('tolerance'))}.</p>"
+
+
 def _floquet_html(fq_path: Path, parts: list, figs: dict) -> None:
     r = json.loads(read_text(fq_path))
     rows = []
@@ -96,6 +113,7 @@ def _floquet_html(fq_path: Path, parts: list, figs: dict) -> None:
                  "<th>excited by</th><th>step period (s)</th><th>speed (m/s)</th></tr>" + "".join(rows)
                  + "</table>")
     parts.append(f"<p>{_esc(_floquet_sentence(r.get('conditions', {})))}</p>")
+    parts.append(_walk_check_html(r.get("conditions", {})))
     png = fq_path.with_name("floquet.png")
     if png.is_file():
         figs["stability_floquet.png"] = read_bytes(png)

@@ -9,6 +9,7 @@ import numpy as np
 
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments.stability import numerics as fq
+from bipedcli.experiments.stability.decay import agreement, walk_decay
 from bipedcli.experiments.stability.forks import (
     Payload,
     Runner,
@@ -100,6 +101,16 @@ def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, futs: list) -> l
     return Js
 
 
+def _check_against_walk(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, out: dict) -> None:
+    """The phase-resetting condition's dominant multiplier beside the decay of a small push in the plain walk
+    (``decay.walk_decay``): ``walk_decay`` and ``walk_agreement`` (the report flags a difference above 0.05)."""
+    c = out.get("phase_reset")
+    if not c or not c.get("walking") or cfg.cpg.anneal or not cfg.cpg.adaptation:
+        return
+    c["walk_decay"] = walk_decay(cfg, weights, acfg.prc_default_force_n)
+    c["walk_agreement"] = agreement(c.get("max_abs"), c["walk_decay"])
+
+
 def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None = None, executor=None,
                      workers: int | None = None, echo=None) -> dict:
     """Both conditions' fixed points, multipliers at eps and eps2, self-checks: floquet.json's content."""
@@ -158,6 +169,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
             if g.cond.note:
                 out[name]["note"] = g.cond.note
         out = {k: out[k] for k in CONDITIONS if k in out}
+        _check_against_walk(cfg, weights, acfg, out)
         timing["jacobians_and_checks_s"] = time.perf_counter() - t1
     timing["total_s"] = time.perf_counter() - t0
     return {
