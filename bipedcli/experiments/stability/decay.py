@@ -3,10 +3,16 @@ plain simulation (the one `biped walk` runs, heel strikes on the 1 ms grid), per
 Floquet multiplier of the stride map (floquet.json: ``walk_decay``).
 
 From the converged gait (the sweep's snapshot), two forks walk on: one pushed for ``sweep.push_duration_s``
-with a small force just after the snapshot, one not. After each left heel strike k the pushed fork's
-omega_ref differs from the other's by d_k; once the fast modes have died out |d_k| ~ c |lambda|^k, so the
-decay per stride is exp of the slope of ln |d_k| over the last strides (a least-squares line). Only with
-frequency adaptation does omega_ref move at all (without it: no decay to measure).
+just after the snapshot, one not. After each left heel strike k the pushed fork's omega_ref differs from the
+other's by d_k; once the fast modes have died out |d_k| ~ c |lambda|^k, so the decay per stride is exp of
+the slope of ln |d_k| (a least-squares line). Only with frequency adaptation does omega_ref move at all.
+
+The walk detects heel strikes on the physics grid, so a measured step period moves in whole time steps dt
+and omega_ref in quanta of K d(pi/T) = K omega^2 dt / pi (0.018 rad/s at K = 0.8, 1 ms): a deviation of a
+few quanta no longer decays geometrically but stalls on that grid. Fitting such a tail measured the grid,
+not the mode (on K = 0.8: 0.93 per stride against a multiplier of 0.84). So only deviations above
+``FLOOR_QUANTA`` quanta are fitted, after the first ``SKIP`` strides, and the push is doubled (from the
+given force) until at least ``FITTED`` strides stay above that floor.
 """
 
 from __future__ import annotations
@@ -20,22 +26,20 @@ from bipedcli.experiments.sweep import make_snapshot
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 
-#: strides walked after the push, and the last ones the decay is fitted over (the issue: at least 15)
-STRIDES, FITTED = 24, 16
-#: a deviation below this (rad/s) is numerical noise, not a decay
-FLOOR = 1e-10
+#: strides walked after a push; at least this many are fitted; the first ones (the fast modes) are not
+STRIDES, FITTED, SKIP = 30, 15, 2
+#: fitted: deviations above this many quanta of omega_ref (see the module docstring)
+FLOOR_QUANTA = 4.0
+#: the largest push tried for a deviation that stays above the floor long enough (N)
+MAX_PUSH_N = 16.0
 
 
 def _left_omegas(sim: WalkSimulation, first: int) -> list[float]:
     return [s.omega_after for s in sim.strikes[first:] if s.leg == "L"]
 
 
-def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = STRIDES,
-               fitted: int = FITTED) -> dict:
-    """The decay per stride of omega_ref's deviation after a push of ``force_n`` (N, forward) in the walk."""
-    if not (cfg.cpg.phase_reset and cfg.cpg.adaptation):
-        return {"decay_per_stride": None, "why": "no frequency adaptation: omega_ref does not move"}
-    snap = make_snapshot(cfg, weights)
+def _deviations(cfg: Config, weights: WeightFile, snap: dict, force_n: float, strides: int) -> np.ndarray | None:
+    """|omega_ref pushed - unpushed| after each left heel strike, or None when a walk fell."""
     sim = WalkSimulation(cfg, weights)
     runs = []
     for force in (0.0, force_n):
@@ -43,23 +47,43 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
         first = len(sim.strikes)  # a fresh simulation restored: its strikes start here
         t0 = sim.time + 0.05
         sim.push = (t0, t0 + cfg.sweep.push_duration_s, force)
-        period = 2 * math.pi / sim.ctrl.omega_ref  # a stride
-        sim.run((strides + 3) * period)
+        sim.run((strides + 3) * 2 * math.pi / sim.ctrl.omega_ref)
         sim.push = (0.0, 0.0, 0.0)
         if sim.fell:
-            return {"decay_per_stride": None, "why": f"the walk fell after a push of {force:g} N"}
+            return None
         runs.append(_left_omegas(sim, first))
     n = min(len(runs[0]), len(runs[1]), strides)
-    d = np.abs(np.array(runs[1][:n]) - np.array(runs[0][:n]))
-    k = np.arange(n)
-    use = (k >= n - fitted) & (d > FLOOR)
-    if use.sum() < 3:
-        return {"decay_per_stride": None, "why": "the deviation vanished within a few strides", "deviation": d.tolist()}
-    slope, _ = np.polyfit(k[use], np.log(d[use]), 1)
-    return {"decay_per_stride": float(math.exp(slope)), "strides": int(n), "fitted_strides": int(use.sum()),
-            "push_n": force_n, "deviation_rad_s": d.tolist(),
-            "meaning": ("|omega_ref deviation| after each left heel strike of the plain walk, pushed minus unpushed; "
-                        "the decay is exp of the slope of its log over the last strides")}
+    return np.abs(np.array(runs[1][:n]) - np.array(runs[0][:n]))
+
+
+def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = STRIDES,
+               fitted: int = FITTED) -> dict:
+    """The decay per stride of omega_ref's deviation after a push (from ``force_n``, N, forward) in the walk."""
+    if not (cfg.cpg.phase_reset and cfg.cpg.adaptation):
+        return {"decay_per_stride": None, "why": "no frequency adaptation: omega_ref does not move"}
+    snap = make_snapshot(cfg, weights)
+    omega = float(snap["ctrl"][2])  # CPGController.get_state: (phi, phi_ref, omega_ref, ...)
+    quantum = cfg.cpg.adaptation_gain * omega ** 2 / math.pi * cfg.sim.timestep_s
+    floor = FLOOR_QUANTA * quantum
+    force, d = force_n, None
+    while force <= MAX_PUSH_N:
+        d = _deviations(cfg, weights, snap, force, strides)
+        if d is None:
+            return {"decay_per_stride": None, "why": f"the walk fell after a push of {force:g} N"}
+        k = np.arange(d.size)
+        use = (k >= SKIP) & (d > floor)
+        if use.sum() >= fitted:
+            slope, _ = np.polyfit(k[use], np.log(d[use]), 1)
+            return {"decay_per_stride": float(math.exp(slope)), "strides": int(d.size),
+                    "fitted_strides": int(use.sum()), "push_n": force, "omega_quantum_rad_s": quantum,
+                    "floor_rad_s": floor, "deviation_rad_s": d.tolist(),
+                    "meaning": ("|omega_ref deviation| after each left heel strike of the plain walk, pushed minus "
+                                "unpushed; the decay is exp of the slope of its log over the strides where it is "
+                                f"above {FLOOR_QUANTA:g} quanta of omega_ref (heel strikes are detected on the "
+                                "time step's grid)")}
+        force *= 2
+    return {"decay_per_stride": None, "why": f"no push up to {MAX_PUSH_N:g} N kept omega_ref's deviation above "
+            f"{floor:.3g} rad/s for {fitted} strides", "deviation_rad_s": None if d is None else d.tolist()}
 
 
 def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05) -> dict:
