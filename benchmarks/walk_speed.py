@@ -70,14 +70,14 @@ def main() -> None:
     same = bool(np.array_equal(states[0, -1], closed_final))
 
     def closed(pure: bool) -> float:
-        simulation.KERNEL = None if pure else kernel
+        sim.step_impl = "python" if pure else "c"
         sim.restore(snap)
         sim.clear_log() if hasattr(sim, "clear_log") else sim.rows.clear()  # (older versions: rows)
         t0 = time.perf_counter()
         sim.run(args.seconds, log_every=cfg.sim.log_every)
         rate = n / (time.perf_counter() - t0)
         assert not sim.fell and sim.log_array().shape[0] == n // cfg.sim.log_every
-        simulation.KERNEL = kernel
+        sim.step_impl = "c" if kernel is not None else "python"
         return rate
 
     def bare_rollout() -> float:

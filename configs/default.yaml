@@ -61,6 +61,7 @@ lwr:
   samples: 400
 robot:
   model: null
+  legs: null
   boom_pitch_stiffness: 10.0
   boom_pitch_damping: 0.5
   knee_gear: 2.0

@@ -25,6 +25,14 @@
     </default>
   </default>
 
+  <!-- bipedcli's robot description (bipedcli/robot/description.py): each leg's joints by kind, from the
+       torso down (each actuator has its joint's name), and its foot (touch sensor, site and geom);
+       the boom's joints and the torso body. -->
+  <custom>
+    <text name="bipedcli.legs" data="L: hip=hip_l knee=knee_l foot=foot_l; R: hip=hip_r knee=knee_r foot=foot_r"/>
+    <text name="bipedcli.root" data="x=rootx z=rootz pitch=rooty torso=torso"/>
+  </custom>
+
   <asset>
     <texture name="sky" type="skybox" builtin="gradient" rgb1="0.93 0.95 1.0" rgb2="0.75 0.8 0.9" width="64" height="64"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.85 0.85 0.85" rgb2="0.7 0.7 0.7" width="256" height="256"/>

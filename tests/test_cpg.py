@@ -105,7 +105,7 @@ def test_dmps_converge_to_their_steady_state():
     it they stay on it."""
     from conftest import BUNDLED_DEMO
 
-    from bipedcli.core.controller import JOINT_KIND, CPGController
+    from bipedcli.core.controller import CPGController
     from bipedcli.inputs.demonstration import load_demonstration
     from bipedcli.inputs.learn import learn
     from bipedcli.settings.config import load_config
@@ -117,7 +117,7 @@ def test_dmps_converge_to_their_steady_state():
     def error():
         out = []
         for i in range(4):
-            y, z = c.tables.steady_state(JOINT_KIND[i], c.phi[i], c.r0, c.y_m[i])
+            y, z = c.tables.steady_state(c.kinds[i], c.phi[i], c.r0, c.y_m[i])
             out.append(max(abs(c.y[i] - y), abs(c.z[i] - z) / 10))
         return max(out)
 

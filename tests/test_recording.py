@@ -19,12 +19,16 @@ from bipedcli.experiments.walk import (
     read_units,
     run_walk,
 )
-from bipedcli.graphics.recording import JOINTS, LINKS, SIGNALS, write_rrd
+from bipedcli.graphics.recording import LINKS, signals, write_rrd
+from bipedcli.robot.description import default_description
 from bipedcli.inputs.demonstration import load_demonstration
 from bipedcli.inputs.learn import learn
 from bipedcli.robot.model import skeleton
 from bipedcli.settings.config import load_config
 from bipedcli.sim.loop import LOG_COLUMNS
+
+JOINTS = default_description().labels
+SIGNALS = signals(JOINTS)
 
 
 @pytest.fixture(scope="module")

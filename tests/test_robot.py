@@ -91,8 +91,6 @@ def path(request, monkeypatch, tmp_path):
     if request.param == "c":
         if simulation.KERNEL is None:
             pytest.skip("the C kernel is not built")
-    else:
-        monkeypatch.setattr(simulation, "KERNEL", None)
     return request.param
 
 
@@ -105,14 +103,14 @@ def _huge_gain_config():
 
 def test_huge_gain_diverges_and_is_a_fall(weights, path):
     """kp_hip = 1e12: MuJoCo finds a bad acceleration (and resets mjData): fell, 'diverged'."""
-    sim = WalkSimulation(_huge_gain_config(), weights)
+    sim = WalkSimulation(_huge_gain_config(), weights, step=path)
     sim.run(3.0)
     assert sim.fell and sim.fall_reason == "diverged" and sim.fall_time < 0.01
     assert sim.time == pytest.approx(sim.fall_time)  # it stopped there
 
 
 def test_nan_target_diverges_and_is_a_fall(weights, path):
-    sim = WalkSimulation(load_config(), weights)
+    sim = WalkSimulation(load_config(), weights, step=path)
     sim.run(3.0)
     assert sim.cpg_on and not sim.fell
     t = sim.time
@@ -122,7 +120,7 @@ def test_nan_target_diverges_and_is_a_fall(weights, path):
 
 
 def test_non_finite_cpg_phase_diverges(weights, path):
-    sim = WalkSimulation(load_config(), weights)
+    sim = WalkSimulation(load_config(), weights, step=path)
     sim.run(3.0)
     sim.ctrl.omega_ref = math.inf
     sim.run(1.0)

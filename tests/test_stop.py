@@ -66,9 +66,8 @@ def test_stop_in_c_equals_python(weights, monkeypatch):
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
     cfg = load_config(None, ["sim.stop_at_s=6.5", "seed=4"])
     runs = []
-    for kernel in (simulation.KERNEL, None):
-        monkeypatch.setattr(simulation, "KERNEL", kernel)
-        sim = WalkSimulation(cfg, weights)
+    for step in ("c", "python"):
+        sim = WalkSimulation(cfg, weights, step=step)
         sim.run(4.0, log_every=3)
         sim.run(5.0, log_every=3)  # the stop falls inside this call
         runs.append(sim)

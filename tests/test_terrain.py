@@ -130,9 +130,8 @@ def test_terrain_in_c_equals_python(weights, monkeypatch, sets):
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
     cfg = load_config(None, list(sets))
     runs = []
-    for kernel in (simulation.KERNEL, None):
-        monkeypatch.setattr(simulation, "KERNEL", kernel)
-        sim = WalkSimulation(cfg, weights)
+    for step in ("c", "python"):
+        sim = WalkSimulation(cfg, weights, step=step)
         sim.run(9.0, log_every=3)
         runs.append(sim)
     a, b = runs

@@ -176,9 +176,8 @@ def test_c_kernel_equals_the_python_loop(weights, monkeypatch):
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
     cfg = load_config()
     runs = []
-    for kernel in (simulation.KERNEL, None):
-        monkeypatch.setattr(simulation, "KERNEL", kernel)
-        sim = WalkSimulation(cfg, weights)
+    for step in ("c", "python"):
+        sim = WalkSimulation(cfg, weights, step=step)
         sim.run(8.0, log_every=5)
         sim.push = (sim.time + 0.2, sim.time + 0.3, 6.0)  # a push, and a stop at a phase
         sim.run(2.0, log_every=3)
@@ -295,9 +294,8 @@ def test_c_kernel_equals_the_python_loop_through_a_fall(weights, monkeypatch, st
     cfg = load_config()
     runs = []
     ticks = []
-    for kernel in (simulation.KERNEL, None):
-        monkeypatch.setattr(simulation, "KERNEL", kernel)
-        sim = WalkSimulation(cfg, weights)
+    for step in ("c", "python"):
+        sim = WalkSimulation(cfg, weights, step=step)
         sim.run(6.0)
         sim.push = (sim.time + 0.1, sim.time + 0.2, 40.0)
         seen = []
@@ -322,7 +320,7 @@ def test_a_stale_or_mismatched_kernel_is_refused(tmp_path, monkeypatch):
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
     src = simulation.KERNEL_SOURCE.read_bytes()
     edited = tmp_path / "_cpgloop.c"
-    edited.write_bytes(src.replace(b"#define NCOL 28", b"#define NCOL 29"))
+    edited.write_bytes(src.replace(b"#define NJ_MAX 8 ", b"#define NJ_MAX 9 "))
     monkeypatch.setattr(simulation, "KERNEL_SOURCE", edited)
     with pytest.warns(RuntimeWarning, match="stale build"):
         assert simulation._load_kernel() is None

@@ -1,4 +1,4 @@
-"""The CPG walking controller (paper, Fig. 1): four rhythmic DMPs on coupled oscillators, PD tracking.
+"""The CPG walking controller (paper, Fig. 1): a rhythmic DMP per joint (four on the 5-link biped) on coupled oscillators, PD tracking.
 
 Per control step (dt):
 
@@ -16,7 +16,7 @@ plain floats and the math module; the C kernel (``_cpgloop.c``) mirrors it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -30,8 +30,22 @@ TABLE_SIZE = 2048
 #: a stop ends standing in double support with the hips this far either side of their offset y_m (front leg
 #: flexed): measured, +-0.2 to 0.3 rad all come to rest from 10 of 10 seeds; feet together (0) tips over
 STOP_HIP_SPLIT_RAD = 0.25
-JOINT_KIND = ("hip", "knee", "hip", "knee")
-NJ = len(JOINT_KIND)
+
+
+
+@dataclass(frozen=True)
+class JointLayout:
+    """The joints as the controller sees them: each one's kind and leg, the coupling of eq 11 and the
+    reference offsets. ``bipedcli.robot.description.RobotDescription`` is one (the robot's); this default
+    is the paper's 5-link biped, hip and knee of the left leg, then of the right."""
+
+    kinds: tuple = ("hip", "knee", "hip", "knee")
+    leg_of: tuple = (0, 0, 1, 1)
+    coupling: np.ndarray = field(default_factory=lambda: C)
+    offsets: np.ndarray = field(default_factory=lambda: REFERENCE_OFFSETS)
+
+
+PAPER_LAYOUT = JointLayout()
 
 
 @dataclass
@@ -43,9 +57,9 @@ class PrimitiveTables:
     z: dict[str, np.ndarray]
 
     @classmethod
-    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE) -> "PrimitiveTables":
+    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE, kinds=("hip", "knee")) -> "PrimitiveTables":
         g, y, z = {}, {}, {}
-        for joint in ("hip", "knee"):
+        for joint in dict.fromkeys(kinds):
             gj = w.primitive(joint).shape_table(n)
             y[joint], z[joint] = steady_state_tables(gj, w.alpha_z, w.beta_z)
             g[joint] = gj.tolist() + [float(gj[0])]  # closed: g[n] = g[0] (plain floats)
@@ -64,32 +78,40 @@ class PrimitiveTables:
 
 
 class CPGController:
-    """State and update of the CPG (4 limb oscillators + phi_ref) and the PD loop.
+    """State and update of the CPG (a limb oscillator per joint + phi_ref) and the PD loop.
+
+    ``layout``: the joints' kinds and legs, the coupling and offsets (a ``JointLayout``, or the robot's
+    description); gains (pd.kp_<kind>, ...), offsets y_m and primitives (the weight file's) go by kind.
 
     ``step`` is the readable implementation of the 1 kHz update (the C kernel,
     ``_cpgloop.c``, is the fast one; a test keeps them bit-identical). All limb
     oscillators run at one frequency, ``omega_ref`` (eq 18: every limb takes it).
     """
 
-    def __init__(self, cfg: Config, weights: WeightFile, torque_limit: np.ndarray, dt: float):
+    def __init__(self, cfg: Config, weights: WeightFile, torque_limit: np.ndarray, dt: float,
+                 layout=PAPER_LAYOUT):
         c = cfg.cpg
         self.cfg = cfg
         self.dt = dt
-        self.tables = PrimitiveTables.from_weights(weights)
+        self.kinds = tuple(layout.kinds)
+        self.leg_of = tuple(layout.leg_of)
+        self.nj = NJ = len(self.kinds)
+        self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds)
         hip_ym = weights.joints["hip"].y_m if c.hip_offset_rad is None else c.hip_offset_rad
-        self.y_m = [hip_ym, c.knee_offset_rad, hip_ym, c.knee_offset_rad]
+        ym = {"hip": hip_ym, "knee": c.knee_offset_rad}
+        self.y_m = [ym[k] for k in self.kinds]
         self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
         self.mu = weights.mu
         self.r0 = c.amplitude_r0
-        self.kp = [cfg.pd.kp_hip, cfg.pd.kp_knee, cfg.pd.kp_hip, cfg.pd.kp_knee]
-        self.kd = [cfg.pd.kd_hip, cfg.pd.kd_knee, cfg.pd.kd_hip, cfg.pd.kd_knee]
+        self.kp = [getattr(cfg.pd, f"kp_{k}") for k in self.kinds]
+        self.kd = [getattr(cfg.pd, f"kd_{k}") for k in self.kinds]
         self.limit = [float(x) for x in torque_limit]
         self.kappa, self.k_ref = c.coupling_gain, c.reference_gain
-        self.coupling = C.tolist()
+        self.coupling = np.asarray(layout.coupling, float).tolist()
         # the oscillator pairs i < j with C_ij and C_ji, in the order both implementations sum them
         self._pairs = [(i, j, self.coupling[i][j], self.coupling[j][i]) for i in range(NJ) for j in range(i + 1, NJ)]
-        self.offsets = [float(x) for x in REFERENCE_OFFSETS]
-        self.g = [self.tables.g[k] for k in JOINT_KIND]
+        self.offsets = [float(x) for x in layout.offsets]
+        self.g = [self.tables.g[k] for k in self.kinds]
         self.g_arrays = [np.array(g, float) for g in self.g]  # the same tables for the C kernel
         self.table_n = TABLE_SIZE
         # state
@@ -113,17 +135,17 @@ class CPGController:
     def start(self, phi_ref: float) -> None:
         """Switch the CPG on at phi_ref with every oscillator and DMP on its limit cycle."""
         self.phi_ref = phi_ref
-        for i in range(NJ):
+        for i in range(self.nj):
             self.phi[i] = phi_ref + self.offsets[i]
-            y, z = self.tables.steady_state(JOINT_KIND[i], self.phi[i], self.r0, self.y_m[i])
+            y, z = self.tables.steady_state(self.kinds[i], self.phi[i], self.r0, self.y_m[i])
             self.y[i], self.z[i] = float(y), float(z)  # plain floats: the 1 kHz update is scalar Python
             self.yd[i] = self.omega_ref * (z + self.r * self._g(i, self.phi[i]))
         self.r = self.r0
 
     def desired_at(self, phi_ref: float) -> list[float]:
         """Joint angles of the CPG's limit cycle at phi_ref (the first step's hand-over posture)."""
-        return [self.tables.steady_state(JOINT_KIND[i], phi_ref + self.offsets[i], self.r0, self.y_m[i])[0]
-                for i in range(NJ)]
+        return [self.tables.steady_state(self.kinds[i], phi_ref + self.offsets[i], self.r0, self.y_m[i])[0]
+                for i in range(self.nj)]
 
     def get_state(self) -> tuple:
         return (tuple(self.phi), self.phi_ref, self.omega_ref, self.r, tuple(self.y), tuple(self.z),
@@ -138,16 +160,17 @@ class CPGController:
         """The offsets y_m of eq 4 in use: the walking ones, or while stopping stand + r (y_m - stand) / r_stop."""
         if not self.stopping:
             return list(self.y_m)
-        return [self.stand[i] + self.r * self.ym_per_r[i] for i in range(NJ)]
+        return [self.stand[i] + self.r * self.ym_per_r[i] for i in range(self.nj)]
 
     def standing_posture(self, front: int) -> list[float]:
-        """Double support: hips at y_m +- STOP_HIP_SPLIT_RAD, ``front`` leg (0 left, 1 right) ahead; knees at y_m."""
-        h, d = self.y_m[0], STOP_HIP_SPLIT_RAD
-        hips = (h + d, h - d) if front == 0 else (h - d, h + d)
-        return [hips[0], self.y_m[1], hips[1], self.y_m[3]]
+        """Double support: hips at y_m +- STOP_HIP_SPLIT_RAD, ``front`` leg (0 left, 1 right) ahead; the other
+        joints at y_m."""
+        d = STOP_HIP_SPLIT_RAD
+        return [(y + d if leg == front else y - d) if k == "hip" else y
+                for y, k, leg in zip(self.y_m, self.kinds, self.leg_of)]
 
     def begin_stop(self, stand: list[float]) -> None:
-        """Bring the CPG to rest in the posture ``stand`` (L_HIP, L_KNEE, R_HIP, R_KNEE).
+        """Bring the CPG to rest in the posture ``stand`` (one angle per joint).
 
         eq 2 with r0 = 0 takes the amplitude r to 0 at the rate mu omega; the offsets of eq 4
         move with it, y_m(r) = stand + r (y_m - stand) / r_now: continuous now, ``stand`` at r = 0.
@@ -155,7 +178,7 @@ class CPGController:
         """
         if self.stopping or self.r <= 0:
             return
-        self.ym_per_r = [(self.y_m[i] - stand[i]) / self.r for i in range(NJ)]
+        self.ym_per_r = [(self.y_m[i] - stand[i]) / self.r for i in range(self.nj)]
         self.stand = [float(x) for x in stand]
         self.r0 = 0.0
         self.stopping = True
@@ -197,6 +220,7 @@ class CPGController:
         phi, pr = self.phi, self.phi_ref
         sin = math.sin
         # eq 10-11: sum_j C_ij sin(phi_j - phi_i), each pair's sine once (sin(phi_i - phi_j) = -that)
+        NJ = self.nj
         coupling = [0.0] * NJ
         for i, j, cij, cji in self._pairs:
             v = sin(phi[j] - phi[i])
@@ -228,7 +252,7 @@ class CPGController:
     def torques(self, target, target_vel, q, v) -> tuple[float, ...]:
         """The PD servo's joint torques kp (y - q) + kd (dy/dt - dq/dt), clipped (what the actuators apply)."""
         out = []
-        for i in range(NJ):
+        for i in range(self.nj):
             u = self.kp[i] * (target[i] - q[i]) + self.kd[i] * (target_vel[i] - v[i])
             out.append(max(-self.limit[i], min(self.limit[i], u)))
         return tuple(out)

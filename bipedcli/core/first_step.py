@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from bipedcli.core.controller import PAPER_LAYOUT
 from bipedcli.settings.config import FirstStepConfig
 
 
@@ -36,19 +37,29 @@ def _minjerk(s: float) -> tuple[float, float]:
     return s * s * s * (10 - 15 * s + 6 * s * s), 30 * s * s * (1 - s) ** 2
 
 
+def posture(layout, front: dict[str, float], rear: dict[str, float], front_leg: int = 0) -> list[float]:
+    """Joint angles (``layout``'s order: a ``JointLayout`` or the robot's description) with the ``front``
+    leg's angles by kind and the other leg's from ``rear``."""
+    return [(front if leg == front_leg else rear)[k] for leg, k in zip(layout.leg_of, layout.kinds)]
+
+
 class FirstStep:
-    """Desired joint angles (L_HIP, L_KNEE, R_HIP, R_KNEE) and velocities over time.
+    """Desired joint angles (one per joint of ``layout``, the left leg in front) and velocities over time.
 
     ``initial``: the standing posture (the simulation starts there, perturbed for seed > 0);
     ``lift_s``: end of the shift (a right heel strike before it does not start the CPG);
     ``end_s``: end of the swing, from which on the target is ``handover`` (held, zero velocity).
     """
 
-    def __init__(self, cfg: FirstStepConfig, handover: list[float]):
+    def __init__(self, cfg: FirstStepConfig, handover: list[float], layout=PAPER_LAYOUT):
         kn = cfg.front_knee_rad
-        self.initial = [cfg.front_hip_rad, kn, cfg.rear_hip_rad, cfg.rear_knee_rad]
-        shifted = [cfg.shift_front_hip_rad, kn, cfg.shift_rear_hip_rad, cfg.shift_rear_knee_rad]
-        mid = [0.5 * (shifted[0] + handover[0]), kn, 0.5 * (shifted[2] + handover[2]), cfg.swing_knee_rad]
+        self.initial = posture(layout, {"hip": cfg.front_hip_rad, "knee": kn},
+                               {"hip": cfg.rear_hip_rad, "knee": cfg.rear_knee_rad})
+        shifted = posture(layout, {"hip": cfg.shift_front_hip_rad, "knee": kn},
+                          {"hip": cfg.shift_rear_hip_rad, "knee": cfg.shift_rear_knee_rad})
+        # the swing's middle: the hips halfway to the hand-over, the rear knee flexed
+        knees = posture(layout, {"hip": 0.0, "knee": kn}, {"hip": 0.0, "knee": cfg.swing_knee_rad})
+        mid = [0.5 * (shifted[i] + handover[i]) if k == "hip" else knees[i] for i, k in enumerate(layout.kinds)]
         self.keys = np.array([self.initial, self.initial, shifted, mid, list(handover)], float)
         t1 = cfg.settle_s
         t2 = t1 + cfg.shift_s
@@ -58,12 +69,12 @@ class FirstStep:
 
     def target(self, t: float) -> tuple[list[float], list[float]]:
         if t >= self.end_s:
-            return self.keys[-1].tolist(), [0.0] * 4
+            return self.keys[-1].tolist(), [0.0] * len(self.initial)
         k = int(np.searchsorted(self.times, t, side="right")) - 1
         k = max(0, min(k, len(self.times) - 2))
         span = self.times[k + 1] - self.times[k]
         if span <= 0:
-            return self.keys[k + 1].tolist(), [0.0] * 4
+            return self.keys[k + 1].tolist(), [0.0] * len(self.initial)
         s, ds = _minjerk((t - self.times[k]) / span)
         a, b = self.keys[k], self.keys[k + 1]
         return (a + s * (b - a)).tolist(), (ds / span * (b - a)).tolist()
@@ -78,7 +89,7 @@ def double_support_rear_knee(bot, front_hip: float, front_knee: float, rear_hip:
     [0, 1.5] rad; None when even a straight rear knee leaves the rear foot above the front one.
     """
     def rise(knee: float) -> float:
-        bot.set_posture(front_hip, front_knee, rear_hip, knee)
+        bot.set_posture(*posture(bot.desc, {"hip": front_hip, "knee": front_knee}, {"hip": rear_hip, "knee": knee}))
         (_, z_front), (_, z_rear) = bot.foot_positions()
         return float(z_rear - z_front)
 

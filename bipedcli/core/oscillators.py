@@ -1,6 +1,7 @@
 """Coupled phase oscillators of the CPG (paper, Section 4.1, eq 10-11).
 
-Joints i = 0 L_HIP, 1 L_KNEE, 2 R_HIP, 3 R_KNEE (the paper's 1-4)::
+Joints i = 0 left hip, 1 left knee, 2 right hip, 3 right knee (the paper's 1-4; any robot's
+joints leg by leg, see ``bipedcli.robot.description``)::
 
     dphi_i/dt = omega_i + kappa sum_j C_ij sin(phi_j - phi_i)
                         + k_ref sin(phi_ref + psi_i - phi_i)          (10)
@@ -15,9 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-JOINTS = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
-
-#: eq 11: +1 in phase, -1 anti-phase
+#: eq 11 (the paper's 5-link biped): +1 in phase, -1 anti-phase
 C = np.array([[0, 1, -1, -1],
               [1, 0, -1, -1],
               [-1, -1, 0, 1],
@@ -25,6 +24,15 @@ C = np.array([[0, 1, -1, -1],
 
 #: desired phase of each limb oscillator relative to phi_ref
 REFERENCE_OFFSETS = np.array([0.0, 0.0, np.pi, np.pi])
+
+
+def coupling_matrix(leg_of) -> np.ndarray:
+    """Eq 11 for any legs: C_ij = +1 for two joints of one leg, -1 for joints of different legs, 0 on the
+    diagonal; ``leg_of``: each joint's leg (``coupling_matrix((0, 0, 1, 1))`` is ``C``)."""
+    leg = np.asarray(leg_of)
+    out = np.where(leg[:, None] == leg[None, :], 1.0, -1.0)
+    np.fill_diagonal(out, 0.0)
+    return out
 
 
 def phase_velocity(phi: np.ndarray, omega: np.ndarray, kappa: float, phi_ref: float | None = None,

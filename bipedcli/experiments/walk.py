@@ -18,35 +18,50 @@ from bipedcli.core.weights import WeightFile
 from bipedcli.graphics.filmstrip import filmstrip_png, frame_times
 from bipedcli.graphics.plots import walk_figure
 from bipedcli.graphics.recording import write_rrd
+from bipedcli.robot.description import RobotDescription, default_description, joint_labels
 from bipedcli.robot.model import skeleton
 from bipedcli.settings.assumptions import sections_of, summary
 from bipedcli.settings.config import Config
-from bipedcli.sim.loop import LOG_COLUMNS, WalkSimulation, walk_duration
+from bipedcli.sim.loop import WalkSimulation, walk_duration
 
 LAST_STEPS = 20
 
-_J = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
-# column -> (unit, description): the field metadata of timeseries.parquet (one row every sim.log_every steps)
-TIMESERIES_FIELDS: dict[str, tuple[str, str]] = {
-    "time_s": ("s", "simulated time"),
-    "cpg_on": ("bool", "the CPG drives the joints (false during the scripted first step)"),
-    "phi_ref": ("rad", "reference oscillator phase, unwrapped (NaN before the CPG starts)"),
-    "omega_ref": ("rad/s", "reference oscillator frequency omega (adapted at each heel strike)"),
-    **{f"phi_{j}": ("rad", f"{j} oscillator phase, unwrapped (NaN before the CPG starts)") for j in _J},
-    **{f"des_{j}": ("rad", f"{j} desired angle: the DMP output (before the CPG starts: the first-step script)")
-       for j in _J},
-    **{f"q_{j}": ("rad", f"{j} measured angle (flexion positive)") for j in _J},
-    **{f"tau_{j}": ("N m", f"{j} PD servo torque kp (y - q) + kd (dy/dt - dq/dt), clipped to the motor limit")
-       for j in _J},
-    "touch_L": ("N", "left foot touch sensor: normal contact force"),
-    "touch_R": ("N", "right foot touch sensor: normal contact force"),
-    "contact_L": ("bool", "heel-strike detector: left foot in contact (hysteresis on touch_L)"),
-    "contact_R": ("bool", "heel-strike detector: right foot in contact (hysteresis on touch_R)"),
-    "torso_x": ("m", "torso (hip joint) x along the boom, from the start position"),
-    "torso_z": ("m", "torso (hip joint) height above the floor"),
-    "torso_pitch": ("rad", "torso pitch, positive = leaning forward"),
-    "push_n": ("N", "horizontal force applied to the torso, positive = forward (the push test)"),
-}
+SIDES = {"L": "left", "R": "right"}
+
+
+def timeseries_fields(desc: RobotDescription) -> dict[str, tuple[str, str]]:
+    """column -> (unit, description): the field metadata of timeseries.parquet (one row every sim.log_every
+    steps), for the robot ``desc`` (its joints' labels, its legs)."""
+    J, legs = desc.labels, [SIDES.get(leg.name, leg.name) for leg in desc.legs]
+    names = [leg.name for leg in desc.legs]
+    return {
+        "time_s": ("s", "simulated time"),
+        "cpg_on": ("bool", "the CPG drives the joints (false during the scripted first step)"),
+        "phi_ref": ("rad", "reference oscillator phase, unwrapped (NaN before the CPG starts)"),
+        "omega_ref": ("rad/s", "reference oscillator frequency omega (adapted at each heel strike)"),
+        **{f"phi_{j}": ("rad", f"{j} oscillator phase, unwrapped (NaN before the CPG starts)") for j in J},
+        **{f"des_{j}": ("rad", f"{j} desired angle: the DMP output (before the CPG starts: the first-step script)")
+           for j in J},
+        **{f"q_{j}": ("rad", f"{j} measured angle (flexion positive)") for j in J},
+        **{f"tau_{j}": ("N m", f"{j} PD servo torque kp (y - q) + kd (dy/dt - dq/dt), clipped to the motor limit")
+           for j in J},
+        **{f"touch_{n}": ("N", f"{side} foot touch sensor: normal contact force") for n, side in zip(names, legs)},
+        **{f"contact_{n}": ("bool", f"heel-strike detector: {side} foot in contact (hysteresis on touch_{n})")
+           for n, side in zip(names, legs)},
+        "torso_x": ("m", "torso (hip joint) x along the boom, from the start position"),
+        "torso_z": ("m", "torso (hip joint) height above the floor"),
+        "torso_pitch": ("rad", "torso pitch, positive = leaning forward"),
+        "push_n": ("N", "horizontal force applied to the torso, positive = forward (the push test)"),
+    }
+
+
+def __getattr__(name: str):
+    """``TIMESERIES_FIELDS``: the bundled robot's ``timeseries_fields``."""
+    if name == "TIMESERIES_FIELDS":
+        return timeseries_fields(default_description())
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 # the same for steps.parquet (one row per heel strike)
 STEPS_FIELDS: dict[str, tuple[str, str]] = {
     "step": ("1", "heel strike index; 0 is the strike that starts the CPG"),
@@ -89,8 +104,8 @@ def walk_result(cfg: Config, sim: WalkSimulation, wall: float) -> WalkResult:
 
     Shared by ``run_walk`` and ``viewer.view_walk`` (the same walk watched in real time).
     """
-    ts = pd.DataFrame(sim.log_array(), columns=list(LOG_COLUMNS))
-    for col in ("cpg_on", "contact_L", "contact_R"):
+    ts = pd.DataFrame(sim.log_array(), columns=sim.columns)
+    for col in ["cpg_on"] + [f"contact_{leg.name}" for leg in sim.desc.legs]:
         ts[col] = ts[col].astype(bool)
     steps = pd.DataFrame({
         "step": np.arange(len(sim.strikes)),
@@ -123,7 +138,7 @@ def walk_result(cfg: Config, sim: WalkSimulation, wall: float) -> WalkResult:
         "omega_change_last_steps": drift,  # relative change of omega over the last 20 steps: ~0 once converged
         "entrainment_error": (abs(math.pi / omega - step_period) / step_period) if step_period else None,
         "mean_speed_m_s": sim.forward_speed(),
-        "distance_m": float(sim.d.qpos[0]) - (sim.x_cpg or 0.0),
+        "distance_m": float(sim.d.qpos[sim.bot.qpos_x]) - (sim.x_cpg or 0.0),
         "wall_time_s": wall,
         "sim_steps_per_s": sim_steps / wall if wall > 0 else None,
         "phase_reset": cfg.cpg.phase_reset,
@@ -143,7 +158,8 @@ def parquet_with_units(df: pd.DataFrame, fields: dict[str, tuple[str, str]]) -> 
     """``df`` as parquet, each column's unit and description in its field metadata.
 
     Units: SI, products with a space ("N m"), "1" = a dimensionless count, "bool" = a flag,
-    "-" = a label. timeseries.parquet (``TIMESERIES_FIELDS``; <J> = L_HIP, L_KNEE, R_HIP, R_KNEE):
+    "-" = a label. timeseries.parquet (``timeseries_fields``; <J> = a joint's label, its leg and kind, e.g.
+    ``L`` and ``HIP``; touch and contact columns per leg):
 
     ==================  =====  ====================================================================
     column              unit   description
@@ -196,9 +212,10 @@ def read_units(path) -> dict[str, str]:
 
 
 def qpos_rows(ts: pd.DataFrame, z0: float) -> np.ndarray:
-    """Recorded generalized positions (n, 7) from the timeseries."""
+    """Recorded generalized positions (n, 3 + joints) from the timeseries: the description's ``qpos_names``
+    (the boom's x, z, pitch, then the joints in the table's order, which is the description's)."""
     return np.column_stack([ts["torso_x"], ts["torso_z"] - z0, ts["torso_pitch"],
-                            ts["q_L_HIP"], ts["q_L_KNEE"], ts["q_R_HIP"], ts["q_R_KNEE"]])
+                            *[ts[f"q_{j}"] for j in joint_labels(ts.columns)]])
 
 
 STOP_FILM_S = 2.0  # a stopped walk's filmstrip: this long from the stop's heel strike (at 5 fps)
@@ -236,6 +253,6 @@ def artefacts(result: WalkResult) -> dict[str, bytes]:
     png, how = filmstrip_png(sim.m, ts["time_s"].to_numpy()[idx], q[idx], points[idx],
                              f"{what} at {fps:g} fps ({a:.2f}-{b:.2f} s)")
     result.summary["filmstrip_renderer"] = how
-    return {"timeseries.parquet": parquet_with_units(ts, TIMESERIES_FIELDS),
+    return {"timeseries.parquet": parquet_with_units(ts, timeseries_fields(sim.desc)),
             "steps.parquet": parquet_with_units(steps, STEPS_FIELDS),
             "walk.rrd": rrd, "filmstrip.png": png, "walk.png": walk_figure(ts, steps)}

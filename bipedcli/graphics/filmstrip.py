@@ -13,6 +13,8 @@ import numpy as np
 
 from bipedcli.graphics.plots import plt, to_png
 from bipedcli.graphics.recording import floor_height, ground_boxes
+from bipedcli.robot.description import describe
+from bipedcli.robot.model import skeleton_chains
 
 
 def frame_times(t_start: float, t_end: float, fps: float = 15.0) -> np.ndarray:
@@ -26,9 +28,10 @@ def _render(model, qpos_rows: np.ndarray, width: int = 300, height: int = 300) -
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
     cam.azimuth, cam.elevation, cam.distance = 90.0, -5.0, 0.9
     frames = []
+    adr = [model.jnt_qposadr[model.joint(n).id] for n in describe(model).qpos_names]
     try:
         for q in qpos_rows:
-            d.qpos[:q.size] = q  # the robot's 7 (a seesaw's hinge stays at its rest angle)
+            d.qpos[adr] = q  # the robot's joints by name (a seesaw's hinge stays at its rest angle)
             mujoco.mj_forward(model, d)
             cam.lookat[:] = (q[0], 0.0, 0.2)
             renderer.update_scene(d, camera=cam)
@@ -61,6 +64,8 @@ def filmstrip_png(model, times: np.ndarray, qpos_rows: np.ndarray, points: np.nd
     except Exception:  # no OpenGL context on this machine: draw the same states as stick figures
         frames, how = None, "stick figure"
     lines = ground_lines(model) if frames is None else []
+    chains = skeleton_chains(describe(model))
+    feet = [c[-1] for c in chains]
     fig, axes = plt.subplots(1, n, figsize=(2.2 * n, 2.6))
     axes = np.atleast_1d(axes)
     for k, ax in enumerate(axes):
@@ -69,12 +74,12 @@ def filmstrip_png(model, times: np.ndarray, qpos_rows: np.ndarray, points: np.nd
         else:
             p = points[k]
             x0 = p[1, 0]
-            for idx, color in (([0, 1], "tab:brown"), ([1, 2, 3], "tab:blue"), ([1, 4, 5], "tab:red")):
+            for idx, color in zip([[0, 1], *chains], ("tab:brown", "tab:blue", "tab:red", "tab:green")):
                 ax.plot(p[idx, 0] - x0, p[idx, 2], "-o", color=color, lw=3, ms=4)
             for seg in lines:
                 ax.plot(seg[:, 0] - x0, seg[:, 1], color="k", lw=1)
             ax.set_xlim(-0.3, 0.3)
-            lo = min(-0.02, float(p[[3, 5], 2].min()) - 0.04)  # below the feet (lower than the start on a descent)
+            lo = min(-0.02, float(p[feet, 2].min()) - 0.04)  # below the feet (lower than the start on a descent)
             ax.set_ylim(lo, lo + 0.54)
             ax.set_aspect("equal")
         ax.set_title(f"t = {times[k]:.2f} s", fontsize=8)

@@ -11,6 +11,7 @@ import io
 
 import matplotlib
 
+from bipedcli.robot.description import joint_labels
 from bipedcli.settings import paper
 
 matplotlib.use("Agg")
@@ -109,14 +110,21 @@ def adaptation_curves(ax_period, ax_omega, steps, label: str | None = None) -> N
     ax_omega.set_ylabel("omega (rad/s)")
 
 
+def left_leg(ts) -> list[str]:
+    """The labels of the first (left) leg's joints in a timeseries table, from the torso down."""
+    labels = joint_labels(ts.columns)
+    return joint_labels(ts.columns, labels[0].split("_", 1)[0]) if labels else []
+
+
 def walk_figure(ts, steps) -> bytes:
-    """Fig. 2, 3 and 5 of the paper for one run."""
+    """Fig. 2, 3 and 5 of the paper for one run (the left leg's joints, one column each)."""
     a, b = last_periods_window(ts, steps)
-    fig, ax = plt.subplots(3, 2, figsize=(12, 9))
-    joint_tracking(ax[0, 0], ts, steps, "L_HIP", a, b)
-    joint_tracking(ax[0, 1], ts, steps, "L_KNEE", a, b)
-    joint_torque(ax[1, 0], ts, steps, "L_HIP", a, b)
-    joint_torque(ax[1, 1], ts, steps, "L_KNEE", a, b)
+    joints = left_leg(ts)
+    n = max(2, len(joints))
+    fig, ax = plt.subplots(3, n, figsize=(6 * n, 9), squeeze=False)
+    for k, j in enumerate(joints):
+        joint_tracking(ax[0, k], ts, steps, j, a, b)
+        joint_torque(ax[1, k], ts, steps, j, a, b)
     adaptation_curves(ax[2, 0], ax[2, 1], steps)
     for x in ax[:2].ravel():
         x.set_xlabel("time (s)")
@@ -128,12 +136,15 @@ def walk_figure(ts, steps) -> bytes:
 
 
 def _left_leg(ts, steps, draw, title: str) -> bytes:
-    """Left hip over left knee, the last four periods, drawn by ``draw`` (joint_tracking or joint_torque)."""
+    """The left leg's joints one over the other (hip over knee), the last four periods, drawn by ``draw``
+    (joint_tracking or joint_torque)."""
     a, b = last_periods_window(ts, steps)
-    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    draw(ax[0], ts, steps, "L_HIP", a, b)
-    draw(ax[1], ts, steps, "L_KNEE", a, b)
-    ax[1].set_xlabel("time (s)")
+    joints = left_leg(ts)
+    fig, ax = plt.subplots(len(joints), 1, figsize=(10, 3 * len(joints)), sharex=True, squeeze=False)
+    ax = ax[:, 0]
+    for k, j in enumerate(joints):
+        draw(ax[k], ts, steps, j, a, b)
+    ax[-1].set_xlabel("time (s)")
     ax[0].set_title(title)
     return to_png(fig)
 

@@ -33,7 +33,7 @@ as static ``unit`` / ``description`` values on the entity):
 ``events/step_period_s``               step period at each heel strike, s
 =====================================  ============================================
 
-<J> is L_HIP, L_KNEE, R_HIP or R_KNEE. Everything per time step is buffered in numpy
+<J> is a joint's label (its leg and kind, e.g. L and HIP: robot.description). Everything per time step is buffered in numpy
 and sent in bulk with ``send_columns`` (a 60 s walk logged at 200 Hz writes in a
 fraction of a second).
 """
@@ -48,60 +48,90 @@ import pandas as pd
 import rerun as rr
 import rerun.blueprint as rrb
 
-JOINTS = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
+from bipedcli.robot.description import joint_labels
+from bipedcli.robot.model import skeleton_links
+
 TIMELINE = "time"
 
-# (name, geom in models/biped5.xml, index of the start and end point in robot.skeleton's rows)
-LINKS = (("torso", "torso", 1, 0), ("thigh_l", "thigh_l", 1, 2), ("shank_l", "shank_l", 2, 3),
-         ("thigh_r", "thigh_r", 1, 4), ("shank_r", "shank_r", 4, 5))
+# the 5-link biped's links without a model (name, geom, index of the start and end point in robot.skeleton's
+# rows); with a model: robot.model.skeleton_links
+LINKS = (("torso", -1, 1, 0), ("thigh_l", -1, 1, 2), ("shank_l", -1, 2, 3), ("thigh_r", -1, 1, 4),
+         ("shank_r", -1, 4, 5))
 DEFAULT_RADII = (0.03, 0.015, 0.01, 0.015, 0.01)
 DEFAULT_COLORS = ((191, 102, 64), (51, 128, 217), (51, 128, 217), (217, 89, 89), (217, 89, 89))
 JOINT_POINT_RADII = np.array([0.012, 0.02, 0.014, 0.02, 0.014, 0.02], np.float32)
 JOINT_POINT_COLORS = np.array([[120, 60, 40], [60, 60, 60], [30, 80, 150], [40, 40, 40], [150, 50, 50],
                                [40, 40, 40]], np.uint8)
-LEG_COLORS = {"L_HIP": (51, 128, 217), "L_KNEE": (31, 90, 160), "R_HIP": (217, 89, 89), "R_KNEE": (160, 50, 50)}
-
-# entity -> (column of timeseries.parquet, unit, description, wrap to [0, 2 pi))
-SIGNALS: dict[str, tuple[str, str, str, bool]] = {}
-for _j in JOINTS:
-    SIGNALS[f"signals/{_j}/angle_rad/desired"] = (f"des_{_j}", "rad", f"{_j} desired angle (DMP output)", False)
-    SIGNALS[f"signals/{_j}/angle_rad/actual"] = (f"q_{_j}", "rad", f"{_j} measured angle", False)
-    SIGNALS[f"signals/{_j}/torque_Nm"] = (f"tau_{_j}", "N m", f"{_j} PD torque", False)
-    SIGNALS[f"signals/{_j}/phase_rad"] = (f"phi_{_j}", "rad", f"{_j} oscillator phase mod 2 pi", True)
-SIGNALS.update({
-    "cpg/omega_ref_rad_s": ("omega_ref", "rad/s", "reference frequency omega", False),
-    "cpg/phi_ref_rad": ("phi_ref", "rad", "reference phase mod 2 pi", True),
-    "contact/touch_L_N": ("touch_L", "N", "left foot touch force", False),
-    "contact/touch_R_N": ("touch_R", "N", "right foot touch force", False),
-    "torso/x_m": ("torso_x", "m", "torso x (boom slide)", False),
-    "torso/z_m": ("torso_z", "m", "hip height above the floor", False),
-    "torso/pitch_rad": ("torso_pitch", "rad", "torso pitch (+ = leaning forward)", False),
-    "push/force_N": ("push_n", "N", "horizontal push on the torso (+ = forward)", False),
-})
+#: per leg (left, right): the colour of its first joint's signals, then of the joints below it
+LEG_SHADES = (((51, 128, 217), (31, 90, 160)), ((217, 89, 89), (160, 50, 50)))
 
 
-def link_style(model=None) -> tuple[np.ndarray, np.ndarray]:
-    """Radii (5,) and RGBA colors (5, 4) of the links, from the model's capsule geoms if given."""
-    radii = np.array(DEFAULT_RADII, np.float32)
-    colors = np.array([(*c, 255) for c in DEFAULT_COLORS], np.uint8)
-    if model is not None:
-        for i, (_, geom, _, _) in enumerate(LINKS):
-            g = model.geom(geom).id
+def _legs(labels) -> dict[str, list[str]]:
+    """leg -> its joints' labels, in order."""
+    out: dict[str, list[str]] = {}
+    for lab in labels:
+        out.setdefault(lab.split("_", 1)[0], []).append(lab)
+    return out
+
+
+def joint_colors(labels) -> dict[str, tuple[int, int, int]]:
+    """The colour of each joint's signals: its leg's shade, darker below the first joint."""
+    out = {}
+    for i, joints in enumerate(_legs(labels).values()):
+        shades = LEG_SHADES[min(i, len(LEG_SHADES) - 1)]
+        out.update({lab: shades[min(k, len(shades) - 1)] for k, lab in enumerate(joints)})
+    return out
+
+
+def signals(labels, legs=("L", "R")) -> dict[str, tuple[str, str, str, bool]]:
+    """entity -> (column of timeseries.parquet, unit, description, wrap to [0, 2 pi)) for joints ``labels``."""
+    out: dict[str, tuple[str, str, str, bool]] = {}
+    for j in labels:
+        out[f"signals/{j}/angle_rad/desired"] = (f"des_{j}", "rad", f"{j} desired angle (DMP output)", False)
+        out[f"signals/{j}/angle_rad/actual"] = (f"q_{j}", "rad", f"{j} measured angle", False)
+        out[f"signals/{j}/torque_Nm"] = (f"tau_{j}", "N m", f"{j} PD torque", False)
+        out[f"signals/{j}/phase_rad"] = (f"phi_{j}", "rad", f"{j} oscillator phase mod 2 pi", True)
+    out.update({
+        "cpg/omega_ref_rad_s": ("omega_ref", "rad/s", "reference frequency omega", False),
+        "cpg/phi_ref_rad": ("phi_ref", "rad", "reference phase mod 2 pi", True),
+    })
+    side = {"L": "left", "R": "right"}
+    out.update({f"contact/touch_{leg}_N": (f"touch_{leg}", "N", f"{side.get(leg, leg)} foot touch force", False)
+                for leg in legs})
+    out.update({
+        "torso/x_m": ("torso_x", "m", "torso x (boom slide)", False),
+        "torso/z_m": ("torso_z", "m", "hip height above the floor", False),
+        "torso/pitch_rad": ("torso_pitch", "rad", "torso pitch (+ = leaning forward)", False),
+        "push/force_N": ("push_n", "N", "horizontal push on the torso (+ = forward)", False),
+    })
+    return out
+
+
+def link_style(model=None, links=LINKS) -> tuple[np.ndarray, np.ndarray]:
+    """Radii and RGBA colors of the links, from the model's geoms if given (``links``: skeleton_links)."""
+    if model is None:
+        return np.array(DEFAULT_RADII, np.float32), np.array([(*c, 255) for c in DEFAULT_COLORS], np.uint8)
+    radii = np.full(len(links), 0.01, np.float32)
+    colors = np.full((len(links), 4), 255, np.uint8)
+    for i, (_, g, _, _) in enumerate(links):
+        if g >= 0:
             radii[i] = model.geom_size[g, 0]
             colors[i] = np.round(np.asarray(model.geom_rgba[g]) * 255)
     return radii, colors
 
 
-def capsules(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Start points (n, 5, 3), quaternions xyzw (n, 5, 4) and lengths (n, 5) of the links.
+def capsules(points: np.ndarray, links=LINKS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Start points (n, k, 3), quaternions xyzw (n, k, 4) and lengths (n, k) of the links.
 
     A rerun capsule runs from its translation along its local +z for its length; the
     robot is planar (links in x-z), so each rotation is about y by atan2(dx, dz). The
-    thighs start at the hip at their leg's y (the hip point is the torso's centre line).
+    thighs (the legs' links from the hip, point 1) start at the hip at their leg's y (the hip point is the
+    torso's centre line).
     """
-    a = points[:, [s for _, _, s, _ in LINKS]].copy()
-    b = points[:, [e for _, _, _, e in LINKS]]
-    a[:, [1, 3], 1] = b[:, [1, 3], 1]
+    a = points[:, [s for _, _, s, _ in links]].copy()
+    b = points[:, [e for _, _, _, e in links]]
+    thighs = [k for k, (_, _, s, _) in enumerate(links) if k > 0 and s == 1]
+    a[:, thighs, 1] = b[:, thighs, 1]
     d = b - a
     theta = np.arctan2(d[..., 0], d[..., 2])
     quat = np.zeros(theta.shape + (4,))
@@ -146,8 +176,10 @@ def floor_height(model) -> float:
         return 0.0
 
 
-def blueprint() -> rrb.Blueprint:
-    """The robot in 3D beside desired vs actual joint angles, torques, and the CPG (cf. the paper's Fig. 2-3)."""
+def blueprint(labels) -> rrb.Blueprint:
+    """The robot in 3D beside desired vs actual joint angles (a row per joint kind, a view per leg), torques,
+    and the CPG (cf. the paper's Fig. 2-3); ``labels``: the joints' labels."""
+    JOINTS = list(labels)
     window = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-4.0),
                                   end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.5))
 
@@ -163,14 +195,15 @@ def blueprint() -> rrb.Blueprint:
         eye_controls=rrb.EyeControls3D(position=[0.0, -1.3, 0.35], look_target=[0.0, 0.0, 0.25],
                                        eye_up=[0.0, 0.0, 1.0], tracking_entity="/robot/links"),
         line_grid=rrb.LineGrid3D(visible=False))
-    joints = rrb.Vertical(rrb.Horizontal(angles("L_HIP"), angles("R_HIP")),
-                          rrb.Horizontal(angles("L_KNEE"), angles("R_KNEE")),
+    kinds = list(dict.fromkeys(j.split("_", 1)[1] for j in JOINTS))
+    rows = [rrb.Horizontal(*[angles(j) for j in JOINTS if j.split("_", 1)[1] == k]) for k in kinds]
+    joints = rrb.Vertical(*rows,
                           series("joint torques (N m)", [f"/signals/{j}/torque_Nm" for j in JOINTS]),
                           rrb.Horizontal(series("omega_ref (rad/s)", ["/cpg/omega_ref_rad_s"]),
                                          series("phases mod 2 pi (rad)",
                                                 ["/cpg/phi_ref_rad"] + [f"/signals/{j}/phase_rad" for j in JOINTS],
                                                 (0.0, 2 * np.pi))),
-                          row_shares=[1, 1, 1, 1], name="joints and CPG")
+                          row_shares=[1] * (len(rows) + 2), name="joints and CPG")
     body = rrb.Vertical(series("foot touch force (N)", ["/contact/**"]),
                         series("torso x, hip height (m)", ["/torso/x_m", "/torso/z_m"]),
                         series("torso pitch (rad)", ["/torso/pitch_rad"]),
@@ -193,12 +226,30 @@ starts: the scripted first step).
 """
 
 
+def _log_links(rec, idx, local: np.ndarray, model) -> None:
+    """The links as capsules (the model's ``skeleton_links``), in the robot frame, at every time step."""
+    n = local.shape[0]
+    links = skeleton_links(model) if model is not None else LINKS
+    start, quat, length = capsules(local, links)
+    radii, colors = link_style(model, links)
+    k = len(links)
+    rec.log("robot/links", rr.Capsules3D.from_fields(colors=colors, labels=[name for name, *_ in links],
+                                                    show_labels=False, fill_mode=rr.components.FillMode.Solid),
+            static=True)
+    rec.send_columns("robot/links", indexes=idx,
+                     columns=rr.Capsules3D.columns(translations=start.reshape(-1, 3), quaternions=quat.reshape(-1, 4),
+                                                   lengths=length.reshape(-1),
+                                                   radii=np.tile(radii, n)).partition(np.full(n, k)))
+
+
 def write_rrd(path: Path, ts: pd.DataFrame, points: np.ndarray, steps: pd.DataFrame, model=None,
               app_id: str = "bipedcli_walk") -> None:
     """Write the walk to ``path``: ``ts`` (timeseries.parquet's rows), ``points`` (n, 6, 3) from
     ``robot.skeleton``, ``steps`` (steps.parquet's rows); ``model`` (MjModel) gives the link radii and colors."""
+    labels = joint_labels(ts.columns)
+    legs = list(_legs(labels))
     rec = rr.RecordingStream(app_id)
-    rec.save(str(path), default_blueprint=blueprint())
+    rec.save(str(path), default_blueprint=blueprint(labels))
     t = ts["time_s"].to_numpy(dtype=float)
     n = t.size
     idx = [rr.TimeColumn(TIMELINE, duration=t)]
@@ -209,16 +260,7 @@ def write_rrd(path: Path, ts: pd.DataFrame, points: np.ndarray, steps: pd.DataFr
     local = points - np.stack([x, np.zeros(n), np.zeros(n)], axis=-1)[:, None, :]
     rec.send_columns("robot", indexes=idx,
                      columns=rr.Transform3D.columns(translation=np.column_stack([x, np.zeros(n), np.zeros(n)])))
-    start, quat, length = capsules(local)
-    radii, colors = link_style(model)
-    k = len(LINKS)
-    rec.log("robot/links", rr.Capsules3D.from_fields(colors=colors, labels=[name for name, *_ in LINKS],
-                                                    show_labels=False, fill_mode=rr.components.FillMode.Solid),
-            static=True)
-    rec.send_columns("robot/links", indexes=idx,
-                     columns=rr.Capsules3D.columns(translations=start.reshape(-1, 3), quaternions=quat.reshape(-1, 4),
-                                                   lengths=length.reshape(-1),
-                                                   radii=np.tile(radii, n)).partition(np.full(n, k)))
+    _log_links(rec, idx, local, model)
     m = points.shape[1]
     rec.log("robot/joints", rr.Points3D.from_fields(radii=JOINT_POINT_RADII[:m], colors=JOINT_POINT_COLORS[:m]),
             static=True)
@@ -245,12 +287,13 @@ def write_rrd(path: Path, ts: pd.DataFrame, points: np.ndarray, steps: pd.DataFr
                                                 colors=gcol[keep], fill_mode=rr.components.FillMode.Solid),
                     rr.AnyValues(unit="m", description="terrain: boxes whose top faces are the ground"), static=True)
     # the signals, one scalar series each, with the unit in the path, the series name and a static 'unit' value
-    for ent, (col, unit, what, wrap) in SIGNALS.items():
+    colors_of = joint_colors(labels)
+    for ent, (col, unit, what, wrap) in signals(labels, legs).items():
         vals = ts[col].to_numpy(dtype=float)
         if wrap:
             vals = np.mod(vals, 2 * np.pi)
         joint = ent.split("/")[1] if ent.startswith("signals/") else None
-        color = LEG_COLORS[joint] if joint else None
+        color = colors_of[joint] if joint else None
         if ent.endswith("/desired"):
             style = rr.SeriesLines(names=f"{joint} desired ({unit})", colors=(150, 150, 150), widths=2.5)
         else:

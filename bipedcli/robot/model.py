@@ -7,6 +7,7 @@ timestep) are applied with ``mujoco.MjSpec`` before compiling.
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import mujoco
@@ -14,45 +15,70 @@ import numpy as np
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.paths import MODELS
+from bipedcli.robot.description import LEGS_TEXT, RobotDescription, describe, missing_parts
 from bipedcli.settings.config import PDConfig, RobotConfig, TerrainConfig
 
 DEFAULT_MODEL = MODELS / "biped5.xml"
-ROOT_JOINTS = ("rootx", "rootz", "rooty")  # the boom: torso x, z and pitch
-LEG_JOINTS = ("hip_l", "knee_l", "hip_r", "knee_r")  # the CPG's order: L_HIP, L_KNEE, R_HIP, R_KNEE
-FEET = ("foot_l", "foot_r")
-LINK_BODIES = ("torso", "thigh_l", "shank_l", "thigh_r", "shank_r")
 
 
-def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None = None,
-                terrain: TerrainConfig | None = None) -> mujoco.MjModel:
-    """The MJCF with the config's robot parameters and, given ``terrain`` (not flat or not the default
-    surface), the ground of ``bipedcli.robot.terrain`` (flat ground with the default surface: the file's floor)."""
+def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
+    """The MJCF's spec (with ``robot.legs`` as its ``bipedcli.legs`` text, if given) and its description."""
     path = Path(cfg.model) if cfg.model else DEFAULT_MODEL
     if not path.is_file():
         raise BipedError(f"robot model not found: {path}")
     try:
         spec = mujoco.MjSpec.from_file(str(path))
+        if cfg.legs is not None:
+            for t in [t for t in spec.texts if t.name == LEGS_TEXT]:
+                spec.delete(t)
+            spec.add_text(name=LEGS_TEXT, data=cfg.legs)
+        desc = describe(spec.compile())
+    except BipedError as exc:
+        raise BipedError(f"robot model {path}: {exc}") from None
     except Exception as exc:  # mujoco raises a bare ValueError with the parser message
         raise BipedError(f"robot model {path} cannot be read: {str(exc).splitlines()[0]}") from None
+    return path, spec, desc
+
+
+@functools.lru_cache(maxsize=8)
+def _describe_file(model: str | None, legs: str | None) -> RobotDescription:
+    return _spec(RobotConfig(model=model, legs=legs))[2]
+
+
+def describe_config(cfg: RobotConfig) -> RobotDescription:
+    """The description of the configured robot (``robot.model``, ``robot.legs``) without building it."""
+    return _describe_file(cfg.model, cfg.legs)
+
+
+def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None = None,
+                terrain: TerrainConfig | None = None) -> mujoco.MjModel:
+    """The MJCF with the config's robot parameters and, given ``terrain`` (not flat or not the default
+    surface), the ground of ``bipedcli.robot.terrain`` (flat ground with the default surface: the file's floor).
+
+    The joints, feet and boom are the model's description (``robot.description``; ``robot.legs``
+    replaces the model's ``bipedcli.legs`` text)."""
+    path, spec, desc = _spec(cfg)
     spec.option.timestep = timestep
     names = {j.name for j in spec.joints}
-    missing = [n for n in (*ROOT_JOINTS, *LEG_JOINTS) if n not in names]
+    missing = [n for n in desc.qpos_names if n not in names]
     if missing:
         raise BipedError(f"robot model {path} has no joint '{missing[0]}'")
-    pitch = spec.joint("rooty")
+    pitch = spec.joint(desc.root[2])
     pitch.stiffness[0] = cfg.boom_pitch_stiffness
     pitch.damping[0] = cfg.boom_pitch_damping
-    pd = pd or PDConfig()
+    kp, kd = desc.gains(pd or PDConfig())
+    joint = {j.name: i for i, j in enumerate(desc.joints)}
     for act in spec.actuators:
-        knee = act.name.startswith("knee")
-        g = cfg.knee_gear if knee else 1.0
-        kp, kd = (pd.kp_knee, pd.kd_knee) if knee else (pd.kp_hip, pd.kd_hip)
+        i = joint.get(act.name)
+        if i is None:  # not one of the legs' servos
+            continue
+        g = cfg.knee_gear if desc.kinds[i] == "knee" else 1.0
         act.gear[0] = g
         act.gainprm[0] = 1.0
-        act.biasprm[:3] = (0.0, -kp / g**2, -kd / g**2)
+        act.biasprm[:3] = (0.0, -kp[i] / g**2, -kd[i] / g**2)
         act.forcerange[:] = (-cfg.motor_torque_limit_nm, cfg.motor_torque_limit_nm)
     for g in spec.geoms:
-        if g.name in FEET or g.name == "floor":
+        if g.name in desc.feet or g.name == "floor":
             g.friction[0] = cfg.foot_friction
             g.solref[:] = (cfg.contact_timeconst_s, 1.0)
     if terrain is not None and (terrain.kind != "flat" or terrain.surface != "default"):
@@ -63,30 +89,14 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
         ground.build(spec, terrain, cfg)  # the ground's geoms, with the surface's friction and softness
         friction, timeconst = ground.surface_of(terrain, cfg)
         for g in spec.geoms:
-            if g.name in FEET:
+            if g.name in desc.feet:
                 g.friction[0] = friction
                 g.solref[:] = (timeconst, 1.0)
     model = spec.compile()
-    missing = _missing(model)
+    missing = missing_parts(model, desc)
     if missing:
         raise BipedError(f"robot model {path} lacks what the controller needs: {', '.join(missing)}")
     return model
-
-
-def _missing(model: mujoco.MjModel) -> list[str]:
-    """What the loop needs from the MJCF and the model lacks: 'joint hip_l', 'touch sensor foot_l', ..."""
-    need = [(mujoco.mjtObj.mjOBJ_JOINT, "joint", n) for n in (*ROOT_JOINTS, *LEG_JOINTS)]
-    need += [(mujoco.mjtObj.mjOBJ_ACTUATOR, "actuator", n) for n in LEG_JOINTS]
-    need += [(mujoco.mjtObj.mjOBJ_SENSOR, "touch sensor", n) for n in FEET]
-    need += [(mujoco.mjtObj.mjOBJ_SITE, "site", n) for n in FEET]
-    need += [(mujoco.mjtObj.mjOBJ_GEOM, "geom", n) for n in FEET]
-    need += [(mujoco.mjtObj.mjOBJ_BODY, "body", n) for n in LINK_BODIES]
-    out = []
-    for obj, what, name in need:
-        i = mujoco.mj_name2id(model, obj, name)
-        if i < 0 or (what == "touch sensor" and model.sensor_type[i] != mujoco.mjtSensor.mjSENS_TOUCH):
-            out.append(f"{what} '{name}'")
-    return out
 
 
 class Biped:
@@ -94,42 +104,44 @@ class Biped:
 
     Index constants, from the names in the MJCF (never from declaration order):
     ``qpos_x``, ``qpos_z``, ``qpos_pitch`` (the boom), ``joint_qpos`` / ``joint_qvel`` /
-    ``actuator_ids`` (the CPG's joint order L_HIP, L_KNEE, R_HIP, R_KNEE), ``touch_adr``
+    ``actuator_ids`` (the description's joint order, leg by leg), ``touch_adr``
     and ``foot_site`` (left, right), ``torso_body``.
     """
 
     def __init__(self, model: mujoco.MjModel):
-        missing = _missing(model)
+        try:
+            desc = describe(model)
+        except BipedError as exc:
+            raise BipedError(f"robot model: {exc}") from None
+        missing = missing_parts(model, desc)
         if missing:
             raise BipedError(f"robot model lacks what the controller needs: {', '.join(missing)}")
+        self.desc = desc
         self.model = model
         self.data = mujoco.MjData(model)
         m = model
-        jid = [m.joint(n).id for n in (*ROOT_JOINTS, *LEG_JOINTS)]
+        jid = [m.joint(n).id for n in desc.qpos_names]
         self.qpos_adr = np.array([m.jnt_qposadr[j] for j in jid])
         self.qvel_adr = np.array([m.jnt_dofadr[j] for j in jid])
-        # the loop and the analyses here use these names; the recorded timeseries is turned back
-        # into qpos rows positionally elsewhere (walk.qpos_rows, filmstrip), hence this check
-        if not (np.array_equal(self.qpos_adr, np.arange(7)) and np.array_equal(self.qvel_adr, np.arange(7))):
-            raise BipedError("robot model: joints must be rootx, rootz, rooty, hip_l, knee_l, hip_r, knee_r in order")
         self.qpos_x, self.qpos_z, self.qpos_pitch = (int(a) for a in self.qpos_adr[:3])
+        self.qvel_x, self.qvel_z, self.qvel_pitch = (int(a) for a in self.qvel_adr[:3])
         self.joint_qpos = [int(a) for a in self.qpos_adr[3:]]
         self.joint_qvel = [int(a) for a in self.qvel_adr[3:]]
-        self.actuator_ids = [m.actuator(n).id for n in LEG_JOINTS]
+        self.actuator_ids = [m.actuator(n).id for n in desc.joint_names]
         self.gear = np.array([m.actuator_gear[i, 0] for i in self.actuator_ids])
         self.torque_limit = np.array([m.actuator_forcerange[i, 1] for i in self.actuator_ids]) * self.gear
         # ctrl = (kp y + kd dy/dt) / g: the servo's gains seen from the controller
         self.ctrl_kp = -m.actuator_biasprm[self.actuator_ids, 1] * self.gear
         self.ctrl_kd = -m.actuator_biasprm[self.actuator_ids, 2] * self.gear
-        self.touch_adr = [int(m.sensor_adr[m.sensor(n).id]) for n in FEET]
-        self.foot_site = [m.site(n).id for n in FEET]
-        self.torso_body = m.body("torso").id
-        self.link_bodies = [m.body(n).id for n in LINK_BODIES]
+        self.touch_adr = [int(m.sensor_adr[m.sensor(n).id]) for n in desc.feet]
+        self.foot_site = [m.site(n).id for n in desc.feet]
+        self.torso_body = m.body(desc.torso).id
+        self.link_bodies = [m.body(n).id for n in desc.link_bodies(m)]
 
     # ---- named accessors
     @property
     def joint_angles(self) -> np.ndarray:
-        """L_HIP, L_KNEE, R_HIP, R_KNEE (rad)."""
+        """The joints' angles in the description's order (rad)."""
         return self.data.qpos[self.joint_qpos].copy()
 
     @property
@@ -148,40 +160,76 @@ class Biped:
         """Normal force on the left and right foot (N)."""
         return self.data.sensordata[self.touch_adr].copy()
 
-    def set_posture(self, hip_l: float, knee_l: float, hip_r: float, knee_r: float, pitch: float = 0.0) -> None:
-        """Place the robot at rest in this posture with its lowest foot on the ground."""
+    def set_posture(self, *angles: float, pitch: float = 0.0) -> None:
+        """Place the robot at rest in this posture (one angle per joint, the description's order) with its
+        lowest foot on the ground."""
         d = self.data
         d.qpos[:] = 0.0
         d.qvel[:] = 0.0
         d.qpos[self.qpos_pitch] = pitch
-        d.qpos[self.joint_qpos] = (hip_l, knee_l, hip_r, knee_r)
+        d.qpos[self.joint_qpos] = angles
         mujoco.mj_kinematics(self.model, d)
-        radius = self.model.geom_size[self.model.geom(FEET[0]).id, 0]
+        radius = self.model.geom_size[self.model.geom(self.desc.feet[0]).id, 0]
         lowest = min(d.site_xpos[s, 2] for s in self.foot_site) - radius
         d.qpos[self.qpos_z] = -lowest
         mujoco.mj_forward(self.model, d)
 
 
-SKELETON_POINTS = ("torso_top", "hip", "knee_l", "foot_l", "knee_r", "foot_r")
+def skeleton_points(desc: RobotDescription) -> list[str]:
+    """The skeleton's points: the torso top, the hip, then each leg's joints below the hip and its foot."""
+    out = ["torso_top", "hip"]
+    for leg in desc.legs:
+        out += [f"{j.kind}_{leg.name.lower()}" for j in leg.joints[1:]] + [f"foot_{leg.name.lower()}"]
+    return out
+
+
+def skeleton_chains(desc: RobotDescription) -> list[list[int]]:
+    """Each leg's points in ``skeleton``'s rows, from the hip (point 1) down to the foot (its last)."""
+    chains, k = [], 2
+    for leg in desc.legs:
+        n = len(leg.joints)
+        chains.append([1] + list(range(k, k + n)))
+        k += n
+    return chains
+
+
+def skeleton_links(model: mujoco.MjModel) -> list[tuple[str, int, int, int]]:
+    """The links as (body name, geom drawn, index of the start and end point in ``skeleton``'s rows): the
+    torso from the hip to its top, then each leg's bodies down the leg; the geom is the body's first capsule."""
+    desc = describe(model)
+    bodies = iter(desc.link_bodies(model)[1:])  # the joints' bodies, leg by leg: one per link of a chain
+    out = [(desc.torso, 1, 0)]
+    out += [(next(bodies), c[j], c[j + 1]) for c in skeleton_chains(desc) for j in range(len(c) - 1)]
+    links = []
+    for body, a, b in out:
+        bid = model.body(body).id
+        geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == bid]
+        caps = [g for g in geoms if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE] or geoms
+        links.append((body, caps[0] if caps else -1, a, b))
+    return links
 
 
 def skeleton(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
-    """World positions (n, 6, 3) of the torso top, hip, knees and foot centres for each row of qpos (n, 7).
+    """World positions (n, k, 3) of ``skeleton_points`` for each row of qpos (n, 3 + joints).
 
-    A row holds rootx, rootz, rooty, hip_l, knee_l, hip_r, knee_r (placed into mjData by name).
+    A row holds the description's ``qpos_names`` (the boom's x, z, pitch and the joints; placed by name).
     """
+    desc = describe(model)
     d = mujoco.MjData(model)
-    adr = [model.jnt_qposadr[model.joint(n).id] for n in (*ROOT_JOINTS, *LEG_JOINTS)]
-    torso, kl, kr = (model.body(n).id for n in ("torso", "shank_l", "shank_r"))
-    fl, fr = model.site("foot_l").id, model.site("foot_r").id
+    adr = [model.jnt_qposadr[model.joint(n).id] for n in desc.qpos_names]
+    torso = model.body(desc.torso).id
+    chain = []  # per point after the hip: ("body", id) for a joint's body, ("site", id) for a foot
+    for leg in desc.legs:
+        chain += [(0, int(model.jnt_bodyid[model.joint(j.name).id])) for j in leg.joints[1:]]
+        chain.append((1, model.site(leg.foot).id))
     top = np.array([0.0, 0.0, 0.1])
-    out = np.empty((qpos.shape[0], len(SKELETON_POINTS), 3))
+    out = np.empty((qpos.shape[0], 2 + len(chain), 3))
     for i, q in enumerate(qpos):
         d.qpos[adr] = q
         mujoco.mj_kinematics(model, d)
         hip = d.xpos[torso]
         out[i, 0] = hip + d.xmat[torso].reshape(3, 3) @ top
         out[i, 1] = hip
-        out[i, 2], out[i, 3] = d.xpos[kl], d.site_xpos[fl]
-        out[i, 4], out[i, 5] = d.xpos[kr], d.site_xpos[fr]
+        for k, (site, idx) in enumerate(chain):
+            out[i, 2 + k] = d.site_xpos[idx] if site else d.xpos[idx]
     return out

@@ -28,12 +28,11 @@
 #include <stdio.h>
 #include <string.h>
 
-#define BIPED_SOURCE_HASH "5ad2f6b2d2932eb1dc2fd489f9fdffb9e26e820af5ce08082ff4a8b2c7f9cd3f"
+#define BIPED_SOURCE_HASH "625a66eda126b4348dda5fe05b4732e6f38b87d39020d0dd2cb0d9bb213b0671"
 
-#define NJ 4     /* joints, the CPG's order: L_HIP, L_KNEE, R_HIP, R_KNEE */
-#define NLEG 2   /* left, right */
-#define NCOL 28  /* columns of a logged row: simulation.LOG_COLUMNS */
-#define NWARN 4  /* MuJoCo warnings that mean an unstable simulation */
+#define NJ_MAX 8   /* joints at most (BipedParams.nj of them: the robot description's order, leg by leg) */
+#define NLEG_MAX 2 /* legs at most (BipedParams.nleg: left, right) */
+#define NWARN 4    /* MuJoCo warnings that mean an unstable simulation */
 
 typedef void (*mj_step_fn)(const void *m, void *d);
 
@@ -42,22 +41,26 @@ typedef void (*mj_step_fn)(const void *m, void *d);
     /* the CPG and the DMPs (controller.CPGController) */                                        \
     X(double, dt, ) X(double, kappa, ) X(double, k_ref, ) X(double, mu, ) X(double, r0, )        \
     X(double, alpha_z, ) X(double, beta_z, ) X(double, table_scale, )                            \
-    X(double, coupling, [NJ][NJ]) X(double, offset, [NJ]) X(double, y_m, [NJ])                   \
-    X(const double *, g, [NJ])                                                                   \
+    /* the robot (robot.description): joints, legs, columns of a logged row (loop's log columns) */ \
+    X(long, nj, ) X(long, nleg, ) X(long, ncol, )                                                \
+    X(double, coupling, [NJ_MAX][NJ_MAX]) X(double, offset, [NJ_MAX]) X(double, y_m, [NJ_MAX])   \
+    X(const double *, g, [NJ_MAX])                                                               \
     /* stopping (CPGController.begin_stop): the offsets y_m = stand + r ym_per_r, r0 = 0 */       \
-    X(double, stand, [NJ]) X(double, ym_per_r, [NJ])                                             \
+    X(double, stand, [NJ_MAX]) X(double, ym_per_r, [NJ_MAX])                                     \
     /* the servo: ctrl = ctrl_kp y + ctrl_kd dy/dt; joint torques kp, kd, limit (the log) */     \
-    X(double, ctrl_kp, [NJ]) X(double, ctrl_kd, [NJ]) X(double, kp, [NJ]) X(double, kd, [NJ])    \
-    X(double, limit, [NJ])                                                                       \
+    X(double, ctrl_kp, [NJ_MAX]) X(double, ctrl_kd, [NJ_MAX]) X(double, kp, [NJ_MAX])            \
+    X(double, kd, [NJ_MAX]) X(double, limit, [NJ_MAX])                                           \
     /* heel-strike detector, fall */                                                             \
     X(double, on_thr, ) X(double, off_thr, ) X(double, min_air, ) X(double, refractory, )        \
     X(long, must_lead, ) X(double, z_off, ) X(double, fall_h, ) X(double, fall_p, )              \
     /* the ground's height profile under the robot (terrain.Terrain; n_ground 0: flat at 0) */   \
     X(long, n_ground, ) X(const double *, ground_x, ) X(const double *, ground_z, )              \
     /* indices into mjData (robot.Biped, from names) */                                          \
-    X(long, qpos_x, ) X(long, qpos_z, ) X(long, qpos_pitch, ) X(long, qpos_joint, [NJ])          \
-    X(long, qvel_joint, [NJ]) X(long, actuator, [NJ]) X(long, touch, [NLEG])                     \
-    X(long, foot_site, [NLEG]) X(long, torso_body, ) X(long, nq, ) X(long, nv, )                 \
+    X(long, qpos_x, ) X(long, qpos_z, ) X(long, qpos_pitch, ) X(long, qpos_joint, [NJ_MAX])      \
+    X(long, qvel_joint, [NJ_MAX]) X(long, actuator, [NJ_MAX]) X(long, touch, [NLEG_MAX])         \
+    X(long, foot_site, [NLEG_MAX]) X(long, nq, ) X(long, nv, )                                   \
+    /* the push: xfrc_applied[push_body][push_axis] (0-2 force, 3-5 torque) */                   \
+    X(long, push_body, ) X(long, push_axis, )                                                    \
     /* MuJoCo */                                                                                 \
     X(mj_step_fn, step, ) X(const void *, m, ) X(void *, d, )                                    \
     X(const double *, qpos, ) X(const double *, qvel, ) X(const double *, sensordata, )          \
@@ -71,16 +74,17 @@ typedef void (*mj_step_fn)(const void *m, void *d);
 
 #define STATE_FIELDS(X)                                                                          \
     /* CPG and DMPs */                                                                           \
-    X(double, phi, [NJ]) X(double, phi_ref, ) X(double, omega, ) X(double, r, )                  \
-    X(double, y, [NJ]) X(double, z, [NJ]) X(double, yd, [NJ]) X(double, t, ) X(long, stopping, ) \
+    X(double, phi, [NJ_MAX]) X(double, phi_ref, ) X(double, omega, ) X(double, r, )              \
+    X(double, y, [NJ_MAX]) X(double, z, [NJ_MAX]) X(double, yd, [NJ_MAX]) X(double, t, )         \
+    X(long, stopping, )                                                                          \
     /* detector (off_time NaN: never off the ground) */                                          \
-    X(long, contact, [NLEG]) X(double, off_time, [NLEG]) X(double, last_time, )                  \
+    X(long, contact, [NLEG_MAX]) X(double, off_time, [NLEG_MAX]) X(double, last_time, )          \
     X(long, last_leg, )                                                                          \
     /* this run() call */                                                                        \
     X(long, pushing, ) X(long, k, ) X(long, resume, ) X(long, n_rows, )                          \
     /* out: the heel strikes of the iteration, the fall */                                       \
-    X(long, n_strikes, ) X(long, strike_leg, [NLEG]) X(double, strike_x, [NLEG])                 \
-    X(double, strike_period, [NLEG]) X(long, fall, )
+    X(long, n_strikes, ) X(long, strike_leg, [NLEG_MAX]) X(double, strike_x, [NLEG_MAX])         \
+    X(double, strike_period, [NLEG_MAX]) X(long, fall, )
 
 #define DECLARE(type, name, dims) type name dims;
 typedef struct { PARAM_FIELDS(DECLARE) } BipedParams;
@@ -113,11 +117,12 @@ static void cpg_step(const BipedParams *P, BipedState *S) {
     const double dt = P->dt, w = S->omega;
     const double dtw = dt * w, dtk = dt * P->kappa, dtr = dt * P->k_ref;
     const double pr = S->phi_ref;
-    double coupling[NJ] = {0.0}, r, dtwaz;
+    const long nj = P->nj;
+    double coupling[NJ_MAX] = {0.0}, r, dtwaz;
     int i, j;
     /* eq 10-11: sum_j C_ij sin(phi_j - phi_i), each pair's sine once (sin(phi_i - phi_j) = -that) */
-    for (i = 0; i < NJ; i++) {
-        for (j = i + 1; j < NJ; j++) {
+    for (i = 0; i < nj; i++) {
+        for (j = i + 1; j < nj; j++) {
             const double v = sin(S->phi[j] - S->phi[i]);
             coupling[i] += P->coupling[i][j] * v;
             coupling[j] += P->coupling[j][i] * -v;
@@ -128,7 +133,7 @@ static void cpg_step(const BipedParams *P, BipedState *S) {
     r = S->r;
     S->r = r = r + dtw * (-P->mu * (r - P->r0));
     dtwaz = dtw * P->alpha_z;
-    for (i = 0; i < NJ; i++) {
+    for (i = 0; i < nj; i++) {
         /* eq 10 with the reference coupling k_ref sin(phi_ref + psi_i - phi_i) */
         const double p = S->phi[i] + (dtw + dtk * coupling[i] + dtr * sin(pr + P->offset[i] - S->phi[i]));
         /* eq 4-5 with f = r g(phi), tau = 1 / omega */
@@ -150,7 +155,7 @@ static double foot_x(const BipedParams *P, int leg) { return P->site_xpos[3 * P-
 static void detect(const BipedParams *P, BipedState *S, double t) {
     int leg;
     S->n_strikes = 0;
-    for (leg = 0; leg < NLEG; leg++) {
+    for (leg = 0; leg < P->nleg; leg++) {
         const double force = P->sensordata[P->touch[leg]];
         if (S->contact[leg]) {
             if (force < P->off_thr) {
@@ -177,28 +182,29 @@ static void detect(const BipedParams *P, BipedState *S, double t) {
 /* WalkSimulation._servo */
 static void servo(const BipedParams *P, const double *target, const double *target_v) {
     int i;
-    for (i = 0; i < NJ; i++) P->ctrl[P->actuator[i]] = P->ctrl_kp[i] * target[i] + P->ctrl_kd[i] * target_v[i];
+    for (i = 0; i < P->nj; i++) P->ctrl[P->actuator[i]] = P->ctrl_kp[i] * target[i] + P->ctrl_kd[i] * target_v[i];
 }
 
 /* WalkSimulation._log (CPGController.torques for the torques) */
 static void log_row(const BipedParams *P, BipedState *S, double t) {
-    double *row = P->log + S->n_rows * NCOL;
+    double *row = P->log + S->n_rows * P->ncol;
     const double *q = P->qpos;
+    const long nj = P->nj;
     int i, c = 0;
     row[c++] = t;
     row[c++] = 1.0;
     row[c++] = S->phi_ref;
     row[c++] = S->omega;
-    for (i = 0; i < NJ; i++) row[c++] = S->phi[i];
-    for (i = 0; i < NJ; i++) row[c++] = S->y[i];
-    for (i = 0; i < NJ; i++) row[c++] = q[P->qpos_joint[i]];
-    for (i = 0; i < NJ; i++) {
+    for (i = 0; i < nj; i++) row[c++] = S->phi[i];
+    for (i = 0; i < nj; i++) row[c++] = S->y[i];
+    for (i = 0; i < nj; i++) row[c++] = q[P->qpos_joint[i]];
+    for (i = 0; i < nj; i++) {
         const double u = P->kp[i] * (S->y[i] - q[P->qpos_joint[i]]) + P->kd[i] * (S->yd[i] - P->qvel[P->qvel_joint[i]]);
         const double lo = u < P->limit[i] ? u : P->limit[i]; /* Python's min(limit, u) */
         row[c++] = lo > -P->limit[i] ? lo : -P->limit[i];     /* max(-limit, .) */
     }
-    for (i = 0; i < NLEG; i++) row[c++] = P->sensordata[P->touch[i]];
-    for (i = 0; i < NLEG; i++) row[c++] = S->contact[i] ? 1.0 : 0.0;
+    for (i = 0; i < P->nleg; i++) row[c++] = P->sensordata[P->touch[i]];
+    for (i = 0; i < P->nleg; i++) row[c++] = S->contact[i] ? 1.0 : 0.0;
     row[c++] = q[P->qpos_x];
     row[c++] = q[P->qpos_z] + P->z_off;
     row[c++] = q[P->qpos_pitch];
@@ -244,6 +250,10 @@ static long fall_reason(const BipedParams *P) {
 int biped_run(const BipedParams *P, BipedState *S) {
     if (P->log_every < 0 || (P->log_every && (P->n_steps + P->log_every - 1) / P->log_every > P->log_capacity))
         return BAD_CALL;
+    /* the robot's sizes: within the arrays, and a logged row as log_row writes it */
+    if (P->nj < 1 || P->nj > NJ_MAX || P->nleg != NLEG_MAX || P->ncol != 4 + 4 * P->nj + 2 * P->nleg + 4 ||
+        P->push_axis < 0 || P->push_axis > 5)
+        return BAD_CALL;
     while (S->k < P->n_steps) {
         const double t = S->t;
         if (!S->resume) {
@@ -259,7 +269,7 @@ int biped_run(const BipedParams *P, BipedState *S) {
         if (P->push_end > 0) {
             const long now = P->push_start <= t && t < P->push_end;
             if (now != S->pushing) {
-                P->xfrc_applied[6 * P->torso_body] = now ? P->push_force : 0.0;
+                P->xfrc_applied[6 * P->push_body + P->push_axis] = now ? P->push_force : 0.0;
                 S->pushing = now;
             }
         }
@@ -290,7 +300,7 @@ const char *biped_layout(void) {
     PARAM_FIELDS(LAYOUT_P)
     n += snprintf(buf + n, sizeof buf - n, "BipedState:%zu;", sizeof(BipedState));
     STATE_FIELDS(LAYOUT_S)
-    n += snprintf(buf + n, sizeof buf - n, "NCOL:%d;", NCOL);
+    n += snprintf(buf + n, sizeof buf - n, "NJ_MAX:%d;NLEG_MAX:%d;", NJ_MAX, NLEG_MAX);
     return buf;
 }
 

@@ -36,30 +36,32 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bipedcli.core.controller import NJ, CPGController
+from bipedcli.core.controller import CPGController
 from bipedcli.core.dmp import TWO_PI
 from bipedcli.core.first_step import FirstStep
 from bipedcli.core.phase_reset import RIGHT, reset_phase
 from bipedcli.core.weights import WeightFile
+from bipedcli.infra.errors import BipedError
+from bipedcli.robot.description import default_description
 from bipedcli.robot.model import Biped, build_model
 from bipedcli.robot.terrain import Terrain, feature_summary
 from bipedcli.settings.config import Config, HeelStrikeConfig
 
 STATE_SIG = mujoco.mjtState.mjSTATE_INTEGRATION
-NLEG = 2
+NJ_MAX, NLEG_MAX = 8, 2  # the C kernel's array sizes (its NJ_MAX, NLEG_MAX)
+STEPS = ("c", "python")  # WalkSimulation(step=...): the C kernel or the readable loop
 # MuJoCo's warnings of an unstable simulation (it then resets mjData and carries on)
 UNSTABLE_WARNINGS = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                                            mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL))
 FALL_REASONS = {1: "torso too low", 2: "torso pitched over", 3: "diverged"}
 
-LOG_COLUMNS = (
-    ["time_s", "cpg_on", "phi_ref", "omega_ref"]
-    + [f"phi_{j}" for j in ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")]
-    + [f"des_{j}" for j in ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")]
-    + [f"q_{j}" for j in ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")]
-    + [f"tau_{j}" for j in ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")]
-    + ["touch_L", "touch_R", "contact_L", "contact_R", "torso_x", "torso_z", "torso_pitch", "push_n"]
-)
+
+
+def __getattr__(name: str):
+    """``LOG_COLUMNS``: the bundled robot's log columns (a simulation's own: ``WalkSimulation.columns``)."""
+    if name == "LOG_COLUMNS":
+        return list(default_description().log_columns)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # --------------------------------------------------------------------------- the C kernel's boundary
@@ -71,14 +73,16 @@ _d, _l, _dp = ctypes.c_double, ctypes.c_long, ctypes.POINTER(ctypes.c_double)
 #: the C structures BipedParams and BipedState of _cpgloop.c, field by field (checked by _layout)
 KernelParams = _mirror("BipedParams", [
     ("dt", _d), ("kappa", _d), ("k_ref", _d), ("mu", _d), ("r0", _d), ("alpha_z", _d), ("beta_z", _d),
-    ("table_scale", _d), ("coupling", _d * NJ * NJ), ("offset", _d * NJ), ("y_m", _d * NJ), ("g", _dp * NJ),
-    ("stand", _d * NJ), ("ym_per_r", _d * NJ),
-    ("ctrl_kp", _d * NJ), ("ctrl_kd", _d * NJ), ("kp", _d * NJ), ("kd", _d * NJ), ("limit", _d * NJ),
+    ("table_scale", _d), ("nj", _l), ("nleg", _l), ("ncol", _l),
+    ("coupling", _d * NJ_MAX * NJ_MAX), ("offset", _d * NJ_MAX), ("y_m", _d * NJ_MAX), ("g", _dp * NJ_MAX),
+    ("stand", _d * NJ_MAX), ("ym_per_r", _d * NJ_MAX),
+    ("ctrl_kp", _d * NJ_MAX), ("ctrl_kd", _d * NJ_MAX), ("kp", _d * NJ_MAX), ("kd", _d * NJ_MAX),
+    ("limit", _d * NJ_MAX),
     ("on_thr", _d), ("off_thr", _d), ("min_air", _d), ("refractory", _d), ("must_lead", _l),
     ("z_off", _d), ("fall_h", _d), ("fall_p", _d), ("n_ground", _l), ("ground_x", _dp), ("ground_z", _dp),
-    ("qpos_x", _l), ("qpos_z", _l), ("qpos_pitch", _l), ("qpos_joint", _l * NJ), ("qvel_joint", _l * NJ),
-    ("actuator", _l * NJ), ("touch", _l * NLEG), ("foot_site", _l * NLEG), ("torso_body", _l), ("nq", _l),
-    ("nv", _l),
+    ("qpos_x", _l), ("qpos_z", _l), ("qpos_pitch", _l), ("qpos_joint", _l * NJ_MAX),
+    ("qvel_joint", _l * NJ_MAX), ("actuator", _l * NJ_MAX), ("touch", _l * NLEG_MAX), ("foot_site", _l * NLEG_MAX),
+    ("nq", _l), ("nv", _l), ("push_body", _l), ("push_axis", _l),
     ("step", ctypes.c_void_p), ("m", ctypes.c_void_p), ("d", ctypes.c_void_p),
     ("qpos", _dp), ("qvel", _dp), ("sensordata", _dp), ("site_xpos", _dp), ("ctrl", _dp),
     ("xfrc_applied", _dp), ("warning_count", ctypes.POINTER(ctypes.c_int) * len(UNSTABLE_WARNINGS)),
@@ -87,11 +91,12 @@ KernelParams = _mirror("BipedParams", [
     ("warnings_before", _l), ("tick_every", _l),
 ])
 KernelState = _mirror("BipedState", [
-    ("phi", _d * NJ), ("phi_ref", _d), ("omega", _d), ("r", _d), ("y", _d * NJ), ("z", _d * NJ),
-    ("yd", _d * NJ), ("t", _d), ("stopping", _l),
-    ("contact", _l * NLEG), ("off_time", _d * NLEG), ("last_time", _d), ("last_leg", _l),
+    ("phi", _d * NJ_MAX), ("phi_ref", _d), ("omega", _d), ("r", _d), ("y", _d * NJ_MAX), ("z", _d * NJ_MAX),
+    ("yd", _d * NJ_MAX), ("t", _d), ("stopping", _l),
+    ("contact", _l * NLEG_MAX), ("off_time", _d * NLEG_MAX), ("last_time", _d), ("last_leg", _l),
     ("pushing", _l), ("k", _l), ("resume", _l), ("n_rows", _l),
-    ("n_strikes", _l), ("strike_leg", _l * NLEG), ("strike_x", _d * NLEG), ("strike_period", _d * NLEG),
+    ("n_strikes", _l), ("strike_leg", _l * NLEG_MAX), ("strike_x", _d * NLEG_MAX),
+    ("strike_period", _d * NLEG_MAX),
     ("fall", _l),
 ])
 K_DONE, K_STRIKE, K_FALL, K_STOP, K_TICK, K_BAD_CALL = range(6)
@@ -114,7 +119,7 @@ def _layout() -> str:
     for cls in (KernelParams, KernelState):
         out.append(f"{cls.__name__}:{ctypes.sizeof(cls)};")
         out += [f"{name}:{getattr(cls, name).offset}:{getattr(cls, name).size};" for name, _ in cls._fields_]
-    out.append(f"NCOL:{len(LOG_COLUMNS)};")
+    out.append(f"NJ_MAX:{NJ_MAX};NLEG_MAX:{NLEG_MAX};")
     return "".join(out)
 
 
@@ -175,13 +180,14 @@ def walk_duration(cfg: Config) -> float:
     return d
 
 
-def torso_speed(log: np.ndarray) -> np.ndarray:
-    """The torso's speed (m/s, x and z) at each logged row."""
+def torso_speed(log: np.ndarray, columns=None) -> np.ndarray:
+    """The torso's speed (m/s, x and z) at each logged row (``columns``: the log's, default the bundled robot's)."""
+    columns = list(columns or default_description().log_columns)
     t = log[:, 0]
     if t.size < 2:
         return np.zeros(t.size)
-    vx = np.gradient(log[:, LOG_COLUMNS.index("torso_x")], t)
-    vz = np.gradient(log[:, LOG_COLUMNS.index("torso_z")], t)
+    vx = np.gradient(log[:, columns.index("torso_x")], t)
+    vz = np.gradient(log[:, columns.index("torso_z")], t)
     return np.hypot(vx, vz)
 
 
@@ -265,18 +271,23 @@ class _Kernel:
 
     def __init__(self, sim: "WalkSimulation"):
         c, bot, d, m, cfg = sim.ctrl, sim.bot, sim.d, sim.m, sim.cfg
-        fn, step = KERNEL
+        fn, step = sim.kernel
         self.fn = fn
+        self.nj = nj = c.nj
+        if nj > NJ_MAX or len(bot.desc.legs) != NLEG_MAX:
+            raise BipedError(f"the C kernel takes up to {NJ_MAX} joints on {NLEG_MAX} legs; this robot has "
+                             f"{nj} on {len(bot.desc.legs)} (run it with step='python')")
         P = self.P = KernelParams()
         P.dt, P.kappa, P.k_ref, P.mu, P.r0 = c.dt, c.kappa, c.k_ref, c.mu, c.r0
         P.alpha_z, P.beta_z, P.table_scale = c.alpha_z, c.beta_z, c.table_n / TWO_PI
-        for i in range(NJ):
-            P.coupling[i][:] = c.coupling[i]
-        P.offset[:], P.y_m[:] = c.offsets, c.y_m
+        P.nj, P.nleg, P.ncol = nj, len(bot.desc.legs), len(sim.columns)
+        for i in range(nj):
+            P.coupling[i][:nj] = c.coupling[i]
+        P.offset[:nj], P.y_m[:nj] = c.offsets, c.y_m
         self.tables = c.g_arrays  # kept alive: P.g points into them
-        P.g[:] = [a.ctypes.data_as(_dp) for a in self.tables]
-        P.ctrl_kp[:], P.ctrl_kd[:] = sim.servo_kp, sim.servo_kd
-        P.kp[:], P.kd[:], P.limit[:] = c.kp, c.kd, c.limit
+        P.g[:nj] = [a.ctypes.data_as(_dp) for a in self.tables]
+        P.ctrl_kp[:nj], P.ctrl_kd[:nj] = sim.servo_kp, sim.servo_kd
+        P.kp[:nj], P.kd[:nj], P.limit[:nj] = c.kp, c.kd, c.limit
         hs = cfg.heel_strike
         P.on_thr, P.off_thr, P.min_air, P.refractory = (hs.on_threshold_n, hs.off_threshold_n, hs.min_air_s,
                                                         hs.refractory_s)
@@ -287,8 +298,9 @@ class _Kernel:
         P.n_ground = len(sim.terrain.xs)
         P.ground_x, P.ground_z = (a.ctypes.data_as(_dp) for a in self.ground)
         P.qpos_x, P.qpos_z, P.qpos_pitch = bot.qpos_x, bot.qpos_z, bot.qpos_pitch
-        P.qpos_joint[:], P.qvel_joint[:], P.actuator[:] = bot.joint_qpos, bot.joint_qvel, bot.actuator_ids
-        P.touch[:], P.foot_site[:], P.torso_body = bot.touch_adr, bot.foot_site, bot.torso_body
+        P.qpos_joint[:nj], P.qvel_joint[:nj], P.actuator[:nj] = bot.joint_qpos, bot.joint_qvel, bot.actuator_ids
+        P.touch[:], P.foot_site[:] = bot.touch_adr, bot.foot_site
+        P.push_body, P.push_axis = sim.push_body, sim.push_axis
         P.nq, P.nv = m.nq, m.nv
         P.step, P.m, P.d = step, m._address, d._address
         P.qpos, P.qvel, P.sensordata = (d.qpos.ctypes.data_as(_dp), d.qvel.ctypes.data_as(_dp),
@@ -312,17 +324,19 @@ class _Kernel:
     def load(self, sim: "WalkSimulation", r: _Run) -> None:
         """State into the kernel: the controller's, the detector's and the run's."""
         c, det, S = sim.ctrl, sim.det, self.S
-        S.phi[:], S.phi_ref, S.omega, S.r = c.phi, c.phi_ref, c.omega_ref, c.r
-        S.y[:], S.z[:], S.yd[:], S.t = c.y, c.z, c.yd, sim.d.time
-        S.stopping, self.P.r0, self.P.stand[:], self.P.ym_per_r[:] = c.stopping, c.r0, c.stand, c.ym_per_r
+        nj = self.nj
+        S.phi[:nj], S.phi_ref, S.omega, S.r = c.phi, c.phi_ref, c.omega_ref, c.r
+        S.y[:nj], S.z[:nj], S.yd[:nj], S.t = c.y, c.z, c.yd, sim.d.time
+        S.stopping, self.P.r0, self.P.stand[:nj], self.P.ym_per_r[:nj] = c.stopping, c.r0, c.stand, c.ym_per_r
         S.contact[:], S.off_time[:], S.last_time, S.last_leg = det.contact, det.off_time, det.last_time, det.last_leg
         S.pushing, S.k, S.resume, S.n_rows = r.pushing, r.k, r.resume, r.n_rows
         self.P.check_fall = not sim.fell
 
     def store(self, sim: "WalkSimulation", r: _Run) -> None:
         c, det, S = sim.ctrl, sim.det, self.S
-        c.phi, c.phi_ref, c.r = S.phi[:], S.phi_ref, S.r
-        c.y, c.z, c.yd = S.y[:], S.z[:], S.yd[:]
+        nj = self.nj
+        c.phi, c.phi_ref, c.r = S.phi[:nj], S.phi_ref, S.r
+        c.y, c.z, c.yd = S.y[:nj], S.z[:nj], S.yd[:nj]
         det.contact, det.off_time = [bool(x) for x in S.contact], S.off_time[:]
         det.last_time, det.last_leg = S.last_time, S.last_leg
         r.pushing, r.k, r.resume, r.n_rows = bool(S.pushing), S.k, bool(S.resume), S.n_rows
@@ -357,15 +371,26 @@ class _Kernel:
 
 # --------------------------------------------------------------------------- the simulation
 class WalkSimulation:
-    def __init__(self, cfg: Config, weights: WeightFile, seed: int | None = None):
+    """The closed loop of one robot (``bot.desc``: its joints, legs and log ``columns``).
+
+    ``step``: "c" (the C kernel while the CPG is on; the default where it is built) or "python" (the
+    readable loop; the default without the kernel or with BIPEDCLI_PURE_PYTHON=1). ``step_impl``
+    can be switched between runs.
+    """
+
+    def __init__(self, cfg: Config, weights: WeightFile, seed: int | None = None, step: str | None = None):
         self.cfg = cfg
         self.bot = Biped(build_model(cfg.robot, cfg.sim.timestep_s, cfg.pd, terrain=cfg.terrain))
+        self.desc = self.bot.desc
+        self.columns = list(self.desc.log_columns)
+        self.step_impl = step or ("c" if KERNEL is not None else "python")
         self.terrain = Terrain.of(cfg.terrain)
         self.m, self.d = self.bot.model, self.bot.data
         self.dt = float(self.m.opt.timestep)
-        self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt)
+        self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt, layout=self.desc)
         self.handover_phase = math.pi + cfg.cpg.reset_offset_rad
-        self.script = FirstStep(cfg.first_step, self.ctrl.desired_at(self.handover_phase))
+        self.script = FirstStep(cfg.first_step, self.ctrl.desired_at(self.handover_phase), layout=self.desc)
+        self.push_body, self.push_axis = self.bot.torso_body, 0  # the push: a force along x on the torso
         # the PD servo in the actuators: ctrl = (kp y + kd dy/dt) / gear (see models/biped5.xml)
         self.servo_kp = [float(x) for x in self.bot.ctrl_kp]
         self.servo_kd = [float(x) for x in self.bot.ctrl_kd]
@@ -373,8 +398,8 @@ class WalkSimulation:
         posture = list(self.script.initial)
         if seed:
             rng = np.random.default_rng(seed)
-            posture = (np.array(posture) + cfg.sim.init_noise_rad * rng.standard_normal(4)).tolist()
-            posture[1], posture[3] = max(posture[1], 0.0), max(posture[3], 0.0)
+            posture = (np.array(posture) + cfg.sim.init_noise_rad * rng.standard_normal(len(posture))).tolist()
+            posture = [max(q, 0.0) if k == "knee" else q for q, k in zip(posture, self.desc.kinds)]
         self.bot.set_posture(*posture)
         self.z0 = float(self.m.body_pos[self.bot.torso_body][2])
         self.cpg_on = False
@@ -393,6 +418,21 @@ class WalkSimulation:
         self.stop_at = cfg.sim.stop_at_s
         self.stop_requested = False
         self.stop_strike: Strike | None = None  # the heel strike at which the CPG began to stop
+
+    @property
+    def step_impl(self) -> str:
+        """"c" or "python": the implementation of the loop's iterations while the CPG is on."""
+        return self._step_impl
+
+    @step_impl.setter
+    def step_impl(self, step: str) -> None:
+        if step not in STEPS:
+            raise ValueError(f"step must be one of {STEPS}, not {step!r}")
+        if step == "c" and KERNEL is None:
+            raise BipedError("the C kernel is not built (or BIPEDCLI_PURE_PYTHON is set): run with step='python'")
+        self._step_impl = step
+        self.kernel = KERNEL if step == "c" else None
+        self._kernel = None
 
     @property
     def time(self) -> float:
@@ -464,7 +504,7 @@ class WalkSimulation:
             if stop - pr < 1e-9:
                 stop += TWO_PI
         every = log_every or 0
-        log = np.empty(((n_steps + every - 1) // every if every else 0, len(LOG_COLUMNS)))
+        log = np.empty(((n_steps + every - 1) // every if every else 0, len(self.columns)))
         r = _Run(n_steps, every, log, stop, stop_on_fall, progress, max(1, n_steps // 200), self.push,
                  self._warnings())
         # a stop requested (sim.stop_at_s) within this call: the iterations before it, then the rest
@@ -478,16 +518,16 @@ class WalkSimulation:
         for end in ends:
             r.n_steps = end
             while r.k < end and not r.stopped:
-                if KERNEL is not None and self.cpg_on:
+                if self.kernel is not None and self.cpg_on:
                     if self._kernel is None:
                         self._kernel = _Kernel(self)
                     self._kernel.run(self, r)
                 else:
-                    self._run_python(r, hand_over=KERNEL is not None)
+                    self._run_python(r, hand_over=self.kernel is not None)
             if r.k >= end and end < n_steps:
                 self.stop_requested = True
         if r.pushing:
-            self.d.xfrc_applied[self.bot.torso_body, 0] = 0.0
+            self.d.xfrc_applied[self.push_body, self.push_axis] = 0.0
         self._log_blocks.append(log[:r.n_rows])
         if progress is not None:
             progress(self.d.time)
@@ -540,6 +580,31 @@ class WalkSimulation:
             if hand_over and self.cpg_on:
                 return
 
+    def partial_step(self, frac: float) -> None:
+        """One iteration of the loop shortened to ``frac`` s: the CPG (CPGController.step), the servo
+        references, the push and mj_step, with the model's and the controller's step set to ``frac`` for it.
+        No heel-strike detection, log row or fall check (the stride map's alignment: the foot is still in
+        the air, see experiments/stability/walker.py)."""
+        m, d, c = self.m, self.d, self.ctrl
+        t = float(d.time)
+        p0, p1, force = self.push
+        dt0, cdt0 = m.opt.timestep, c.dt
+        pr0 = c.phi_ref
+        try:
+            c.dt = frac
+            c.step()
+            self._servo(c.y, c.yd)
+            if p1 > 0 and p0 <= t < p1:
+                d.xfrc_applied[self.push_body, self.push_axis] = force
+            m.opt.timestep = frac
+            mujoco.mj_step(m, d)
+        finally:
+            m.opt.timestep = dt0
+            c.dt = cdt0
+            d.xfrc_applied[self.push_body, self.push_axis] = 0.0
+        if abs(d.time - t - frac) > 1e-12 or abs(c.phi_ref - pr0 - frac * c.omega_ref) > 1e-9:
+            raise BipedError("internal: a shortened step did not advance the simulation as expected")
+
     def _servo(self, target, target_v) -> None:
         """The servo references: ctrl = (kp y + kd dy/dt) / gear; the actuators close the PD loop."""
         u = self.d.ctrl
@@ -551,7 +616,7 @@ class WalkSimulation:
         if p_end > 0:
             now = p_start <= t < p_end
             if now != r.pushing:
-                self.d.xfrc_applied[self.bot.torso_body, 0] = p_force if now else 0.0
+                self.d.xfrc_applied[self.push_body, self.push_axis] = p_force if now else 0.0
                 r.pushing = now
 
     def _fall_reason(self, q: list, v: list, warnings_before: int) -> str:
@@ -577,19 +642,19 @@ class WalkSimulation:
         if self.cpg_on:
             phi_ref, phases = c.phi_ref, c.phi
         else:
-            phi_ref, phases = math.nan, (math.nan,) * NJ
+            phi_ref, phases = math.nan, (math.nan,) * c.nj
         qj = [q[i] for i in bot.joint_qpos]
         tau = c.torques(target, target_v, qj, [v[i] for i in bot.joint_qvel])
         push = r.push[2] if r.pushing else 0.0
         r.log[r.n_rows] = (t, self.cpg_on, phi_ref, c.omega_ref, *phases, *target, *qj, *tau, *force,
-                           self.det.contact[0], self.det.contact[1], q[bot.qpos_x], q[bot.qpos_z] + self.z0,
+                           *self.det.contact, q[bot.qpos_x], q[bot.qpos_z] + self.z0,
                            q[bot.qpos_pitch], push)
         r.n_rows += 1
 
     # ------------------------------------------------------------------ results
     def log_array(self) -> np.ndarray:
         if not self._log_blocks:
-            return np.empty((0, len(LOG_COLUMNS)))
+            return np.empty((0, len(self.columns)))
         return np.concatenate(self._log_blocks)
 
     def clear_log(self) -> None:
@@ -615,8 +680,8 @@ class WalkSimulation:
                "stopping_time_s": None, "stopping_distance_m": None, "final_speed_m_s": None}
         if log.shape[0] < 2 or self.time <= self.stop_at:
             return out
-        t, x = log[:, 0], log[:, LOG_COLUMNS.index("torso_x")]
-        speed = torso_speed(log)
+        t, x = log[:, 0], log[:, self.columns.index("torso_x")]
+        speed = torso_speed(log, self.columns)
         last = t >= t[-1] - REST_WINDOW_S
         out["final_speed_m_s"] = float(speed[last].max())
         out["stopped"] = bool(not self.fell and self.stop_strike is not None and t[-1] - self.stop_at >= REST_WINDOW_S

@@ -8,10 +8,11 @@ from dataclasses import dataclass
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from bipedcli.infra.errors import BipedError
+from bipedcli.robot.description import default_description
+from bipedcli.robot.model import describe_config
 from bipedcli.settings.config import Config, parse_override
 
 TWO_PI = 2.0 * math.pi
-JOINTS = ("L_HIP", "L_KNEE", "R_HIP", "R_KNEE")
 CONDITIONS = ("phase_reset", "no_phase_reset")
 DETECTION_LAG_STEPS = 1.5  # touchdown to heel strike: half a step to the grid point, then the sensor's step
 
@@ -69,8 +70,10 @@ def analyze_config(values: dict) -> AnalyzeConfig:
 
 
 # --------------------------------------------------------------------------- coordinates
-def coordinates(phase_reset: bool, adaptation: bool) -> list[str]:
-    """Names of the return map's coordinates for a condition."""
+def coordinates(phase_reset: bool, adaptation: bool, joints=None) -> list[str]:
+    """Names of the return map's coordinates for a condition (``joints``: the robot's joint labels, default
+    the bundled robot's)."""
+    JOINTS = joints or default_description().labels
     names = ["torso_z", "torso_pitch"] + [f"q_{j}" for j in JOINTS]
     names += ["torso_vx", "torso_vz", "torso_vpitch"] + [f"dq_{j}" for j in JOINTS]
     names += [f"phi_{j}-phi_ref" for j in JOINTS]
@@ -83,8 +86,9 @@ def coordinates(phase_reset: bool, adaptation: bool) -> list[str]:
     return names
 
 
-def left_out(phase_reset: bool, adaptation: bool) -> dict[str, str]:
+def left_out(phase_reset: bool, adaptation: bool, joints=None) -> dict[str, str]:
     """The coordinates not in the map, and why."""
+    JOINTS = joints or default_description().labels
     out = {"torso_x": "horizontal position: the gait is invariant to it"}
     if phase_reset:
         out["phi_ref"] = "fixed by the reset at the heel strike (phi_robot + alpha)"
@@ -102,6 +106,7 @@ class Condition:
     phase_reset: bool
     adaptation: bool
     note: str = ""
+    joints: tuple = ()  # the robot's joint labels (robot.description); () = the bundled robot's
 
     @classmethod
     def of(cls, name: str, cfg: Config | None = None) -> "Condition":
@@ -111,18 +116,19 @@ class Condition:
         if name not in CONDITIONS:
             raise ValueError(name)
         on = name == "phase_reset"
+        joints = describe_config(cfg.robot).labels if cfg is not None else ()
         if on and cfg is not None and cfg.cpg.anneal:
             return cls(name, True, False, "frequency adaptation annealed (K = K0 / n): omega_ref frozen at the "
-                                          "warm-up's value (its multiplier would be 1 - O(K))")
-        return cls(name, on, on)
+                                          "warm-up's value (its multiplier would be 1 - O(K))", joints)
+        return cls(name, on, on, joints=joints)
 
     @property
     def names(self) -> list[str]:
-        return coordinates(self.phase_reset, self.adaptation)
+        return coordinates(self.phase_reset, self.adaptation, self.joints)
 
     @property
     def left_out(self) -> dict[str, str]:
-        out = left_out(self.phase_reset, self.adaptation)
+        out = left_out(self.phase_reset, self.adaptation, self.joints)
         if self.note and "omega_ref" in out:
             out["omega_ref"] = self.note
         return out

@@ -16,7 +16,6 @@ from bipedcli.experiments.stability.options import (
     Condition,
 )
 from bipedcli.infra.errors import BipedError
-from bipedcli.robot.model import FEET
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 
@@ -73,20 +72,19 @@ class Walker:
         self.n_delay = max(2, int(round(acfg.section_delay_s / self.dt)))
         self._scratch = mujoco.MjData(self.m)
 
-        m = self.m
-        self.feet = [m.geom(n).id for n in FEET]
+        m, bot = self.m, self.sim.bot
+        self.feet = [m.geom(n).id for n in bot.desc.feet]
         self.radius = [float(m.geom_size[g, 0]) for g in self.feet]
         # the ground: static geoms a foot can touch (the distance to them is the touchdown's clock)
         f = self.feet[0]
         self.ground = [g for g in range(m.ngeom) if m.body_weldid[m.geom_bodyid[g]] == 0
                        and (m.geom_contype[g] & m.geom_conaffinity[f] or m.geom_conaffinity[g] & m.geom_contype[f])]
         self._fromto = np.zeros(6)
-        bot = self.sim.bot
         self.sites = list(bot.foot_site)
-        self.act = list(bot.actuator_ids)
-        self.kp = [float(x) for x in bot.ctrl_kp]
-        self.kd = [float(x) for x in bot.ctrl_kd]
-        self.torso = bot.torso_body
+        # the state vector's physics: the boom's z and pitch and the joints (not x), all velocities
+        self.q_idx = [bot.qpos_z, bot.qpos_pitch, *bot.joint_qpos]
+        self.v_idx = [bot.qvel_x, bot.qvel_z, bot.qvel_pitch, *bot.joint_qvel]
+        self.nj = self.sim.ctrl.nj
         self.events: list[Event] = []
         self.t_event: float | None = None
         self.step_est: float | None = None
@@ -101,7 +99,7 @@ class Walker:
         """The current state in ``cond``'s coordinates (phi_ref, when one, wrapped near ``self.ref0``)."""
         cond = cond or self.cond
         d, c = self.d, self.sim.ctrl
-        v = list(d.qpos[1:7]) + list(d.qvel[0:7])
+        v = list(d.qpos[self.q_idx]) + list(d.qvel[self.v_idx])
         v += [p - c.phi_ref for p in c.phi]
         if not cond.phase_reset:
             ref = c.phi_ref if self.ref0 is None else self.ref0
@@ -118,11 +116,12 @@ class Walker:
         sim.restore(tmpl.snap)
         x = np.asarray(x, float)
         omega0 = c.omega_ref
-        d.qpos[1:7] = x[0:6]
-        d.qvel[0:7] = x[6:13]
-        k = 13
-        rel = x[k:k + 4]
-        k += 4
+        nq, nv, nj = len(self.q_idx), len(self.v_idx), self.nj
+        d.qpos[self.q_idx] = x[0:nq]
+        d.qvel[self.v_idx] = x[nq:nq + nv]
+        k = nq + nv
+        rel = x[k:k + nj]
+        k += nj
         if not cond.phase_reset:
             c.phi_ref = c.phi_ref + _wrap(float(x[k]) - c.phi_ref)
             k += 1
@@ -133,10 +132,10 @@ class Walker:
             k += 1
         c.phi = [c.phi_ref + float(r) for r in rel]
         if isinstance(getattr(c, "omega", None), list):
-            c.omega = [c.omega_ref] * 4
+            c.omega = [c.omega_ref] * nj
         c.r = float(x[k])
-        c.y = [float(v) for v in x[k + 1:k + 5]]
-        c.z = [float(v) for v in x[k + 5:k + 9]]
+        c.y = [float(v) for v in x[k + 1:k + 1 + nj]]
+        c.z = [float(v) for v in x[k + 1 + nj:k + 1 + 2 * nj]]
         mujoco.mj_forward(self.m, d)
         return sim.snapshot()
 
@@ -174,31 +173,6 @@ class Walker:
                 out.append(float(s.site_xpos[self.sites[leg], 2]) - self.radius[leg])
         return tuple(out)
 
-    def _partial_step(self, frac: float) -> None:
-        """One iteration of the loop shortened to ``frac`` s: the CPG (CPGController.step), the
-        servo references, the push and mj_step, with the model's and the controller's step
-        set to ``frac`` for it (no heel strike can fall in it: the foot is still in the air)."""
-        sim, m, d, c = self.sim, self.m, self.d, self.sim.ctrl
-        t = float(d.time)
-        p0, p1, force = sim.push
-        dt0, cdt0 = m.opt.timestep, c.dt
-        pr0 = c.phi_ref
-        try:
-            c.dt = frac
-            c.step()
-            for i, a in enumerate(self.act):
-                d.ctrl[a] = self.kp[i] * c.y[i] + self.kd[i] * c.yd[i]
-            if p1 > 0 and p0 <= t < p1:
-                d.xfrc_applied[self.torso, 0] = force
-            m.opt.timestep = frac
-            mujoco.mj_step(m, d)
-        finally:
-            m.opt.timestep = dt0
-            c.dt = cdt0
-            d.xfrc_applied[self.torso, 0] = 0.0
-        if abs(d.time - t - frac) > 1e-12 or abs(c.phi_ref - pr0 - frac * c.omega_ref) > 1e-9:
-            raise BipedError("internal: a shortened step did not advance the simulation as expected")
-
     def _align(self) -> bool:
         """Shorten the coming step if a foot touches down within two steps: True if it did."""
         h = self.hist
@@ -226,7 +200,7 @@ class Walker:
             frac = target - dt if target > dt else target
             self.aligned[leg] = True
             if frac > 1e-9:
-                self._partial_step(frac)
+                self.sim.partial_step(frac)
                 self.hist.append(self._feet())
             return True
         return False
