@@ -81,7 +81,8 @@ class CPGController:
     """State and update of the CPG (a limb oscillator per joint + phi_ref) and the PD loop.
 
     ``layout``: the joints' kinds and legs, the coupling and offsets (a ``JointLayout``, or the robot's
-    description); gains (pd.kp_<kind>, ...), offsets y_m and primitives (the weight file's) go by kind.
+    description); offsets y_m and primitives (the weight file's) go by kind, and so do the gains
+    (pd.kp_<kind>, ...) unless ``gains`` gives the servo's.
 
     ``step`` is the readable implementation of the 1 kHz update (the C kernel,
     ``_cpgloop.c``, is the fast one; a test keeps them bit-identical). All limb
@@ -89,7 +90,7 @@ class CPGController:
     """
 
     def __init__(self, cfg: Config, weights: WeightFile, torque_limit: np.ndarray, dt: float,
-                 layout=PAPER_LAYOUT):
+                 layout=PAPER_LAYOUT, gains: tuple | None = None):
         c = cfg.cpg
         self.cfg = cfg
         self.dt = dt
@@ -103,8 +104,11 @@ class CPGController:
         self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
         self.mu = weights.mu
         self.r0 = c.amplitude_r0
-        self.kp = [getattr(cfg.pd, f"kp_{k}") for k in self.kinds]
-        self.kd = [getattr(cfg.pd, f"kd_{k}") for k in self.kinds]
+        # the PD gains at each joint: the servo's as the model's actuators apply them (``gains``: robot.Biped's
+        # joint_kp, joint_kd), else the config's by kind (pd.kp_<kind>, pd.kd_<kind>)
+        if gains is None:
+            gains = ([getattr(cfg.pd, f"kp_{k}") for k in self.kinds], [getattr(cfg.pd, f"kd_{k}") for k in self.kinds])
+        self.kp, self.kd = [float(x) for x in gains[0]], [float(x) for x in gains[1]]
         self.limit = [float(x) for x in torque_limit]
         self.kappa, self.k_ref = c.coupling_gain, c.reference_gain
         self.coupling = np.asarray(layout.coupling, float).tolist()

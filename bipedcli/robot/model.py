@@ -133,6 +133,9 @@ class Biped:
         # ctrl = (kp y + kd dy/dt) / g: the servo's gains seen from the controller
         self.ctrl_kp = -m.actuator_biasprm[self.actuator_ids, 1] * self.gear
         self.ctrl_kd = -m.actuator_biasprm[self.actuator_ids, 2] * self.gear
+        # the PD gains at the joint, tau = kp (y - q) + kd (dy/dt - dq/dt): set from pd.* by build_model
+        self.joint_kp = self.ctrl_kp * self.gear
+        self.joint_kd = self.ctrl_kd * self.gear
         self.touch_adr = [int(m.sensor_adr[m.sensor(n).id]) for n in desc.feet]
         self.foot_site = [m.site(n).id for n in desc.feet]
         self.torso_body = m.body(desc.torso).id

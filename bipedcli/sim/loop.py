@@ -387,7 +387,8 @@ class WalkSimulation:
         self.terrain = Terrain.of(cfg.terrain)
         self.m, self.d = self.bot.model, self.bot.data
         self.dt = float(self.m.opt.timestep)
-        self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt, layout=self.desc)
+        self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt, layout=self.desc,
+                                  gains=(self.bot.joint_kp, self.bot.joint_kd))
         self.handover_phase = math.pi + cfg.cpg.reset_offset_rad
         self.script = FirstStep(cfg.first_step, self.ctrl.desired_at(self.handover_phase), layout=self.desc)
         self.push_body, self.push_axis = self.bot.torso_body, 0  # the push: a force along x on the torso
