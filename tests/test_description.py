@@ -86,3 +86,38 @@ def test_step_is_a_parameter():
     if loop.KERNEL is None:
         with pytest.raises(BipedError, match="C kernel"):
             loop.WalkSimulation.step_impl.fset(object.__new__(loop.WalkSimulation), "c")
+
+
+def _renamed_model(tmp_path):
+    """biped5.xml with its leg joints, actuators, feet and torso renamed, and its legs text to match."""
+    xml = DEFAULT_MODEL.read_text()
+    for old, new in (("hip_l", "lh"), ("knee_l", "lk"), ("hip_r", "rh"), ("knee_r", "rk"), ("foot_l", "lf"),
+                     ("foot_r", "rf"), ("rootx", "bx"), ("rootz", "bz"), ("rooty", "bp")):
+        xml = re.sub(rf'"{old}"', f'"{new}"', xml)
+        xml = re.sub(rf"\b{old}\b", new, xml)
+    path = tmp_path / "renamed.xml"
+    path.write_text(xml)
+    return path
+
+
+def test_a_robot_with_other_names_walks_the_same(tmp_path):
+    """The joints are found from the model's description: other names, the same walk, in C and in Python."""
+    from conftest import BUNDLED_DEMO
+
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+    from bipedcli.settings.config import load_config
+    from bipedcli.sim.loop import KERNEL, WalkSimulation
+
+    path = _renamed_model(tmp_path)
+    cfg = load_config()
+    weights = learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    other = load_config(None, [f"robot.model={path}"])
+    assert describe_config(other.robot).joint_names == ("lh", "lk", "rh", "rk")
+    logs = []
+    for c, step in ((cfg, None), (other, "python"), (other, "c" if KERNEL is not None else "python")):
+        sim = WalkSimulation(c, weights, step=step)
+        sim.run(3.0, log_every=5)
+        assert sim.columns == list(default_description().log_columns)
+        logs.append(sim.log_array())
+    assert all(np.array_equal(logs[0], x, equal_nan=True) for x in logs[1:])
