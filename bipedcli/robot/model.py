@@ -2,7 +2,8 @@
 
 ``models/biped5.xml`` is the source of truth; the few parameters that live in the
 config (boom pitch spring, knee gear, torque limit, friction, contact stiffness,
-timestep) are applied with ``mujoco.MjSpec`` before compiling.
+timestep, PD gains by joint kind) are applied with ``mujoco.MjSpec`` before compiling.
+Which joints, feet and bodies those are is the model's description (``description.py``).
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 /*
- * The walking loop of bipedcli.simulation.WalkSimulation.run while the CPG is on, in C.
+ * The walking loop of bipedcli.sim.loop.WalkSimulation.run while the CPG is on, in C.
  *
  * Every iteration: heel-strike detection (hysteresis, air time, refractory time, leading
  * foot), the CPG update (eq 10-11 with the reference coupling, eq 2, eq 4-5), the servo
@@ -14,9 +14,11 @@
  * float % as pymod), so that a test finds the two bit-identical.
  *
  * The boundary: BipedParams (constant during a run() call) and BipedState (in and out),
- * mirrored field by field by ctypes structures in simulation.py. biped_layout() gives
+ * mirrored field by field by ctypes structures in sim/loop.py. The robot's sizes (its joints,
+ * legs and log columns, from bipedcli.robot.description) and the pushed body are run-time
+ * fields of BipedParams, within the arrays' NJ_MAX and NLEG_MAX. biped_layout() gives
  * every field's name, offset and size, biped_source_hash() the sha256 of this file with
- * the hash string below blanked; simulation.py refuses a library whose layout or hash
+ * the hash string below blanked; sim/loop.py refuses a library whose layout or hash
  * differs from the source (a stale build) and falls back to the Python loop.
  * No MuJoCo header is needed: mj_step comes as a function pointer, the model and data as
  * addresses, the arrays as pointers into mjData and indices derived from names.
@@ -28,7 +30,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define BIPED_SOURCE_HASH "625a66eda126b4348dda5fe05b4732e6f38b87d39020d0dd2cb0d9bb213b0671"
+#define BIPED_SOURCE_HASH "5b1ce7c1a80d3c2a1f80bc5b31099888bd6eafc46787801bdf51239faee7f5f4"
 
 #define NJ_MAX 8   /* joints at most (BipedParams.nj of them: the robot description's order, leg by leg) */
 #define NLEG_MAX 2 /* legs at most (BipedParams.nleg: left, right) */

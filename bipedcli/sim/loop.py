@@ -10,8 +10,8 @@ strike applies eq 17-19 through ``CPGController.heel_strike``), the CPG update
 (``_servo``), push edges, a logged row (``_log``), ``mj_step``, the fall check
 (``_fall_reason``) and the stop phase. Two implementations of it:
 
-* the readable one, ``_run_python``, built from those methods: the fallback where the
-  C kernel is not built (or ``BIPEDCLI_PURE_PYTHON=1``) and the test oracle;
+* the readable one, ``_run_python``, built from those methods: ``WalkSimulation(step="python")``,
+  the default where the C kernel is not built (or ``BIPEDCLI_PURE_PYTHON=1``), and the test oracle;
 * the fast one, the C kernel ``_cpgloop.c``, for every iteration while the CPG is on
   (the first step, about 1.5 s, stays in Python); it returns to Python at a confirmed
   heel strike, a fall, a stop, a progress tick and at the end.
@@ -160,7 +160,7 @@ def _load_kernel():
                       RuntimeWarning, stacklevel=2)
         return None
     if layout != _layout():
-        warnings.warn(f"the C kernel {_cpgloop.__file__} disagrees with simulation.py on its structures; "
+        warnings.warn(f"the C kernel {_cpgloop.__file__} disagrees with sim/loop.py on its structures; "
                       "running the pure-Python loop", RuntimeWarning, stacklevel=2)
         return None
     fn = lib.biped_run
