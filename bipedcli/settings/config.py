@@ -174,7 +174,7 @@ class RobotConfig(_Strict):
     legs: str | None = Field(None, max_length=2000, description="the legs' joints by kind and feet, "
                              "'L: hip=J knee=J foot=F; R: ...' (see robot/description.py); null = the model's "
                              "bipedcli.legs text, else joints <kind>_l / <kind>_r and feet foot_l / foot_r",
-        json_schema_extra={"assumption": "ours: which MJCF joints are the CPG's (the paper has one robot)"})
+        json_schema_extra={"paper": "Sec. 2: each leg of the 5-link biped has a hip and a knee (the model's names for them)"})
     boom_pitch_stiffness: Float = Field(
         10.0, le=1e4, ge=0, description="boom's torso-pitch spring (Nm/rad); paper: not given (ASSUMPTION: it never walked with 0)",
         json_schema_extra={"assumption": "the paper does not say whether the boom restrains torso pitch (with no spring the model never walked)"})
