@@ -1,4 +1,4 @@
-"""The CPG walking controller (paper, Fig. 1): a rhythmic DMP per joint (four on the 5-link biped) on coupled oscillators, PD tracking.
+"""The CPG walking controller (paper, Fig. 1): a rhythmic DMP per joint on coupled oscillators, PD tracking.
 
 Per control step (dt):
 

@@ -262,8 +262,8 @@ def write_rrd(path: Path, ts: pd.DataFrame, points: np.ndarray, steps: pd.DataFr
                      columns=rr.Transform3D.columns(translation=np.column_stack([x, np.zeros(n), np.zeros(n)])))
     _log_links(rec, idx, local, model)
     m = points.shape[1]
-    rec.log("robot/joints", rr.Points3D.from_fields(radii=JOINT_POINT_RADII[:m], colors=JOINT_POINT_COLORS[:m]),
-            static=True)
+    rec.log("robot/joints", rr.Points3D.from_fields(radii=np.resize(JOINT_POINT_RADII, m),
+                                                    colors=np.resize(JOINT_POINT_COLORS, (m, 3))), static=True)
     rec.send_columns("robot/joints", indexes=idx,
                      columns=rr.Points3D.columns(positions=local.reshape(-1, 3)).partition(np.full(n, m)))
     xs = points[..., 0] if n else np.zeros((1, 1))

@@ -91,7 +91,7 @@ class Walker:
         self.hist: list[tuple] = []
         self.aligned = [False, False]
         self.unaligned = 0
-        self.cond = Condition.of("phase_reset")
+        self.cond = Condition.of("phase_reset", cfg)
         self.ref0: float | None = None
 
     # ---------------------------------------------------------------- state <-> coordinates
