@@ -32,7 +32,6 @@ TABLE_SIZE = 2048
 STOP_HIP_SPLIT_RAD = 0.25
 
 
-
 @dataclass(frozen=True)
 class JointLayout:
     """The joints as the controller sees them: each one's kind and leg, the coupling of eq 11 and the

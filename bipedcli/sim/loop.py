@@ -56,7 +56,6 @@ UNSTABLE_WARNINGS = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, muj
 FALL_REASONS = {1: "torso too low", 2: "torso pitched over", 3: "diverged"}
 
 
-
 def __getattr__(name: str):
     """``LOG_COLUMNS``: the bundled robot's log columns (a simulation's own: ``WalkSimulation.columns``)."""
     if name == "LOG_COLUMNS":
