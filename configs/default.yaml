@@ -10,6 +10,10 @@ demo:
     knee_column: knee_flexion_deg
     hip_sign: 1
     knee_sign: 1
+    ankle_column:
+    - ankle_dorsiflexion_deg
+    - ankle_flexion_deg
+    ankle_sign: 1
     units: deg
   mot:
     time_column: time
@@ -17,6 +21,8 @@ demo:
     knee_column: knee_angle_r
     hip_sign: 1
     knee_sign: -1
+    ankle_column: ankle_angle_r
+    ankle_sign: 1
     units: deg
   markers:
     time_column: TimeStamp
@@ -27,6 +33,7 @@ demo:
     knee: RLEK
     ankle: RLM
     heel: RHEE
+    toe: RMT5
     vertical_force: FP2.ForY
     force_threshold: 0.1
   c3d:

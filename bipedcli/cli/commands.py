@@ -39,7 +39,7 @@ def learn(
     """Learn rhythmic DMP weights from a walking demonstration.
 
     Reads the recording, estimates the gait period (FFT power spectrum and
-    autocorrelation), fits one DMP per joint (hip, knee) by locally weighted
+    autocorrelation), fits one DMP per joint (hip, knee, ankle when present) by locally weighted
     regression and writes weights.json, summary.json, config.yaml and learn.png.
     """
     from bipedcli.runs.stages import LEARN_FILES, LEARN_KNOWN, demo_path, learn_stage
@@ -56,8 +56,9 @@ def learn(
     say(f"period   {s['period_s']:.4f} s ({s['frequency_hz']:.4f} Hz): FFT {pe['fft']:.4f} s, "
         f"autocorrelation {pe['autocorrelation']:.4f} s{ref}")
     say(f"phase 0  heel strike from {s['heel_strike_source']}")
+    ankle = f", ankle {s['fit_nrmse']['ankle']:.4f}" if "ankle" in s["fit_nrmse"] else ""
     say(f"fit      {s['n_kernels']} kernels, {s['lwr_method']} LWR: NRMSE hip {s['fit_nrmse']['hip']:.4f}, "
-        f"knee {s['fit_nrmse']['knee']:.4f}")
+        f"knee {s['fit_nrmse']['knee']:.4f}{ankle}")
     say(f"wrote    {out}/weights.json, summary.json, config.yaml, learn.png")
     for line in s.get("warnings") or []:
         say.warn(line)

@@ -43,7 +43,9 @@ class WeightFile(BaseModel):
     centres: list[Float]
     widths: list[Float]
     cycle_phase: list[Float]
-    joints: dict[Literal["hip", "knee"], JointPrimitive]
+    joints: dict[Literal["hip", "knee", "ankle"], JointPrimitive] = Field(
+        description="one primitive per joint kind of the demonstrated leg: hip and knee always, ankle when the "
+        "demonstration had one (a robot without ankles ignores it)")
     provenance: dict
 
     @model_validator(mode="after")
@@ -53,8 +55,8 @@ class WeightFile(BaseModel):
         k = len(self.centres)
         if k == 0 or len(self.widths) != k:
             raise ValueError("centres and widths must be non-empty and of equal length")
-        if set(self.joints) != {"hip", "knee"}:
-            raise ValueError("joints must be exactly 'hip' and 'knee'")
+        if not {"hip", "knee"} <= set(self.joints):
+            raise ValueError("joints must hold 'hip' and 'knee' (and optionally 'ankle')")
         for name, j in self.joints.items():
             if len(j.weights) != k:
                 raise ValueError(f"joint {name} has {len(j.weights)} weight pairs for {k} kernels")

@@ -1,10 +1,13 @@
-"""Reading a human walking demonstration (right hip and knee, sagittal plane).
+"""Reading a human walking demonstration (right hip, knee and, when the file has it, ankle; sagittal plane).
 
 Five formats are read as they come from the lab, the user converts nothing:
 
-- ``csv``: the canonical table ``time_s, hip_flexion_deg, knee_flexion_deg``;
+- ``csv``: the canonical table ``time_s, hip_flexion_deg, knee_flexion_deg`` and optionally
+  ``ankle_dorsiflexion_deg`` (or ``ankle_flexion_deg``; dorsiflexion positive);
 - ``mot``: OpenSim motion and storage files (``.mot``, ``.sto``) (``hip_flexion_r``, ``knee_angle_r`` with flexion
-  negative), header ending in ``endheader``; its ``inDegrees`` line sets the units;
+  negative, optionally ``ankle_angle_r``: OpenSim's ankle angle is dorsiflexion positive, 0 = foot perpendicular
+  to the tibia, so ``demo.mot.ankle_sign`` is 1), header ending in ``endheader``; its ``inDegrees`` line sets the
+  units;
 - ``markers``: sagittal marker tables like Moore et al. (2015), X forward and Y up;
 - ``trc``: OpenSim's marker files (``bipedcli.inputs.trc``): the markers named in ``demo.markers``, projected
   on the sagittal plane of ``demo.trc.forward_axis`` and ``demo.trc.vertical_axis`` (OpenSim: X forward,
@@ -17,7 +20,12 @@ Five formats are read as they come from the lab, the user converts nothing:
 
 Marker positions become angles one way for both marker formats (:func:`sagittal_angles`):
 segment angle phi = atan2(d_forward, -d_up) of each proximal-to-distal vector;
-hip = phi(thigh) - phi(trunk), knee = phi(thigh) - phi(shank).
+hip = phi(thigh) - phi(trunk), knee = phi(thigh) - phi(shank), and when the heel and toe markers are there
+ankle = phi(foot) - phi(shank) - pi/2 (foot = heel -> toe marker, shank = knee -> ankle marker): 0 = foot
+perpendicular to the shank, dorsiflexion (toes towards the shin) positive.
+
+The ankle is optional everywhere: a file without it (no ankle column, no toe marker) is read as hip and knee
+only, and an ankle whose gaps cannot be filled, or that does not move, is dropped with a note.
 
 A vertical force is sign-normalised: force plates often report -Fz (the reaction
 on the plate, or a lab frame with z down), so when its largest magnitude is
@@ -76,7 +84,7 @@ _PARSE_ERRORS = (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeE
 
 @dataclass
 class Demonstration:
-    """A demonstration on a uniform time grid (angles in rad, flexion positive)."""
+    """A demonstration on a uniform time grid (angles in rad, flexion positive; ankle dorsiflexion positive)."""
 
     t: np.ndarray
     hip: np.ndarray
@@ -90,6 +98,8 @@ class Demonstration:
     #: heel strikes recorded in the file (C3D 'Foot Strike' events), s on the clock of ``t``
     heel_strike_times: np.ndarray | None = None
     notes: list[str] = field(default_factory=list)
+    #: ankle dorsiflexion (rad), None when the file has no ankle
+    ankle: np.ndarray | None = None
 
     @property
     def rate_hz(self) -> float:
@@ -113,6 +123,9 @@ class RawRecording:
     hip_name: str = "hip angle"
     knee_name: str = "knee angle"
     notes: list[str] = field(default_factory=list)
+    #: ankle dorsiflexion (rad, NaN = gap), None when the file has none
+    ankle: np.ndarray | None = None
+    ankle_name: str = "ankle angle"
 
 
 def file_sha256(path: Path) -> str:
@@ -230,18 +243,30 @@ def _read_table(path: Path, what: str, **kwargs) -> pd.DataFrame:
         raise BipedError(f"{path}: cannot parse {what} ({msg})") from None
 
 
+def ankle_column(columns, cols: AngleColumns) -> str | None:
+    """The first of ``cols.ankle_column``'s names among ``columns``; None = no ankle."""
+    names = [cols.ankle_column] if isinstance(cols.ankle_column, str) else list(cols.ankle_column or [])
+    return next((n for n in names if n in columns), None)
+
+
 def _angle_table(df: pd.DataFrame, cols: AngleColumns, path: Path, hint: dict[str, str]) -> RawRecording:
     df.columns = [str(c).strip() for c in df.columns]
     _require(df.columns, [cols.time_column, cols.hip_column, cols.knee_column], path, "angle")
-    df = _numeric(df[[cols.time_column, cols.hip_column, cols.knee_column]], path)
+    ankle = ankle_column(df.columns, cols)
+    joints = [(cols.hip_column, cols.hip_sign), (cols.knee_column, cols.knee_sign)]
+    if ankle is not None:
+        _require(df.columns, [ankle], path, "angle")
+        joints.append((ankle, cols.ankle_sign))
+    df = _numeric(df[[cols.time_column] + [name for name, _ in joints]], path)
     t = df[cols.time_column].to_numpy()
     out = []
-    for name, sign in ((cols.hip_column, cols.hip_sign), (cols.knee_column, cols.knee_sign)):
+    for name, sign in joints:
         x = df[name].to_numpy()
         _check_angle_units(x, name, cols.units, hint[cols.units], path)
         x = sign * x
         out.append(np.deg2rad(x) if cols.units == "deg" else x)
-    return RawRecording(t=t, hip=out[0], knee=out[1], hip_name=cols.hip_column, knee_name=cols.knee_column)
+    return RawRecording(t=t, hip=out[0], knee=out[1], hip_name=cols.hip_column, knee_name=cols.knee_column,
+                        ankle=out[2] if ankle is not None else None, ankle_name=ankle or "ankle angle")
 
 
 def read_csv(path: Path, cfg: DemoConfig) -> RawRecording:
@@ -277,17 +302,32 @@ def _wrap(x: np.ndarray) -> np.ndarray:
     return np.angle(np.exp(1j * x))
 
 
-def sagittal_angles(pos: dict[str, tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """Hip and knee flexion (rad) and the heel's forward distance from the hip, from sagittal
-    (forward, up) positions of the markers ``trunk`` (shoulder), ``hip``, ``knee``, ``ankle`` and
-    optionally ``heel``; NaN positions give NaN."""
+def sagittal_angles(pos: dict[str, tuple[np.ndarray, np.ndarray]]
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """Hip and knee flexion (rad), the heel's forward distance from the hip and ankle dorsiflexion (rad),
+    from sagittal (forward, up) positions of the markers ``trunk`` (shoulder), ``hip``, ``knee``, ``ankle``
+    and optionally ``heel`` and ``toe``; NaN positions give NaN.
+
+    With phi(a -> b) = atan2(b_forward - a_forward, -(b_up - a_up)) (0 = hanging straight down, positive
+    rotating forward), trunk = phi(hip -> shoulder) + pi, thigh = phi(hip -> knee), shank = phi(knee -> ankle),
+    foot = phi(heel -> toe):
+
+    - hip = thigh - trunk, knee = thigh - shank (flexion positive);
+    - ankle = foot - shank - pi/2 (needs heel and toe, else None): 0 = the heel -> toe line perpendicular to
+      the shank; positive = dorsiflexion (toes up towards the shin, or the shank tilted forward over a flat
+      foot), negative = plantarflexion. A flat foot pointing forward has foot = pi/2, an upright shank
+      shank = 0. All angles are wrapped to (-pi, pi].
+    """
     trunk = _wrap(_segment_angle(pos["hip"], pos["trunk"]) + np.pi)  # hip -> shoulder points up: flip
     thigh = _segment_angle(pos["hip"], pos["knee"])
     shank = _segment_angle(pos["knee"], pos["ankle"])
     hip = _wrap(thigh - trunk)
     knee = _wrap(thigh - shank)
     heel = pos["heel"][0] - pos["hip"][0] if "heel" in pos else None
-    return hip, knee, heel
+    ankle = None
+    if "heel" in pos and "toe" in pos:
+        ankle = _wrap(_segment_angle(pos["heel"], pos["toe"]) - shank - np.pi / 2)
+    return hip, knee, heel, ankle
 
 
 def read_markers(path: Path, cfg: DemoConfig) -> RawRecording:
@@ -303,8 +343,9 @@ def read_markers(path: Path, cfg: DemoConfig) -> RawRecording:
         raise BipedError(f"{path}: header names {len(header)} columns but rows have {df.shape[1]}")
     df.columns = header
     roles = {"trunk": m.trunk, "hip": m.hip, "knee": m.knee, "ankle": m.ankle}
-    if m.heel and m.heel + m.x_suffix in df.columns and m.heel + m.y_suffix in df.columns:
-        roles["heel"] = m.heel
+    for role, name in (("heel", m.heel), ("toe", m.toe)):
+        if name and name + m.x_suffix in df.columns and name + m.y_suffix in df.columns:
+            roles[role] = name
     coords = [mk + s for mk in roles.values() for s in (m.x_suffix, m.y_suffix)]
     _require(df.columns, [m.time_column] + coords, path, "marker")
     has_force = bool(m.vertical_force) and m.vertical_force in df.columns
@@ -316,8 +357,9 @@ def read_markers(path: Path, cfg: DemoConfig) -> RawRecording:
         force = df[m.vertical_force].to_numpy()
         _check_magnitude(force, MAX_ABS_FORCE_N, f"column '{m.vertical_force}'", "a force in N", path)
     pos = {role: (df[mk + m.x_suffix].to_numpy(), df[mk + m.y_suffix].to_numpy()) for role, mk in roles.items()}
-    hip, knee, heel = sagittal_angles(pos)
-    return RawRecording(t=df[m.time_column].to_numpy(), hip=hip, knee=knee, heel=heel, force=force)
+    hip, knee, heel, ankle = sagittal_angles(pos)
+    return RawRecording(t=df[m.time_column].to_numpy(), hip=hip, knee=knee, heel=heel, force=force, ankle=ankle,
+                        ankle_name="ankle angle (markers)")
 
 
 _AXES = {"x": 0, "y": 1, "z": 2}
@@ -337,28 +379,34 @@ def to_point_rate(x: np.ndarray, per_frame: int) -> np.ndarray:
 
 def _sagittal(path: Path, points: dict[str, np.ndarray], m: MarkerColumns, forward: str, vertical: str, key: str):
     """3-D points (name -> (n, 3)) of ``demo.markers``' names on the sagittal plane of the axes ``forward`` and
-    ``vertical`` (``demo.<key>.forward_axis``/``vertical_axis``): the hip, knee (and heel) angles, checked
-    for an up axis upside down and a forward axis backwards (one line naming the option to set)."""
+    ``vertical`` (``demo.<key>.forward_axis``/``vertical_axis``): the hip and knee angles, the heel's forward
+    distance and the ankle angle (None without heel or toe; :func:`sagittal_angles`), checked for an up axis
+    upside down and a forward axis backwards (one line naming the option to set)."""
     roles = {"trunk": m.trunk, "hip": m.hip, "knee": m.knee, "ankle": m.ankle}
     (fi, fs), (vi, vs) = _axis(forward), _axis(vertical)
     plane = {name: (fs * p[:, fi], vs * p[:, vi]) for name, p in points.items()}
     pos = {role: plane[name] for role, name in roles.items()}
-    if m.heel and m.heel in plane:
-        pos["heel"] = plane[m.heel]
+    for role, name in (("heel", m.heel), ("toe", m.toe)):
+        if name and name in plane:
+            pos[role] = plane[name]
     up = pos["trunk"][1] - pos["ankle"][1]
     up = up[np.isfinite(up)]
     if up.size and np.median(up) < 0:
         raise BipedError(f"{path}: the trunk marker '{m.trunk}' is below the ankle marker '{m.ankle}' along "
                          f"demo.{key}.vertical_axis = {vertical}: is the lab's up axis "
                          f"{vertical[1:] if vertical.startswith('-') else '-' + vertical}?")
-    hip, knee, heel = sagittal_angles(pos)
+    hip, knee, heel, ankle = sagittal_angles(pos)
     k = knee[np.isfinite(knee)]
     if k.size and np.rad2deg(np.median(k)) < MIN_MEDIAN_KNEE_DEG:
         other = forward[1:] if forward.startswith("-") else "-" + forward
         raise BipedError(f"{path}: knee flexion is mostly negative (median {np.rad2deg(np.median(k)):.4g} deg) "
                          f"with demo.{key}.forward_axis = {forward}: does the subject walk along {other}? "
                          f"(set demo.{key}.forward_axis={other})")
-    return hip, knee, heel
+    return hip, knee, heel, ankle
+
+
+def _optional_markers(m: MarkerColumns) -> list[str]:
+    return [name for name in (m.heel, m.toe) if name]
 
 
 def read_c3d(path: Path, cfg: DemoConfig) -> RawRecording:
@@ -366,14 +414,15 @@ def read_c3d(path: Path, cfg: DemoConfig) -> RawRecording:
     roles = {"trunk": m.trunk, "hip": m.hip, "knee": m.knee, "ankle": m.ankle}
     required = {name: f"demo.markers.{role}" for role, name in roles.items()}
     analog = {c.vertical_force: "demo.c3d.vertical_force"} if c.vertical_force else None
-    rec = c3d_io.read_c3d(path, required, [m.heel] if m.heel else [], analog)
-    hip, knee, heel = _sagittal(path, rec.points, m, c.forward_axis, c.vertical_axis, "c3d")
+    rec = c3d_io.read_c3d(path, required, _optional_markers(m), analog)
+    hip, knee, heel, ankle = _sagittal(path, rec.points, m, c.forward_axis, c.vertical_axis, "c3d")
     force = to_point_rate(rec.analog[c.vertical_force], rec.analog_per_frame)[:rec.n_frames] if analog else None
     if force is not None:
         _check_magnitude(force, MAX_ABS_FORCE_N, f"analog channel '{c.vertical_force}'", "a force in N", path)
     strikes = c3d_io.foot_strikes(rec.events, c.side)
     return RawRecording(t=rec.t, hip=hip, knee=knee, heel=heel, force=force,
-                        strikes=strikes if strikes.size else None, notes=list(rec.notes))
+                        strikes=strikes if strikes.size else None, notes=list(rec.notes), ankle=ankle,
+                        ankle_name="ankle angle (markers)")
 
 
 def read_trc_file(path: Path, cfg: DemoConfig) -> RawRecording:
@@ -381,9 +430,10 @@ def read_trc_file(path: Path, cfg: DemoConfig) -> RawRecording:
     from the heel marker (a TRC file has no force channel)."""
     m, c = cfg.markers, cfg.trc
     roles = {"trunk": m.trunk, "hip": m.hip, "knee": m.knee, "ankle": m.ankle}
-    rec = read_trc(path, {name: f"demo.markers.{role}" for role, name in roles.items()}, [m.heel] if m.heel else [])
-    hip, knee, heel = _sagittal(path, rec.points, m, c.forward_axis, c.vertical_axis, "trc")
-    return RawRecording(t=rec.t, hip=hip, knee=knee, heel=heel, force=None)
+    rec = read_trc(path, {name: f"demo.markers.{role}" for role, name in roles.items()}, _optional_markers(m))
+    hip, knee, heel, ankle = _sagittal(path, rec.points, m, c.forward_axis, c.vertical_axis, "trc")
+    return RawRecording(t=rec.t, hip=hip, knee=knee, heel=heel, force=None, ankle=ankle,
+                        ankle_name="ankle angle (markers)")
 
 
 READERS = {"csv": read_csv, "mot": read_mot, "markers": read_markers, "c3d": read_c3d, "trc": read_trc_file}
@@ -461,6 +511,25 @@ def _optional_channel(t: np.ndarray, x: np.ndarray | None, max_gap_s: float, nam
         return None
 
 
+def _optional_angle(t: np.ndarray, x: np.ndarray | None, max_gap_s: float, name: str, path: Path,
+                    notes: list[str]) -> np.ndarray | None:
+    """The ankle: gap-filled like hip and knee; dropped with a note when its gaps cannot be filled or it
+    does not move (the file is then read as hip and knee only, as without an ankle)."""
+    if x is None:
+        return None
+    if x.shape != t.shape:
+        raise BipedError(f"{path}: {name} has {x.size} samples for {t.size} times")
+    try:
+        x = fill_gaps(t, x, max_gap_s, name, path)
+    except BipedError as exc:
+        notes.append(f"{name} not used: {str(exc).split(': ', 1)[-1]}")
+        return None
+    if np.ptp(x) < np.deg2rad(1.0):
+        notes.append(f"{name} not used: constant (range {np.rad2deg(np.ptp(x)):.4g} deg)")
+        return None
+    return x
+
+
 def orient_force(force: np.ndarray) -> np.ndarray:
     """The vertical force with the load positive: negated when its largest magnitude is negative
     (a plate reporting -Fz), so that heel strike is where it rises through a fraction of its peak."""
@@ -487,6 +556,7 @@ def _clean(path: Path, fmt: str, raw: RawRecording, cfg: DemoConfig, min_period_
     notes = list(raw.notes)
     hip = fill_gaps(t, raw.hip, cfg.max_gap_s, raw.hip_name, path)
     knee = fill_gaps(t, raw.knee, cfg.max_gap_s, raw.knee_name, path)
+    ankle = _optional_angle(t, raw.ankle, cfg.max_gap_s, raw.ankle_name, path, notes)
     heel = _optional_channel(t, raw.heel, cfg.max_gap_s, "heel marker", path, notes)
     force = _optional_channel(t, raw.force, cfg.max_gap_s, "vertical force", path, notes)
     if force is not None:
@@ -499,20 +569,23 @@ def _clean(path: Path, fmt: str, raw: RawRecording, cfg: DemoConfig, min_period_
     n = int(np.floor((t[-1] - t[0]) * rate + 1e-9)) + 1
     tu = t[0] + np.arange(n) / rate
     resample = lambda x: None if x is None else np.interp(tu, t, x)  # noqa: E731
-    hip, knee, heel, force = (resample(x) for x in (hip, knee, heel, force))
+    hip, knee, heel, force, ankle = (resample(x) for x in (hip, knee, heel, force, ankle))
     if n < MIN_SAMPLES:
         raise BipedError(f"{path}: only {n} samples after resampling to {rate:.4g} Hz")
     if cfg.lowpass_hz:
         hip, knee = lowpass(hip, rate, cfg.lowpass_hz), lowpass(knee, rate, cfg.lowpass_hz)
         if heel is not None:
             heel = lowpass(heel, rate, cfg.lowpass_hz)
+        if ankle is not None:
+            ankle = lowpass(ankle, rate, cfg.lowpass_hz)
     strikes = None
     if raw.strikes is not None:
         s = np.asarray(raw.strikes, dtype=float)
         s = s[np.isfinite(s) & (s >= tu[0]) & (s <= tu[-1])] - tu[0]
         strikes = np.sort(s) if s.size else None
     return Demonstration(t=tu - tu[0], hip=hip, knee=knee, path=str(path), sha256=file_sha256(path), format=fmt,
-                         heel_forward=heel, vertical_force=force, heel_strike_times=strikes, notes=notes)
+                         heel_forward=heel, vertical_force=force, heel_strike_times=strikes, notes=notes,
+                         ankle=ankle)
 
 
 def load_demonstration(path: str | Path, cfg: DemoConfig, min_period_s: float | None = None) -> Demonstration:

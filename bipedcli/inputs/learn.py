@@ -11,7 +11,10 @@
    omega with r0 = 1 to measure how well it reproduces the cycle.
 
 The left leg uses the same shapes half a period later (Section 4.1): nothing
-separate is learned for it.
+separate is learned for it. One DMP is learned per joint kind the demonstration
+has: hip and knee, and the ankle when the file gives one (the period and the
+kinematic heel strikes still come from hip and knee only, so the ankle changes
+nothing of the hip and knee weights).
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from bipedcli.inputs.demonstration import Demonstration
 from bipedcli.inputs.events import heel_strikes
 from bipedcli.settings.config import Config
 
+#: the joints the period is estimated from, always learned
 JOINTS = ("hip", "knee")
 CYCLE_POINTS = 101
 
@@ -74,7 +78,7 @@ def nrmse(a: np.ndarray, b: np.ndarray) -> float:
 
 
 #: the range of a walking joint's mean angle (rad, flexion positive) outside which a sign or unit is probably wrong
-PLAUSIBLE_MEAN_RAD = {"hip": (-0.6, 0.8), "knee": (0.0, 1.2)}
+PLAUSIBLE_MEAN_RAD = {"hip": (-0.6, 0.8), "knee": (0.0, 1.2), "ankle": (-0.5, 0.5)}
 
 
 def plausibility(means: dict[str, float], fmt: str, signs: dict[str, int] | None = None) -> list[str]:
@@ -92,13 +96,22 @@ def plausibility(means: dict[str, float], fmt: str, signs: dict[str, int] | None
         else:
             fix = f"check the markers that define it (demo.markers.*) and the axes (demo.{fmt}.forward_axis)"
         out.append(f"the learned {kind} angle has mean {m:+.2f} rad, outside walking's {lo:g} to {hi:g} rad "
-                   f"(flexion positive): probably a sign or unit mistake; {fix}")
+                   f"({'dorsiflexion' if kind == 'ankle' else 'flexion'} positive): probably a sign or unit mistake; {fix}")
     return out
 
 
 def _signs(cfg: Config, fmt: str) -> dict[str, int]:
     cols = getattr(cfg.demo, fmt, None)
-    return {"hip": getattr(cols, "hip_sign", 1), "knee": getattr(cols, "knee_sign", 1)}
+    return {"hip": getattr(cols, "hip_sign", 1), "knee": getattr(cols, "knee_sign", 1),
+            "ankle": getattr(cols, "ankle_sign", 1)}
+
+
+def demo_joints(demo: Demonstration) -> list[tuple[str, np.ndarray]]:
+    """The joint kinds of the demonstration, in order: hip, knee, and ankle when it has one."""
+    out = [("hip", demo.hip), ("knee", demo.knee)]
+    if demo.ankle is not None:
+        out.append(("ankle", demo.ankle))
+    return out
 
 
 def learn(cfg: Config, demo: Demonstration) -> LearnResult:
@@ -119,7 +132,7 @@ def learn(cfg: Config, demo: Demonstration) -> LearnResult:
     grid = np.linspace(0.0, TWO_PI, CYCLE_POINTS)
     omega = TWO_PI / period
     joints = {}
-    for name, y in (("hip", demo.hip), ("knee", demo.knee)):
+    for name, y in demo_joints(demo):
         cycle = FourierCycle.fit(phase, y, cfg.dmp.cycle_harmonics)
         y_m = cycle.mean
         f_t = forcing_target(cycle, phi, cfg.dmp.alpha_z, cfg.dmp.beta_z, y_m)
@@ -155,10 +168,11 @@ def learn(cfg: Config, demo: Demonstration) -> LearnResult:
         "heel_strikes_s": strikes.tolist(),
         "heel_strike_source": source,
         "n_cycles": cycles,
-        "fit_nrmse": {n: joints[n].fit_nrmse for n in JOINTS},
-        "y_m_rad": {n: joints[n].y_m for n in JOINTS},
-        "warnings": plausibility({n: joints[n].y_m for n in JOINTS}, demo.format, _signs(cfg, demo.format)),
-        "range_deg": {n: float(np.rad2deg(np.ptp(joints[n].demo_cycle))) for n in JOINTS},
+        "joints": list(joints),
+        "fit_nrmse": {n: j.fit_nrmse for n, j in joints.items()},
+        "y_m_rad": {n: j.y_m for n, j in joints.items()},
+        "warnings": plausibility({n: j.y_m for n, j in joints.items()}, demo.format, _signs(cfg, demo.format)),
+        "range_deg": {n: float(np.rad2deg(np.ptp(j.demo_cycle))) for n, j in joints.items()},
         "n_kernels": k,
         "lwr_method": cfg.lwr.method,
         "demo": {"path": demo.path, "format": demo.format, "sha256": demo.sha256,
