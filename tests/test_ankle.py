@@ -214,3 +214,18 @@ def test_learn_cli_mentions_the_ankles_fit(tmp_path):
     assert "NRMSE hip" in res.output and ", ankle 0.0" in res.output
     w = load_weights(tmp_path / "l" / "weights.json")
     assert set(w.joints) == {"hip", "knee", "ankle"}
+
+
+def test_learn_says_when_the_ankle_is_dropped(tmp_path):
+    t, hip, knee = gait_signals(1.1, 8.0)
+    ank = ankle_signal(t, 1.1)
+    ank[100:200] = np.nan
+    path = tmp_path / "gap.csv"
+    rows = ["time_s,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg"]
+    rows += [f"{a:.5f},{b:.5f},{c:.5f},{d:.5f}" for a, b, c, d in zip(t, hip, knee, ank)]
+    path.write_text("\n".join(rows).replace("nan", "") + "\n")
+    res = runner.invoke(app, ["learn", "--demo", str(path), "--out", str(tmp_path / "l")])
+    assert res.exit_code == 0, res.output
+    assert "note     ankle_dorsiflexion_deg not used" in res.output and ", ankle" not in res.output
+    s = json.loads((tmp_path / "l" / "summary.json").read_text())
+    assert s["joints"] == ["hip", "knee"] and s["demo"]["notes"]

@@ -56,6 +56,8 @@ def learn(
     say(f"period   {s['period_s']:.4f} s ({s['frequency_hz']:.4f} Hz): FFT {pe['fft']:.4f} s, "
         f"autocorrelation {pe['autocorrelation']:.4f} s{ref}")
     say(f"phase 0  heel strike from {s['heel_strike_source']}")
+    for note in s["demo"].get("notes") or []:
+        say(f"note     {note}")
     ankle = f", ankle {s['fit_nrmse']['ankle']:.4f}" if "ankle" in s["fit_nrmse"] else ""
     say(f"fit      {s['n_kernels']} kernels, {s['lwr_method']} LWR: NRMSE hip {s['fit_nrmse']['hip']:.4f}, "
         f"knee {s['fit_nrmse']['knee']:.4f}{ankle}")

@@ -176,7 +176,7 @@ def learn(cfg: Config, demo: Demonstration) -> LearnResult:
         "n_kernels": k,
         "lwr_method": cfg.lwr.method,
         "demo": {"path": demo.path, "format": demo.format, "sha256": demo.sha256,
-                 "rate_hz": demo.rate_hz, "duration_s": demo.duration_s},
+                 "rate_hz": demo.rate_hz, "duration_s": demo.duration_s, "notes": list(demo.notes)},
         "package_version": __version__,
     }
     return LearnResult(demo, est, strikes, source, phase, weights, summary)
