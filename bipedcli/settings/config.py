@@ -110,17 +110,15 @@ def check_utf8(value: str) -> str:
 
 # --------------------------------------------------------------------------- demonstration
 class AngleColumns(_Strict):
-    """Column names and signs of a joint-angle table (hip and knee flexion positive, ankle dorsiflexion
-    positive after the sign)."""
+    """Column names and signs of a joint-angle table (flexion, ankle dorsiflexion, positive after the sign)."""
 
     time_column: str
     hip_column: str
     knee_column: str
     hip_sign: Literal[-1, 1] = 1
     knee_sign: Literal[-1, 1] = 1
-    ankle_column: str | list[str] | None = Field(
-        None, description="ankle dorsiflexion column (optional): a name, or names tried in order; the first present "
-        "is read, none present = no ankle (the file is read as hip and knee only); null = never")
+    ankle_column: str | list[str] | None = Field(None, description="ankle dorsiflexion column (optional): a name, or "
+        "names tried in order; the first present is read, none present = no ankle (hip and knee only); null = never")
     ankle_sign: Literal[-1, 1] = Field(1, description="sign that makes the ankle column dorsiflexion positive")
     units: Literal["deg", "rad"] = "deg"
 
@@ -129,8 +127,7 @@ class MarkerColumns(_Strict):
     """Sagittal marker table (e.g. Moore et al. 2015): X forward, Y up, one column per coordinate.
 
     Segment angle phi = atan2(dx, -dy) of the proximal-to-distal vector; hip flexion =
-    phi(thigh) - phi(trunk), knee flexion = phi(thigh) - phi(shank); ankle dorsiflexion =
-    phi(foot) - phi(shank) - pi/2 with the foot heel -> toe marker (0 = foot perpendicular to the shank).
+    phi(thigh) - phi(trunk), knee flexion = phi(thigh) - phi(shank), ankle = phi(heel -> toe) - phi(shank) - pi/2.
     """
 
     time_column: str = "TimeStamp"
@@ -141,9 +138,8 @@ class MarkerColumns(_Strict):
     knee: str = Field("RLEK", description="knee joint marker (lateral epicondyle)")
     ankle: str = Field("RLM", description="ankle marker (lateral malleolus)")
     heel: str | None = Field("RHEE", description="heel marker, for kinematic heel strikes (optional)")
-    toe: str | None = Field("RMT5", description="toe marker (5th metatarsal head): with the heel marker it makes the "
-                            "foot segment heel -> toe and the ankle angle (optional: absent from the file or null = "
-                            "no ankle)")
+    toe: str | None = Field("RMT5", description="toe marker (5th metatarsal): with the heel marker, the foot heel -> toe "
+                            "and the ankle angle (0 = foot perpendicular to the shank, dorsiflexion positive); absent or null = no ankle")
     vertical_force: str | None = Field("FP2.ForY", description="force-plate vertical force under the same leg (optional)")
     force_threshold: Float = Field(0.1, ge=0.01, lt=1, description="heel strike when the force rises through this fraction of its peak")
 
@@ -185,10 +181,8 @@ class DemoConfig(_Strict):
     path: str | None = Field(None, description="demonstration file; null = the bundled Moore et al. (2015) subject-7 recording",
         json_schema_extra={"assumption": "the paper's recording (a 29-year-old male, its Ref. 35) is not available: the bundled Moore et al. (2015) subject 7 stands in"})
     format: Literal["auto", "csv", "mot", "markers", "c3d", "trc"] = "auto"
-    csv: AngleColumns = AngleColumns(time_column="time_s", hip_column="hip_flexion_deg", knee_column="knee_flexion_deg",
-                                     ankle_column=["ankle_dorsiflexion_deg", "ankle_flexion_deg"])
-    mot: AngleColumns = AngleColumns(time_column="time", hip_column="hip_flexion_r", knee_column="knee_angle_r", knee_sign=-1,
-                                     ankle_column="ankle_angle_r")
+    csv: AngleColumns = AngleColumns(time_column="time_s", hip_column="hip_flexion_deg", knee_column="knee_flexion_deg", ankle_column=["ankle_dorsiflexion_deg", "ankle_flexion_deg"])
+    mot: AngleColumns = AngleColumns(time_column="time", hip_column="hip_flexion_r", knee_column="knee_angle_r", knee_sign=-1, ankle_column="ankle_angle_r")  # OpenSim: ankle dorsiflexion positive
     markers: MarkerColumns = MarkerColumns()
     c3d: C3DConfig = C3DConfig()
     trc: TRCConfig = TRCConfig()
