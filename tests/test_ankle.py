@@ -15,7 +15,11 @@ from typer.testing import CliRunner
 from bipedcli.cli.app import app
 from bipedcli.core.weights import WeightFile, load_weights
 from bipedcli.infra.errors import BipedError
-from bipedcli.inputs.demonstration import load_demonstration, read_markers, sagittal_angles
+from bipedcli.inputs.demonstration import (
+    load_demonstration,
+    read_markers,
+    sagittal_angles,
+)
 from bipedcli.inputs.learn import learn
 from bipedcli.settings.config import Config, DemoConfig
 

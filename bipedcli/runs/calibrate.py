@@ -85,15 +85,14 @@ from bipedcli.runs.study_design import (
 )
 from bipedcli.settings.config import (
     LEARN_SECTIONS,
-    CalibrationName,
     Config,
     Float,
     Int,
     _Strict,
-    check_calibration_size,
     config_to_yaml,
     load_config,
 )
+from bipedcli.settings.limits import CalibrationName, check_calibration_size
 from bipedcli.sim.loop import WalkSimulation
 
 CALIB_FILES = ["calibrated.yaml", "calibration.parquet", "convergence.png", "calibration.json"]

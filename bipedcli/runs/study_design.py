@@ -19,10 +19,8 @@ from bipedcli.settings.config import (
     Config,
     Float,
     Int,
-    SafeName,
     _Strict,
     bundled_config,
-    check_study_size,
     flatten,
     format_validation_error,
     load_config,
@@ -30,6 +28,7 @@ from bipedcli.settings.config import (
     read_yaml_file,
     safe_yaml,
 )
+from bipedcli.settings.limits import SafeName, check_study_size
 
 STUDY_VERSION = 1
 STAGES = ("walk", "sweep", "floquet", "prc")  # floquet, prc: the stability analyses (biped analyze), per point
