@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from bipedcli.cli.app import app
 from bipedcli.report import data as rdata
-from bipedcli.report import report
+from bipedcli.report import paper_sections, report
 from bipedcli.settings import paper
 
 runner = CliRunner()
@@ -173,8 +173,9 @@ def test_an_extra_section_is_one_function(results, monkeypatch):
         return rdata.Section("Stability", '<p>see <img src="fig4.png"></p>',
                               figures=[rdata.Figure("fig4.png", "x", lambda: b"\x89PNG-stability")])
 
-    monkeypatch.setattr(report, "SECTIONS", report.SECTIONS[:3] + [extra, placed, lambda data: None]
-                        + report.SECTIONS[3:])
+    after = report.SECTIONS.index(paper_sections.sweep_section) + 1  # after "3. Push test"
+    monkeypatch.setattr(report, "SECTIONS", report.SECTIONS[:after] + [extra, placed, lambda data: None]
+                        + report.SECTIONS[after:])
     data = report.collect(rdata.discover(results))
     figs = report.figures(data)
     doc = report.render(data, figs)
@@ -185,7 +186,7 @@ def test_an_extra_section_is_one_function(results, monkeypatch):
     assert set(figs) <= set(rdata.REPORT_FILES)
     stability = doc[doc.index(">Stability<"):doc.index(">Assumptions where")]
     assert stability.count("<img") == 1 and '<p>see <img src="data:image/png;base64,' in stability
-    assert len(data.sections) == 7  # the None section is left out
+    assert len(data.sections) == 8  # the None section is left out (D, 1-3, the two extra, assumptions, provenance)
     bad = rdata.Section("x", figures=[rdata.Figure("unlisted.png", "x", lambda: b"")])
     monkeypatch.setattr(report, "SECTIONS", [lambda data: bad])
     with pytest.raises(ValueError, match="unlisted.png is not in REPORT_FILES"):

@@ -24,6 +24,7 @@ import json
 
 import numpy as np
 
+from bipedcli.graphics.plots import outside_legend
 from bipedcli.settings.config import flatten
 
 FILES = ("terrain_table.md", "terrain_table.json", "terrain.png")
@@ -253,7 +254,7 @@ def terrain_figure(out: dict) -> bytes:
         ax.set_ylabel("share of seeds walked")
         ax.set_ylim(-0.05, 1.05)
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7, loc="lower left")
+            outside_legend(ax)
     width = 0.8 / max(len(conds), 1)
     for k, (label, res) in enumerate(conds):
         per = [res["surfaces"][s]["step_period_s"] or np.nan for s in SURFACES]
@@ -269,7 +270,7 @@ def terrain_figure(out: dict) -> bytes:
     axs[2].set_title("flat ground: the surfaces", fontsize=9)
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
     plt.close(fig)
     return buf.getvalue()
 

@@ -26,6 +26,11 @@ def to_png(fig, dpi: int = 110) -> bytes:
     return buf.getvalue()
 
 
+def outside_legend(ax, **kw) -> None:
+    """A legend beside the axes (right of it), never over the data; ``to_png`` keeps it in the picture."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=kw.pop("fontsize", 7), **kw)
+
+
 def learn_figure(result) -> bytes:
     """Demo vs DMP reproduction (hip, knee), the recording with heel strikes, and the power spectrum."""
     demo, est, w = result.demo, result.estimate, result.weights
@@ -41,7 +46,7 @@ def learn_figure(result) -> bytes:
         a.set_xlabel("phase (deg), 0 = heel strike")
         a.set_ylabel(f"{name} flexion (deg)")
         a.set_xlim(0, 360)
-        a.legend(fontsize=8)
+        outside_legend(a)
     a = ax[1, 0]
     a.plot(demo.t, np.rad2deg(demo.hip), label="hip")
     a.plot(demo.t, np.rad2deg(demo.knee), label="knee")
@@ -50,7 +55,7 @@ def learn_figure(result) -> bytes:
     a.set_title(f"demonstration ({demo.format}); dotted: heel strikes ({result.strike_source})")
     a.set_xlabel("time (s)")
     a.set_ylabel("angle (deg)")
-    a.legend(fontsize=8)
+    outside_legend(a)
     a = ax[1, 1]
     band = est.freqs_hz <= 4.0
     a.semilogy(est.freqs_hz[band], est.power[band] + 1e-12, color="tab:blue")
@@ -59,7 +64,8 @@ def learn_figure(result) -> bytes:
     a.axvline(est.frequency_hz, color="tab:red", lw=1, label=f"reported {est.frequency_hz:.3f} Hz (T = {est.period_s:.3f} s)")
     a.set_title("power spectrum (hip + knee, standardised)")
     a.set_xlabel("frequency (Hz)")
-    a.legend(fontsize=8)
+    a.set_ylabel("power (standardised signals, log scale)")
+    outside_legend(a)
     fig.tight_layout()
     return to_png(fig)
 
@@ -87,7 +93,7 @@ def joint_tracking(ax, ts, steps, joint: str, a: float, b: float) -> None:
     ax.plot(ts["time_s"][w], ts[f"des_{joint}"][w], "--", color="tab:green", lw=1.2, label=f"{joint} des")
     _strike_marks(ax, steps, a, b)
     ax.set_ylabel("angle (rad)")
-    ax.legend(fontsize=7, loc="upper right")
+    outside_legend(ax)
 
 
 def joint_torque(ax, ts, steps, joint: str, a: float, b: float) -> None:
@@ -96,7 +102,7 @@ def joint_torque(ax, ts, steps, joint: str, a: float, b: float) -> None:
     ax.plot(ts["time_s"][w], ts[f"tau_{joint}"][w], "k-", lw=1.2, label=f"{joint} torque")
     _strike_marks(ax, steps, a, b)
     ax.set_ylabel("torque (Nm)")
-    ax.legend(fontsize=7, loc="upper right")
+    outside_legend(ax)
 
 
 def adaptation_curves(ax_period, ax_omega, steps, label: str | None = None) -> None:
@@ -164,9 +170,13 @@ def fig5(runs) -> bytes:
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     for label, steps in runs:
         adaptation_curves(ax[0], ax[1], steps, label=label)
+    ax[0].axhline(paper.STEP_PERIOD_S.value, color="k", ls="--", lw=1,
+                  label=f"paper: {paper.STEP_PERIOD_S.value:g} s")
+    ax[1].axhline(paper.OMEGA_RAD_S.value, color="k", ls="--", lw=1, label=f"paper: {paper.OMEGA_RAD_S.value:g} rad/s")
     for a, title in zip(ax, ("Fig. 5: stepping (half) period", "Fig. 5: CPG frequency omega")):
-        a.legend()
+        outside_legend(a)
         a.set_title(title)
+    fig.tight_layout()
     return to_png(fig)
 
 
@@ -195,6 +205,6 @@ def sweep_figure(df) -> bytes:
     ax.set_ylabel("largest tolerated force (N); backward < 0")
     ax.set_xlim(0, 2 * np.pi)
     ax.set_title("push test (0.1 s on the torso); open circles: a larger force also survived")
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.13))
     fig.tight_layout()
     return to_png(fig)

@@ -51,6 +51,7 @@ from bipedcli.experiments import score as sc
 from bipedcli.experiments.score import KEYS, SHORT
 from bipedcli.experiments.sweep import all_series, run_series, snapshot_task, table
 from bipedcli.experiments.walk import walk_result
+from bipedcli.graphics.plots import outside_legend
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.errors import BipedError as _BE
 from bipedcli.infra.files import read_text
@@ -510,7 +511,7 @@ def convergence_figure(evals, calib: CalibrationFile) -> bytes:
     a.semilogy(np.arange(obj.size), np.minimum.accumulate(obj), "-", color="tab:red", label="best so far")
     a.set_xlabel("evaluation")
     a.set_ylabel("objective (D over the targets; falls penalised)")
-    a.legend(fontsize=7)
+    outside_legend(a)
     a.set_title(f"{calib.name}: convergence", fontsize=9)
     for ax, k in zip(axs[0, 1:], calib.parameters):
         ax.scatter(evals[k], obj, c=evals["generation"], s=8, cmap="viridis")
@@ -519,6 +520,6 @@ def convergence_figure(evals, calib: CalibrationFile) -> bytes:
         ax.tick_params(labelsize=7)
     fig.tight_layout()
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
     plt.close(fig)
     return buf.getvalue()

@@ -42,6 +42,12 @@ PUSH = [("phase_reset", "forward", "fwd_reset"), ("phase_reset", "backward", "bw
 PUSH_METRICS = [f"{n}_{m}" for _, _, n in PUSH for m in ("max_n", "max_phase_rad", "min_n", "min_phase_rad")]
 METRICS = (WALK_METRICS + ["warmup_omega_rad_s", "warmup_step_period_s"] + PUSH_METRICS +
            ["fwd_no_reset_at_1.1_n", "D"])
+#: what each plotted metric is, with its unit (the figure's labels)
+LABELS = {"step_period_s": "step period (s)", "omega_final_rad_s": "omega (rad/s)", "mean_speed_m_s": "speed (m/s)",
+          "fwd_reset_max_n": "fwd push, reset: max (N)", "fwd_reset_min_n": "fwd push, reset: min (N)",
+          "bwd_reset_max_n": "bwd push, reset: max (N)", "bwd_reset_min_n": "bwd push, reset: min (N)",
+          "fwd_no_reset_at_1.1_n": "fwd push, no reset, phi 1.1 (N)", "D": "D (distance to the paper)",
+          "max_abs_lambda_phase_reset": "max |lambda|, reset", "max_abs_lambda_no_phase_reset": "max |lambda|, no reset"}
 PLOTTED = ["step_period_s", "omega_final_rad_s", "mean_speed_m_s", "fwd_reset_max_n", "fwd_reset_min_n",
            "bwd_reset_max_n", "bwd_reset_min_n", "fwd_no_reset_at_1.1_n", "D",
            "max_abs_lambda_phase_reset", "max_abs_lambda_no_phase_reset"]
@@ -154,8 +160,9 @@ def _seeds_figure(df, study: StudyFile, metrics: list[str]):
     fig, axs = plt.subplots(1, len(metrics), figsize=(2.2 * len(metrics), 3), squeeze=False)
     for a, m in zip(axs[0], metrics):
         v = df[m].to_numpy(float)
-        a.plot(np.zeros_like(v) + np.random.default_rng(0).uniform(-0.2, 0.2, v.size), v, "o", ms=4)
-        a.set_title(m, fontsize=8)
+        a.scatter(np.zeros_like(v) + np.random.default_rng(0).uniform(-0.2, 0.2, v.size), v, s=16,
+                  c=df["seed"].to_numpy(float), cmap="viridis")
+        a.set_title(LABELS.get(m, m), fontsize=8)
         a.set_xticks([])
     fig.suptitle(f"{study.name}: {len(df)} points (seeds {sorted(df['seed'].unique().tolist())[:5]}...)")
     return fig
@@ -180,7 +187,7 @@ def _grid_figure(df, study: StudyFile, keys: list[str], metrics: list[str]):
         a.set_yticks(range(len(v2)), [f"{x:g}" if is_numeric([x]) else str(x) for x in v2], fontsize=7)
         a.set_xlabel(k1, fontsize=7)
         a.set_ylabel(k2, fontsize=7)
-        a.set_title(m, fontsize=8)
+        a.set_title(LABELS.get(m, m), fontsize=8)
         for i in range(len(v1)):
             for j in range(len(v2)):
                 if np.isfinite(z[j, i]):
@@ -232,7 +239,8 @@ def _lines_figure(df, study: StudyFile, keys: list[str], metrics: list[str]):
 
 def study_figure(df, study: StudyFile, keys: list[str]) -> bytes:
     """Each metric against each varied key (mean and spread over seeds); a heat map per metric for a 2-D grid."""
-    metrics = [m for m in PLOTTED if m in df]
+    # only metrics this study measured (a walk-only study has no pushes): no empty panels
+    metrics = [m for m in PLOTTED if m in df and np.isfinite(df[m].to_numpy(float)).any()]
     if not keys:  # seeds only: the spread of every metric
         fig = _seeds_figure(df, study, metrics)
     elif isinstance(study.design, GridDesign) and len(keys) == 2:

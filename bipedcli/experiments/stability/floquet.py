@@ -24,7 +24,7 @@ from bipedcli.experiments.stability.options import (
     Condition,
 )
 from bipedcli.experiments.stability.walker import Fell, Walker
-from bipedcli.graphics.plots import plt, to_png
+from bipedcli.graphics.plots import outside_legend, plt, to_png
 from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config
 
@@ -211,7 +211,7 @@ def floquet_figure(result: dict) -> bytes:
     a.set_xlabel("Re lambda")
     a.set_ylabel("Im lambda")
     a.set_title("Floquet multipliers of the stride map")
-    a.legend(fontsize=8, loc="lower left")
+    outside_legend(a)
     a = ax[1]
     for name, c in result["conditions"].items():
         m1 = np.sort(np.hypot(c["multipliers_re"], c["multipliers_im"]))[::-1]
@@ -226,6 +226,6 @@ def floquet_figure(result: dict) -> bytes:
     a.set_xlabel("multiplier, by decreasing |lambda|")
     a.set_ylabel("|lambda|")
     a.set_title("|lambda| for both finite-difference steps")
-    a.legend(fontsize=7)
+    outside_legend(a)
     fig.tight_layout()
     return to_png(fig)

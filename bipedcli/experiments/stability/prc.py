@@ -21,7 +21,7 @@ from bipedcli.experiments.stability.options import (
 )
 from bipedcli.experiments.stability.walker import Fell, Walker
 from bipedcli.experiments.sweep import phases as sweep_phases
-from bipedcli.graphics.plots import plt, to_png
+from bipedcli.graphics.plots import outside_legend, plt, to_png
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
 from bipedcli.settings.config import Config
@@ -279,6 +279,6 @@ def prc_figure(df, summary: dict) -> bytes:
         a.set_xlabel("reference phase of the push (rad)")
         a.set_ylabel("phase shift (rad of the stride, + = ahead)")
         a.set_xlim(0, TWO_PI)
-        a.legend(fontsize=7)
+        outside_legend(a)
     fig.tight_layout()
     return to_png(fig)
