@@ -1,5 +1,5 @@
 # bipedcli defaults: the paper's values where it gives one; where the paper is silent the
-# value is our choice (each field's description in bipedcli/config.py says which).
+# value is our choice (each field's description in bipedcli/settings/config.py says which).
 seed: 0
 demo:
   path: null
@@ -41,6 +41,9 @@ demo:
     vertical_axis: z
     vertical_force: null
     side: Right
+  trc:
+    forward_axis: x
+    vertical_axis: y
   resample_hz: null
   max_gap_s: 0.1
   lowpass_hz: 6.0
@@ -69,17 +72,27 @@ lwr:
 robot:
   model: null
   legs: null
-  boom_pitch_stiffness: 10.0
-  boom_pitch_damping: 0.5
+  boom:
+    pitch: free
+    pitch_stiffness: 10.0
+    pitch_damping: 0.5
+    bearing_friction_nm: 0.0215245
+    bearing_damping: 0.00819891
+    mass_x_kg: 1.33064
+    mass_z_kg: 0.863873
+  torso:
+    com_x_m: 0.0115612
+    com_z_m: -0.00604773
+    inertia_kgm2: 0.0184132
   knee_gear: 2.0
   motor_torque_limit_nm: 1.5
   foot_friction: 1.0
   contact_timeconst_s: 0.004
 pd:
-  kp_hip: 11.5
-  kd_hip: 0.27
-  kp_knee: 18.4
-  kd_knee: 0.094
+  kp_hip: 8.01272
+  kd_hip: 0.0929695
+  kp_knee: 7.14095
+  kd_knee: 0.0232415
 cpg:
   omega0_rad_s: 4.83
   adaptation: true
@@ -87,31 +100,31 @@ cpg:
   anneal: false
   anneal_k0: 0.05
   phase_reset: true
-  reset_offset_rad: 0.25
+  reset_offset_rad: 0.0
   reset_gain: 1.0
   amplitude_r0: 0.7
   knee_offset_rad: 0.375
-  hip_offset_rad: 0.186
-  coupling_gain: 1.8
-  reference_gain: 11.8
+  hip_offset_rad: -0.2
+  coupling_gain: 1.54163
+  reference_gain: 11.4346
 heel_strike:
-  on_threshold_n: 1.0
+  on_threshold_n: 1.81823
   off_threshold_n: 0.2
-  min_air_s: 0.05
-  refractory_s: 0.12
+  min_air_s: 0.0478836
+  refractory_s: 0.15205
   must_lead: true
 first_step:
-  front_hip_rad: 0.11
-  front_knee_rad: 0.08
-  rear_hip_rad: -0.03
-  rear_knee_rad: 0.086
-  settle_s: 0.1
-  shift_front_hip_rad: -0.12
-  shift_rear_hip_rad: -0.03
-  shift_rear_knee_rad: 0.63
-  shift_s: 0.27
-  swing_s: 0.11
-  swing_knee_rad: 0.68
+  front_hip_rad: 0.219257
+  front_knee_rad: 0.0981613
+  rear_hip_rad: -0.0352753
+  rear_knee_rad: 0.0225056
+  settle_s: 0.124893
+  shift_front_hip_rad: -0.300153
+  shift_rear_hip_rad: -0.136046
+  shift_rear_knee_rad: 0.286039
+  shift_s: 0.208524
+  swing_s: 0.104225
+  swing_knee_rad: 0.540559
   timeout_s: 1.0
 sim:
   duration_s: 20.0

@@ -3,9 +3,12 @@
   Torso 1.0 kg, thighs 0.43 kg, shanks 0.05 kg, leg links 0.2 m, rounded soles, no ankles.
   Hips: direct drive. Knees: 2:1 transmission (gear 2: a +-1.5 Nm motor gives +-3 Nm).
   Knee flexion is limited to [0, 2.5] rad: the knee cannot hyperextend.
-  The tether boom is three joints on the torso: slide x, slide z and pitch, with a pitch
-  spring-damper (the paper does not say whether the boom restrains pitch: its stiffness and
-  damping are config options, robot.boom_pitch_stiffness / robot.boom_pitch_damping).
+  The tether boom is three joints on the torso: slide x, slide z and pitch (rooty). What the boom
+  does to them is config (robot.boom, applied by bipedcli.robot.model with MjSpec): pitch free (the
+  paper's "constrained within the sagittal plane by a tether boom": only a small bearing friction),
+  spring (a pitch spring-damper to the world, a named variant) or locked; the boom's effective
+  masses are armature on the slides. The torso's centre of mass and pitch inertia are config too
+  (robot.torso; the inertial below is overridden, its mass 1.0 kg is the paper's).
   Angles: hip and knee flexion positive; torso pitch positive = leaning forward.
   Only the feet collide, with the floor. 1 ms step, implicitfast.
 -->
@@ -45,7 +48,7 @@
     <body name="torso" pos="0 0 0.4">
       <joint name="rootx" type="slide" axis="1 0 0" damping="0"/>
       <joint name="rootz" type="slide" axis="0 0 1" damping="0"/>
-      <joint name="rooty" type="hinge" axis="0 1 0" stiffness="10" damping="0.5" springref="0"/>
+      <joint name="rooty" type="hinge" axis="0 1 0" damping="0"/>
       <inertial pos="0 0 0.05" mass="1.0" diaginertia="0.004 0.004 0.002"/>
       <geom name="torso" type="capsule" fromto="0 0 0 0 0 0.1" size="0.03" rgba="0.75 0.4 0.25 1"/>
       <camera name="side" pos="0 -1.3 0.0" xyaxes="1 0 0 0 0 1" mode="trackcom"/>

@@ -63,24 +63,24 @@ def test_each_assumption_is_one_sentence():
 
 
 def test_summary_holds_each_assumption_with_the_value_used():
-    cfg = load_config(overrides=["robot.boom_pitch_stiffness=4", "cpg.hip_offset_rad=null"])
+    cfg = load_config(overrides=["robot.boom.pitch_stiffness=4", "cpg.hip_offset_rad=null"])
     s = summary(cfg)
-    assert s["robot.boom_pitch_stiffness"] == {"value": 4.0, "assumption": next(
-        m.text for m in marked("assumption") if m.key == "robot.boom_pitch_stiffness")}
+    assert s["robot.boom.pitch_stiffness"] == {"value": 4.0, "assumption": next(
+        m.text for m in marked("assumption") if m.key == "robot.boom.pitch_stiffness")}
     assert s["cpg.hip_offset_rad"]["value"] is None
     assert set(s) == {m.key for m in marked("assumption")}
     assert "cpg.amplitude_r0" not in s  # the paper's
     walk = walk_assumptions(cfg)  # summary.json of a walk: no sweep section
-    assert set(walk) == {k for k in s if not k.startswith("sweep.")} and walk["pd.kp_hip"]["value"] == 11.5
+    assert set(walk) == {k for k in s if not k.startswith("sweep.")} and walk["pd.kp_hip"]["value"] == 8.01272
 
 
 def test_report_rows_show_each_stages_value():
     a = values(Config().model_dump(mode="json"), ["pd", "sweep"])
     b = dict(a, **{"pd.kp_hip": 9.0})
     by_key = {r.key: r for r in rows({"learn": {}, "walk_K0.5": b, "sweep": a})}
-    assert by_key["pd.kp_hip"].value == "9 (walk_K0.5); 11.5 (sweep)" and not by_key["pd.kp_hip"].uniform
+    assert by_key["pd.kp_hip"].value == "9 (walk_K0.5); 8.01272 (sweep)" and not by_key["pd.kp_hip"].uniform
     assert by_key["pd.kp_hip"].to_json()["value"] is None
-    assert by_key["pd.kd_hip"].value == "0.27" and by_key["pd.kd_hip"].to_json()["value"] == 0.27
+    assert by_key["pd.kd_hip"].value == "0.0929695" and by_key["pd.kd_hip"].to_json()["value"] == 0.0929695
     assert "dmp.n_kernels" not in by_key  # no stage gave a value
     assert list(by_key) == [m.key for m in marked("assumption") if m.key in by_key]  # the config's order
 
@@ -98,8 +98,8 @@ def test_the_readme_holds_the_current_table():
     assert m, "README.md lacks the <!-- assumptions:start --> ... <!-- assumptions:end --> markers"
     assert m.group(1) == markdown_table(), "README's assumptions table is stale: python -m bipedcli.settings.assumptions"
     table = markdown_table().splitlines()
-    assert len(table) == 2 + len(marked("assumption")) and "`robot.boom_pitch_stiffness` | `10` |" in table[2 + [
-        m.key for m in marked("assumption")].index("robot.boom_pitch_stiffness")]
+    assert len(table) == 2 + len(marked("assumption")) and "`robot.boom.pitch_stiffness` | `10` |" in table[2 + [
+        m.key for m in marked("assumption")].index("robot.boom.pitch_stiffness")]
 
 
 def test_the_sections_each_stage_runs_with():

@@ -28,7 +28,7 @@ base:
   sweep.resolution_n: 0.5
   sweep.phase_step_rad: 2.0
 parameters:
-  robot.boom_pitch_stiffness: [8, 14]
+  robot.boom.mass_x_kg: [1.2, 1.5]
   cpg.reset_offset_rad: [0.1, 0.5]
 targets: [step_period_s, omega_rad_s, fwd_reset_max_n]
 fit_overrides: {sweep.phase_step_rad: 3.0}
@@ -43,7 +43,7 @@ def test_calibration_files_are_strict(tmp_path):
     p.write_text(TINY.replace("targets: [step_period_s", "targets: [nonsense, step_period_s"))
     with pytest.raises(BipedError, match="targets"):
         load_calibration(p)
-    p.write_text(TINY.replace("robot.boom_pitch_stiffness: [8, 14]", "dmp.n_kernels: [10, 40]"))
+    p.write_text(TINY.replace("robot.boom.mass_x_kg: [1.2, 1.5]", "dmp.n_kernels: [10, 40]"))
     with pytest.raises(BipedError, match="learning keys"):
         load_calibration(p)
     assert needed_series(["step_period_s", "fwd_reset_min_n"]) == (["forward"], ["phase_reset"])
@@ -66,9 +66,9 @@ def test_a_tiny_calibration_writes_its_outputs_and_a_rerun_reuses_every_evaluati
     s = json.loads(res.stdout)
     assert s["evaluations_computed_now"] > 0 and s["evaluations"] >= 5
     ev = pd.read_parquet(out / "calibration.parquet")
-    assert len(ev) == s["evaluations"] and {"objective", "robot.boom_pitch_stiffness", "D_fit"} <= set(ev.columns)
+    assert len(ev) == s["evaluations"] and {"objective", "robot.boom.mass_x_kg", "D_fit"} <= set(ev.columns)
     cfg = load_config(out / "calibrated.yaml")  # a full config file
-    assert cfg.robot.boom_pitch_stiffness == pytest.approx(s["best"]["robot.boom_pitch_stiffness"])
+    assert cfg.robot.boom.mass_x_kg == pytest.approx(s["best"]["robot.boom.mass_x_kg"])
     assert yaml.safe_load((out / "calibrated.yaml").read_text())["sweep"]["phase_step_rad"] == 2.0
     sc = s["check"]["scores"]
     assert sc["defaults"]["held_out"]["D"] is not None and sc["calibrated"]["fitted"]["D"] is not None

@@ -16,7 +16,7 @@ from bipedcli.robot.description import (
     parse_legs,
 )
 from bipedcli.robot.model import DEFAULT_MODEL, Biped, build_model, describe_config
-from bipedcli.settings.config import PDConfig, RobotConfig
+from bipedcli.settings.robot_section import PDConfig, RobotConfig
 
 FIVE_LINK = "L: hip=hip_l knee=knee_l foot=foot_l; R: hip=hip_r knee=knee_r foot=foot_r"
 

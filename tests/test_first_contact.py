@@ -155,3 +155,15 @@ def test_biped_view_finds_the_recording_and_says_what_to_do_without_a_display(tm
     assert res.exit_code == 2 and "biped view --web" in res.output
     res = runner.invoke(app, ["view", str(tmp_path / "none")])
     assert res.exit_code == 2 and "not a .rrd" in res.output
+
+
+def test_every_subpackage_is_in_the_wheel():
+    """pyproject.toml lists the packages by name (the asset folders are mapped in): a new subpackage must be
+    listed or a non-editable install lacks it."""
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(root).parts) for p in (root / "bipedcli").rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)

@@ -149,7 +149,7 @@ def test_a_study_or_calibration_name_that_is_not_one_plain_folder_name_is_refuse
     res = runner.invoke(app, ["study", str(study), "--workers", "1"])
     one_line_error(res, "name")
     calib = work / "c.yaml"
-    calib.write_text(f"name: {json.dumps(name)}\nparameters: {{robot.boom_pitch_stiffness: [8, 14]}}\n"
+    calib.write_text(f"name: {json.dumps(name)}\nparameters: {{robot.boom.mass_x_kg: [1.2, 1.5]}}\n"
                      f"targets: [step_period_s]\n")
     res = runner.invoke(app, ["calibrate", str(calib), "--workers", "1"])
     one_line_error(res, "name")
@@ -169,7 +169,7 @@ def test_plain_names_and_stems_pass(tmp_path):
     with pytest.raises(BipedError, match="name"):
         load_study(p)
     p = tmp_path / "c.yaml"
-    p.write_text("name: fit-1\nparameters: {robot.boom_pitch_stiffness: [8, 14]}\ntargets: [step_period_s]\n")
+    p.write_text("name: fit-1\nparameters: {robot.boom.mass_x_kg: [1.2, 1.5]}\ntargets: [step_period_s]\n")
     assert load_calibration(p).name == "fit-1"
 
 
@@ -216,7 +216,7 @@ def test_weights_config_study_and_model_that_are_fifos_are_refused(tmp_path, fif
     quick(["study", str(fifo), "--out", str(tmp_path / "s")], "study file", "FIFO")
     quick(["calibrate", str(fifo), "--out", str(tmp_path / "c")], "calibration file", "FIFO")
     from bipedcli.robot.model import build_model
-    from bipedcli.settings.config import RobotConfig
+    from bipedcli.settings.robot_section import RobotConfig
 
     with pytest.raises(BipedError, match="robot model .* is not a regular file"):
         build_model(RobotConfig(model=str(fifo)))

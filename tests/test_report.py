@@ -60,12 +60,12 @@ def test_report_sections_figures_and_table(results, tmp_path):
     assert by_q["stepping period, K = 0.5 (s)"]["ours"] == pytest.approx(s["step_period_s"])
     # the assumptions table: every assumption field some stage used, with the value it used
     a = data["assumptions"]
-    assert a["robot.boom_pitch_stiffness"]["value"] == 10.0 and a["sweep.judge_s"]["value"] == 1.5
+    assert a["robot.boom.pitch_stiffness"]["value"] == 10.0 and a["sweep.judge_s"]["value"] == 1.5
     assert set(a["dmp.n_kernels"]["values"]) == {"learn", "walk_K0.5", "walk_K0.8", "sweep"}
     assert set(a["sweep.judge_s"]["values"]) == {"sweep"}  # a walk does not use the sweep section
-    assert "boom restrains torso pitch" in a["robot.boom_pitch_stiffness"]["assumption"]
+    assert "not the paper's mechanism" in a["robot.boom.pitch_stiffness"]["assumption"]
     rows = doc[doc.index('id="assumptions"'):doc.index("</table>", doc.index('id="assumptions"'))]
-    assert "<td>robot.boom_pitch_stiffness</td><td>10</td>" in rows and "<td>sweep.judge_s</td><td>1.5</td>" in rows
+    assert "<td>robot.boom.pitch_stiffness</td><td>10</td>" in rows and "<td>sweep.judge_s</td><td>1.5</td>" in rows
     assert [r["run"] for r in data["tables"]["walks"]] == ["walk_K0.5", "walk_K0.8"]
     prov = doc[doc.index('id="provenance"'):]
     assert prov.count("<tr>") >= 1 + 4  # header + learn, two walks, sweep

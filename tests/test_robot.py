@@ -15,7 +15,8 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.inputs.demonstration import load_demonstration
 from bipedcli.inputs.learn import learn
 from bipedcli.robot.model import DEFAULT_MODEL, Biped, build_model
-from bipedcli.settings.config import RobotConfig, load_config
+from bipedcli.settings.config import load_config
+from bipedcli.settings.robot_section import RobotConfig
 from bipedcli.sim.loop import WalkSimulation
 
 runner = CliRunner()

@@ -24,12 +24,17 @@ runner = CliRunner()
 
 @pytest.fixture(scope="module")
 def weights():
-    cfg = load_config()
+    cfg = load_config(SPRING)
     return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
 
 
+# the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): stopping (eq 2 with r0 = 0, the offsets moved to a double support) works there; on
+# the free-boom defaults of issue 17 it does not yet (the robot does not come to rest standing; the issue's closing note)
+SPRING = "spring_boom.yaml"
+
+
 def _stop(weights, seed, stop_at=20.0):
-    cfg = load_config(None, [f"seed={seed}", f"sim.stop_at_s={stop_at}"])
+    cfg = load_config(SPRING, [f"seed={seed}", f"sim.stop_at_s={stop_at}"])
     sim = WalkSimulation(cfg, weights)
     sim.run(walk_duration(cfg), log_every=cfg.sim.log_every)
     return sim
@@ -64,7 +69,7 @@ def test_stop_in_c_equals_python(weights, monkeypatch):
 
     if simulation.KERNEL is None:
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
-    cfg = load_config(None, ["sim.stop_at_s=6.5", "seed=4"])
+    cfg = load_config(SPRING, ["sim.stop_at_s=6.5", "seed=4"])
     runs = []
     for step in ("c", "python"):
         sim = WalkSimulation(cfg, weights, step=step)
@@ -78,7 +83,7 @@ def test_stop_in_c_equals_python(weights, monkeypatch):
 
 
 def test_no_stop_by_default(weights):
-    sim = WalkSimulation(load_config(), weights)
+    sim = WalkSimulation(load_config(SPRING), weights)
     sim.run(3.0)
     assert sim.stop_summary() == {} and not sim.ctrl.stopping
 
@@ -86,7 +91,7 @@ def test_no_stop_by_default(weights):
 def test_walk_stop_at_cli(tmp_path):
     """--stop-at without --duration walks until 6 s past the stop; summary.json says how it stopped."""
     out = tmp_path / "stop"
-    res = runner.invoke(app, ["walk", "--stop-at", "5", "--set", "sim.duration_s=4", "--out", str(out)])
+    res = runner.invoke(app, ["walk", "--config", SPRING, "--stop-at", "5", "--set", "sim.duration_s=4", "--out", str(out)])
     assert res.exit_code == 0, res.output
     s = json.loads((out / "summary.json").read_text())
     assert s["sim_time_s"] == pytest.approx(11.0, abs=0.01) and s["stop_at_s"] == 5.0

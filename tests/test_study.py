@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 TINY = ["sweep.phase_step_rad=2.0", "sweep.warmup_s=8", "sim.duration_s=6", "sweep.judge_s=1.5",
         "sweep.progress_window_s=1.0", "sweep.min_progress_m=0.2", "sweep.force_max_n=12", "sweep.coarse_step_n=3",
         "sweep.resolution_n=0.5", "sim.log_every=20"]
-GRID = ["--set", "robot.boom_pitch_stiffness=9,11", "--set", "cpg.adaptation_gain=0.5,0.8"]
+GRID = ["--set", "robot.boom.mass_x_kg=1.3,1.4", "--set", "cpg.adaptation_gain=0.5,0.8"]
 
 
 def tiny_sets():
@@ -48,8 +48,8 @@ def reference(tmp_path_factory):
 def test_a_grid_over_two_keys_has_one_row_per_point_with_the_metrics(reference):
     out, s, df = reference
     assert len(df) == 4 and s["points"] == 4
-    assert sorted(zip(df["robot.boom_pitch_stiffness"], df["cpg.adaptation_gain"])) == \
-        [(9.0, 0.5), (9.0, 0.8), (11.0, 0.5), (11.0, 0.8)]
+    assert sorted(zip(df["robot.boom.mass_x_kg"], df["cpg.adaptation_gain"])) == \
+        [(1.3, 0.5), (1.3, 0.8), (1.4, 0.5), (1.4, 0.8)]
     for col in ["seed", "fell", "fall_time_s", "step_period_s", "step_period_cv", "omega_final_rad_s",
                 "mean_speed_m_s", "fwd_reset_max_n", "fwd_reset_max_phase_rad", "fwd_reset_min_n",
                 "fwd_reset_min_phase_rad", "bwd_reset_max_n", "bwd_reset_min_n", "fwd_no_reset_at_1.1_n", "D",
@@ -73,7 +73,7 @@ def test_a_rerun_computes_nothing_and_a_changed_study_is_refused(reference, tmp_
     assert c["walks_computed"] == c["sweeps_computed"] == c["trials_computed"] == 0
     assert c["walks_reused"] == 4 and c["sweeps_reused"] == 4
     pd.testing.assert_frame_equal(df, df2)
-    res = runner.invoke(app, ["study", "--stages", "walk,sweep", "--set", "robot.boom_pitch_stiffness=9,12",
+    res = runner.invoke(app, ["study", "--stages", "walk,sweep", "--set", "robot.boom.mass_x_kg=1.3,1.5",
                               "--set", "cpg.adaptation_gain=0.5,0.8", *tiny_sets(), "--out", str(out)])
     assert res.exit_code == 2 and "holds another study" in res.output
 

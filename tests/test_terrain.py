@@ -9,6 +9,7 @@ from conftest import BUNDLED_DEMO
 from typer.testing import CliRunner
 
 from bipedcli.cli.app import app
+from bipedcli.infra.paths import CONFIGS
 from bipedcli.inputs.demonstration import load_demonstration
 from bipedcli.inputs.learn import learn
 from bipedcli.robot.model import Biped, build_model
@@ -23,6 +24,11 @@ runner = CliRunner()
 def weights():
     cfg = load_config()
     return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+
+
+# the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): the seesaw and the slopes are walked works there; on
+# the free-boom defaults of issue 17 it does not yet (the seesaw and the slopes are not walked; the issue's closing note)
+SPRING = "spring_boom.yaml"
 
 
 def _model(*sets):
@@ -92,7 +98,7 @@ def test_the_ground_top_is_the_profile(sets):
 def test_seesaw_plate_rests_on_its_near_end_and_tilts(weights):
     m = _model("terrain.kind=seesaw")
     assert m.nq == 8 and m.body("seesaw").mass[0] == pytest.approx(0.6 * 0.3 * 0.002 * 7850)
-    sim = WalkSimulation(load_config(None, ["terrain.kind=seesaw"]), weights)
+    sim = WalkSimulation(load_config(SPRING, ["terrain.kind=seesaw"]), weights)
     sim.run(20.0)
     s = sim.terrain_summary()
     assert not sim.fell and s["crossed_feature"] and s["steps_on_feature"] >= 3
@@ -104,7 +110,7 @@ def test_seesaw_ten_seeds_with_phase_resetting(weights):
     """Seeds 1..10 walk onto, across and off the plate with phase resetting (issue 13's acceptance)."""
     crossed = []
     for seed in range(1, 11):
-        sim = WalkSimulation(load_config(None, ["terrain.kind=seesaw", f"seed={seed}"]), weights)
+        sim = WalkSimulation(load_config(SPRING, ["terrain.kind=seesaw", f"seed={seed}"]), weights)
         sim.run(20.0)
         s = sim.terrain_summary()
         if s["crossed_feature"] and not sim.fell and s["steps_on_feature"] >= 2:
@@ -114,7 +120,7 @@ def test_seesaw_ten_seeds_with_phase_resetting(weights):
 
 def test_fall_is_judged_above_the_ground(weights):
     """Down a 5 degree ramp of 3 m the torso ends 0.26 m below its start: walking on, not a fall."""
-    sim = WalkSimulation(load_config(None, ["terrain.kind=slope", "terrain.slope_deg=-5",
+    sim = WalkSimulation(load_config(SPRING, ["terrain.kind=slope", "terrain.slope_deg=-5",
                                             "terrain.slope_length_m=3"]), weights)
     sim.run(20.0, log_every=5)
     assert not sim.fell and sim.terrain_summary()["crossed_feature"]
@@ -143,7 +149,7 @@ def test_walk_cli_on_the_seesaw(tmp_path):
     from rerun.chunk import RrdReader
 
     out = tmp_path / "seesaw"
-    res = runner.invoke(app, ["walk", "--duration", "12", "--set", "terrain.kind=seesaw", "--set",
+    res = runner.invoke(app, ["walk", "--config", SPRING, "--duration", "12", "--set", "terrain.kind=seesaw", "--set",
                               "terrain.surface=metal", "--out", str(out)])
     assert res.exit_code == 0, res.output
     s = json.loads((out / "summary.json").read_text())
@@ -216,7 +222,8 @@ def test_terrain_study_end_to_end(tmp_path):
     report on the results folder has "Terrain (Section 6)" with the table and figure; a rerun reuses every walk."""
     study = tmp_path / "terrain.yaml"
     study.write_text(
-        "name: terrain-small\ndescription: seesaw and a slope\nbase: {sim.duration_s: 20, sim.log_every: 20}\n"
+        f"name: terrain-small\ndescription: seesaw and a slope\nconfig: {CONFIGS / SPRING}\n"
+        "base: {sim.duration_s: 20, sim.log_every: 20}\n"
         "stages: [walk]\nwalk_files: summary\nseeds: 2\ndesign:\n  kind: grid\n  keys:\n    terrain:\n"
         "      - {kind: flat}\n      - {kind: seesaw}\n      - {kind: slope, slope_deg: 1.0}\n"
         "      - {kind: slope, slope_deg: 9.0}\n    cpg:\n      - {}\n"

@@ -108,7 +108,7 @@ def test_walk_cli_outputs(tmp_path):
                 "omega_final_rad_s", "mean_speed_m_s", "wall_time_s", "sim_steps_per_s", "omega_change_last_steps"):
         assert key in s
     assert s["sim_time_s"] == pytest.approx(6.0, abs=0.01) and not s["fell"]
-    assert "robot.boom_pitch_stiffness" in s["assumptions"] and "provenance" in s
+    assert "robot.boom.pitch" in s["assumptions"] and "provenance" in s
     ts = pd.read_parquet(out / "timeseries.parquet")
     assert list(ts.columns) == list(LOG_COLUMNS)
     assert ts["cpg_on"].any() and (ts["touch_L"] > 0).any()
@@ -131,13 +131,13 @@ def test_walk_cli_outputs(tmp_path):
 
 
 def test_a_fall_after_a_few_steps_is_reported(tmp_path):
-    """With the hips' offset moved forward (0.4 rad) the robot falls after its first steps (at about 1.7 s): a
-    short step list, no cv; still a clean report."""
+    """Without the boom's mass (robot.boom.mass_x_kg = 0) the free-pitch robot falls after its first steps (at
+    about 2.0 s, 2 steps): a short step list, no cv; still a clean report."""
     out = tmp_path / "fall3"
-    res = runner.invoke(app, ["walk", "--duration", "6", "--set", "cpg.hip_offset_rad=0.4", "--out", str(out)])
+    res = runner.invoke(app, ["walk", "--duration", "6", "--set", "robot.boom.mass_x_kg=0", "--out", str(out)])
     assert res.exit_code == 0, res.output
     s = json.loads((out / "summary.json").read_text())
-    assert s["fell"] is True, "a hip offset of 0.4 rad is expected to fall; pick another setting if the gait changed"
+    assert s["fell"] is True, "no boom mass is expected to fall; pick another setting if the gait changed"
     assert "FELL" in res.output
     assert 1 <= s["n_steps"] <= 3 and s["step_period_cv"] is None
     assert s["fall_reason"] in ("torso too low", "torso pitched over") and 1.0 < s["fall_time_s"] < 6.0

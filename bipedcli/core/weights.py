@@ -12,7 +12,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from bipedcli.core.dmp import RhythmicDMP
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, read_text
-from bipedcli.settings.config import Float, Int, clip
+from bipedcli.settings.base import Float, Int
+from bipedcli.settings.config import clip
 
 FORMAT = "bipedcli.weights"
 VERSION = 1

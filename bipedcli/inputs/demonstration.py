@@ -57,12 +57,7 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, open_regular
 from bipedcli.inputs import c3d_io
 from bipedcli.inputs.trc import looks_like_trc, read_trc
-from bipedcli.settings.config import (
-    AngleColumns,
-    DemoConfig,
-    MarkerColumns,
-    PeriodConfig,
-)
+from bipedcli.settings.config import AngleColumns, DemoConfig, MarkerColumns, PeriodConfig
 
 MIN_SAMPLES = 20
 #: the sampling rate must give this many samples in the shortest gait period considered

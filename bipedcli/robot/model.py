@@ -23,7 +23,8 @@ from bipedcli.robot.description import (
     describe,
     missing_parts,
 )
-from bipedcli.settings.config import PDConfig, RobotConfig, TerrainConfig
+from bipedcli.settings.robot_section import PDConfig, RobotConfig
+from bipedcli.settings.config import TerrainConfig
 
 DEFAULT_MODEL = MODELS / "biped5.xml"
 
@@ -69,9 +70,7 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
     missing = [n for n in desc.qpos_names if n not in names]
     if missing:
         raise BipedError(f"robot model {path} has no joint '{missing[0]}'")
-    pitch = spec.joint(desc.root[2])
-    pitch.stiffness[0] = cfg.boom_pitch_stiffness
-    pitch.damping[0] = cfg.boom_pitch_damping
+    _apply_boom(spec, cfg, desc)
     kp, kd = desc.gains(pd or PDConfig())
     joint = {j.name: i for i, j in enumerate(desc.joints)}
     for act in spec.actuators:
@@ -103,6 +102,32 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
     if missing:
         raise BipedError(f"robot model {path} lacks what the controller needs: {', '.join(missing)}")
     return model
+
+
+def _apply_boom(spec: mujoco.MjSpec, cfg: RobotConfig, desc) -> None:
+    """The boom (robot.boom) and the torso's mass distribution (robot.torso) into the spec.
+
+    pitch free: rooty carries only the bearing (frictionloss, damping); spring: plus the pitch spring-damper to the
+    world; locked: an equality constraint holds rooty at 0. The boom's effective masses are armature added on the
+    slides (inertia without weight). The torso's inertial: mass from the MJCF, centre of mass and pitch inertia from the config.
+    """
+    b, t = cfg.boom, cfg.torso
+    x_name, z_name, pitch_name = desc.root  # the boom's joints (the description's root)
+    pitch = spec.joint(pitch_name)
+    spring = b.pitch == "spring"
+    pitch.stiffness[0] = b.pitch_stiffness if spring else 0.0
+    pitch.springref = 0.0
+    pitch.damping[0] = b.bearing_damping + (b.pitch_damping if spring else 0.0)
+    pitch.frictionloss = b.bearing_friction_nm
+    spec.joint(x_name).armature += b.mass_x_kg  # added to the MJCF's own (the default class's 0.0005)
+    spec.joint(z_name).armature += b.mass_z_kg
+    if b.pitch == "locked":
+        spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=pitch_name, name="boom_pitch_lock",
+                          data=[0.0] * 12)  # the pitch held at 0 (polycoef 0)
+    torso = spec.body(desc.torso)
+    torso.ipos = [t.com_x_m, 0.0, t.com_z_m]
+    torso.inertia = [t.inertia_kgm2, t.inertia_kgm2, 0.5 * t.inertia_kgm2]
+    torso.explicitinertial = True
 
 
 class Biped:

@@ -28,7 +28,8 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from bipedcli.settings.config import Config, RobotConfig, TerrainConfig
+from bipedcli.settings.config import Config, TerrainConfig
+from bipedcli.settings.robot_section import RobotConfig
 
 FAR_M = 50.0  # the floor plane's half length (models/biped5.xml): the profile runs over [-FAR_M, FAR_M]
 ROUGH_DX_M = 0.01  # the rough profile's grid

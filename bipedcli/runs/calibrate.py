@@ -6,7 +6,7 @@ A calibration file (YAML, strict)::
     config: null                          # base config file (relative to this file); default: the bundled one
     base: {sweep.warmup_s: 40}            # fixed overrides for every evaluation and the final config
     parameters:                           # config key -> [low, high]
-      robot.boom_pitch_stiffness: [6, 25]
+      robot.boom.mass_x_kg: [1.0, 2.0]
     targets: [step_period_s, omega_rad_s, fwd_reset_max_n, fwd_reset_min_n]   # of score.KEYS; the rest held out
     fit_overrides: {sweep.phase_step_rad: 0.5}   # a coarser sweep while fitting
     optimizer: {popsize: 5, maxiter: 10, seed: 1}
@@ -84,15 +84,8 @@ from bipedcli.runs.study_design import (
     point_config,
     study_fingerprint,
 )
-from bipedcli.settings.config import (
-    LEARN_SECTIONS,
-    Config,
-    Float,
-    Int,
-    _Strict,
-    config_to_yaml,
-    load_config,
-)
+from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml, load_config
+from bipedcli.settings.base import Float, Int, _Strict
 from bipedcli.settings.limits import CalibrationName, check_calibration_size
 from bipedcli.sim.loop import WalkSimulation
 

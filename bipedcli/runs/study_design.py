@@ -15,19 +15,8 @@ import yaml
 from pydantic import Field, ValidationError, model_validator
 
 from bipedcli.infra.errors import BipedError
-from bipedcli.settings.config import (
-    Config,
-    Float,
-    Int,
-    _Strict,
-    bundled_config,
-    flatten,
-    format_validation_error,
-    load_config,
-    parse_override,
-    read_yaml_file,
-    safe_yaml,
-)
+from bipedcli.settings.config import Config, bundled_config, flatten, format_validation_error, load_config, parse_override, read_yaml_file, safe_yaml
+from bipedcli.settings.base import Float, Int, _Strict
 from bipedcli.settings.limits import SafeName, check_study_size
 
 STUDY_VERSION = 1

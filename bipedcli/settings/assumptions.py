@@ -31,7 +31,7 @@ Kind = Literal["assumption", "paper"]
 class Marked:
     """One config field marked as the paper's or ours."""
 
-    key: str  # dotted, as ``--set`` takes it: "robot.boom_pitch_stiffness"
+    key: str  # dotted, as ``--set`` takes it: "robot.boom.pitch_stiffness"
     kind: Kind
     text: str  # the assumption, or where the paper gives the value
     paper_value: str | None = None  # the constant of bipedcli.settings.paper that holds the paper's number

@@ -11,54 +11,26 @@ from __future__ import annotations
 import difflib
 import os
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
 import yaml
 from pydantic import (
     BaseModel,
-    BeforeValidator,
-    ConfigDict,
     Field,
-    StrictBool,
     ValidationError,
-    field_validator,
     model_validator,
 )
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, read_text, shown
 from bipedcli.infra.paths import CONFIGS, DEFAULT_CONFIG
-
-
-def _not_bool(value: Any) -> Any:
-    if isinstance(value, bool):
-        raise ValueError("expected a number, not true/false")
-    return value
-
-
-#: numbers that refuse booleans (``seed: true`` is an error, not seed 1); floats are finite (model config)
-Float = Annotated[float, BeforeValidator(_not_bool)]
-Int = Annotated[int, BeforeValidator(_not_bool)]
-Bool = StrictBool
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
-
-    @field_validator("*", mode="after")
-    @classmethod
-    def _utf8(cls, value: Any) -> Any:
-        return check_utf8(value) if isinstance(value, str) else value
-
-
-def check_utf8(value: str) -> str:
-    """A text value (a file name from the command line) must be valid UTF-8: it goes into config.yaml and JSON."""
-    try:
-        value.encode("utf-8")
-    except UnicodeEncodeError:
-        raise ValueError("not valid UTF-8 (a file name with such bytes cannot be recorded in config.yaml and the "
-                         "provenance); rename the file") from None
-    return value
+from bipedcli.settings.base import Bool, Float, Int, _Strict, check_utf8  # noqa: F401  (re-exported)
+from bipedcli.settings.robot_section import (  # noqa: F401
+    BoomConfig,
+    PDConfig,
+    RobotConfig,
+    TorsoConfig,
+)
 
 
 # --------------------------------------------------------------------------- demonstration
@@ -206,42 +178,6 @@ class LWRConfig(_Strict):
 
 
 # --------------------------------------------------------------------------- robot, CPG, walk
-class RobotConfig(_Strict):
-    model: str | None = Field(None, description="MJCF file; null = models/biped5.xml (the paper's 5-link biped)",
-        json_schema_extra={"paper": "Sec. 2: the planar 5-link biped's masses and link lengths (inertias, soles and joint friction are ours)"})
-    legs: str | None = Field(None, max_length=2000, description="the legs' joints by kind and feet, "
-                             "'L: hip=J knee=J foot=F; R: ...' (see robot/description.py); null = the model's "
-                             "bipedcli.legs text, else joints <kind>_l / <kind>_r and feet foot_l / foot_r",
-        json_schema_extra={"paper": "Sec. 2: each leg of the 5-link biped has a hip and a knee (the model's names for them)"})
-    boom_pitch_stiffness: Float = Field(
-        10.0, le=1e4, ge=0, description="boom's torso-pitch spring (Nm/rad); paper: not given (ASSUMPTION: it never walked with 0)",
-        json_schema_extra={"assumption": "the paper does not say whether the boom restrains torso pitch (with no spring the model never walked)"})
-    boom_pitch_damping: Float = Field(0.5, le=1e3, ge=0, description="boom's torso-pitch damper (Nms/rad); paper: not given",
-        json_schema_extra={"assumption": "the paper does not say whether the boom damps torso pitch"})
-    knee_gear: Float = Field(2.0, le=100, ge=0.1, description="knee transmission ratio (paper: 2.0)",
-        json_schema_extra={"paper": "Sec. 2: the knees' wire transmission ratio", "paper_value": "KNEE_GEAR"})
-    motor_torque_limit_nm: Float = Field(1.5, le=100, ge=0.01, description="motor torque limit (paper's experiment: 1.5 Nm)",
-        json_schema_extra={"paper": "Sec. 6: the real robot's torque command limit (applied in our simulation as well)", "paper_value": "TORQUE_LIMIT_NM"})
-    foot_friction: Float = Field(1.0, le=10, ge=0.01, description="foot-floor friction coefficient; paper: not given",
-        json_schema_extra={"assumption": "the paper does not give the friction between foot and floor"})
-    contact_timeconst_s: Float = Field(0.004, ge=0.0005, le=0.1, description="MuJoCo contact stiffness as a time constant "
-                                       "(paper: linear spring-damper, constants not given)",
-        json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants; MuJoCo's soft contact stands in"})
-
-
-class PDConfig(_Strict):
-    """Low-gain PD tracking of the DMP outputs (paper: 'low-gain PD', gains not given)."""
-
-    kp_hip: Float = Field(11.5, le=1e4, ge=0, description="Nm/rad",
-        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip stiffness tuned by us"})
-    kd_hip: Float = Field(0.27, le=1e3, ge=0, description="Nms/rad",
-        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip damping tuned by us"})
-    kp_knee: Float = Field(18.4, le=1e4, ge=0, description="Nm/rad (at the joint)",
-        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: knee stiffness tuned by us"})
-    kd_knee: Float = Field(0.094, le=1e3, ge=0, description="Nms/rad (at the joint)",
-        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: knee damping tuned by us"})
-
-
 class CPGConfig(_Strict):
     omega0_rad_s: Float = Field(4.83, ge=0.1, le=50, description="initial CPG frequency (paper: 4.83 rad/s, period 1.3 s)",
         json_schema_extra={"paper": "Sec. 5: the initial CPG frequency", "paper_value": "OMEGA0_RAD_S"})
@@ -255,9 +191,10 @@ class CPGConfig(_Strict):
         json_schema_extra={"paper": "Sec. 6: K0 of the annealed gain", "paper_value": "EXPERIMENT_K0"})
     phase_reset: Bool = Field(True, description="phase resetting at heel strike (eq 17)",
         json_schema_extra={"paper": "Sec. 4.2: phase resetting at heel strike (eq 17)"})
-    reset_offset_rad: Float = Field(0.25, ge=-3.15, le=3.15, description="alpha of eq 20 (paper's experiment: 0.8; "
-                                    "simulation: not given)",
-        json_schema_extra={"assumption": "the paper gives the reset offset alpha of eq 20 for the real robot only, not for its simulation"})
+    reset_offset_rad: Float = Field(0.0, ge=-3.15, le=3.15, description="alpha of eq 20: phi_ref <- phi_robot + alpha "
+                                    "(paper's simulation: eq 17, no offset; its real robot: 0.8, configs/experiment.yaml)",
+        json_schema_extra={"paper": "Sec. 4.2, eq 17: the simulation resets phi_ref to phi_robot without offset (alpha = 0.8 of eq 20 is the real robot's)",
+                           "paper_value": "SIMULATION_RESET_OFFSET_RAD"})
     reset_gain: Float = Field(1.0, ge=0, le=1, description="partial phase resetting: phi_ref <- phi_ref + k "
                               "(phi_robot + alpha - phi_ref) at heel strike (1 = the paper's reset, 0 = none)",
         json_schema_extra={"paper": "eq 17: phi_ref is reset to phi_robot (k = 1); k < 1 is our extension",
@@ -266,24 +203,24 @@ class CPGConfig(_Strict):
         json_schema_extra={"paper": "Sec. 5: the amplitude r0 of eq 2", "paper_value": "R0"})
     knee_offset_rad: Float = Field(0.375, ge=-3.2, le=3.2, description="y_m of the knees (paper: 0.375 rad)",
         json_schema_extra={"paper": "Sec. 5: the knees' offset y_m", "paper_value": "KNEE_OFFSET_RAD"})
-    hip_offset_rad: Float | None = Field(0.186, ge=-3.2, le=3.2, description="y_m of the hips; null = the demo's mean (paper: not given)",
+    hip_offset_rad: Float | None = Field(-0.2, ge=-3.2, le=3.2, description="y_m of the hips; null = the demo's mean (paper: not given)",
         json_schema_extra={"assumption": "the paper gives the offset y_m of the knees only, not of the hips"})
-    coupling_gain: Float = Field(1.8, le=1000, ge=0, description="kappa of eq 10; paper: not given",
+    coupling_gain: Float = Field(1.54163, le=1000, ge=0, description="kappa of eq 10; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the coupling gain kappa of eq 10"})
-    reference_gain: Float = Field(11.8, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",
+    reference_gain: Float = Field(11.4346, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",
         json_schema_extra={"assumption": "the paper does not say how (or how strongly) the limb oscillators follow phi_ref"})
 
 
 class HeelStrikeConfig(_Strict):
     """Heel strike from the foot's touch sensor, with hysteresis and a refractory time (contact chatters)."""
 
-    on_threshold_n: Float = Field(1.0, le=1e4, ge=0.01, description="contact when the normal force exceeds this",
+    on_threshold_n: Float = Field(1.81823, le=1e4, ge=0.01, description="contact when the normal force exceeds this",
         json_schema_extra={"assumption": "the paper's foot switches have no threshold given: contact above this force"})
     off_threshold_n: Float = Field(0.2, le=1e4, ge=0, description="no contact when it falls below this",
         json_schema_extra={"assumption": "the paper's foot switches have no threshold given: lift-off below this force"})
-    min_air_s: Float = Field(0.05, le=2, ge=0, description="a heel strike needs this much air time before it",
+    min_air_s: Float = Field(0.0478836, le=2, ge=0, description="a heel strike needs this much air time before it",
         json_schema_extra={"assumption": "the paper does not say how a chattering contact is told from a heel strike (air time before it)"})
-    refractory_s: Float = Field(0.12, le=2, ge=0, description="no second heel strike (either leg) within this time",
+    refractory_s: Float = Field(0.15205, le=2, ge=0, description="no second heel strike (either leg) within this time",
         json_schema_extra={"assumption": "the paper does not say how a chattering contact is told from a heel strike (dead time after it)"})
     must_lead: Bool = Field(True, description="only a foot landing ahead of the other foot counts",
         json_schema_extra={"assumption": "the paper does not say whether a trailing foot's touch-down counts as a heel strike"})
@@ -298,27 +235,27 @@ class HeelStrikeConfig(_Strict):
 class FirstStepConfig(_Strict):
     """The hand-designed first step from standing (paper, Section 5; its shape is not given)."""
 
-    front_hip_rad: Float = Field(0.11, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
+    front_hip_rad: Float = Field(0.219257, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
         json_schema_extra={"assumption": "the paper's first step is hand-designed and not given: the front hip of the initial posture"})
-    front_knee_rad: Float = Field(0.08, ge=0, le=1.0, description="initial front knee",
+    front_knee_rad: Float = Field(0.0981613, ge=0, le=1.0, description="initial front knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the front knee of the initial posture"})
-    rear_hip_rad: Float = Field(-0.03, ge=-0.8, le=0.8, description="initial rear (right) hip",
+    rear_hip_rad: Float = Field(-0.0352753, ge=-0.8, le=0.8, description="initial rear (right) hip",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip of the initial posture"})
-    rear_knee_rad: Float = Field(0.086, ge=0, le=1.0, description="initial rear knee",
+    rear_knee_rad: Float = Field(0.0225056, ge=0, le=1.0, description="initial rear knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee of the initial posture"})
-    settle_s: Float = Field(0.1, le=10, ge=0, description="hold the initial posture",
+    settle_s: Float = Field(0.124893, le=10, ge=0, description="hold the initial posture",
         json_schema_extra={"assumption": "the paper's first step is not given: how long the initial posture is held"})
-    shift_front_hip_rad: Float = Field(-0.12, ge=-0.8, le=0.8, description="front hip at the end of the shift",
+    shift_front_hip_rad: Float = Field(-0.300153, ge=-0.8, le=0.8, description="front hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the front hip after the weight shift"})
-    shift_rear_hip_rad: Float = Field(-0.03, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
+    shift_rear_hip_rad: Float = Field(-0.136046, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip after the weight shift"})
-    shift_rear_knee_rad: Float = Field(0.63, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
+    shift_rear_knee_rad: Float = Field(0.286039, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee's flexion during the weight shift"})
-    shift_s: Float = Field(0.27, le=10, ge=0.01, description="roll the body forward over the front foot while the rear foot lifts",
+    shift_s: Float = Field(0.208524, le=10, ge=0.01, description="roll the body forward over the front foot while the rear foot lifts",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the weight shift"})
-    swing_s: Float = Field(0.11, le=10, ge=0.01, description="swing the rear leg forward into the CPG's hand-over posture",
+    swing_s: Float = Field(0.104225, le=10, ge=0.01, description="swing the rear leg forward into the CPG's hand-over posture",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the rear leg's swing"})
-    swing_knee_rad: Float = Field(0.68, ge=0, le=2.0, description="peak knee flexion of the swing leg",
+    swing_knee_rad: Float = Field(0.540559, ge=0, le=2.0, description="peak knee flexion of the swing leg",
         json_schema_extra={"assumption": "the paper's first step is not given: the swing knee's peak flexion"})
     timeout_s: Float = Field(1.0, le=10, ge=0.01, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})

@@ -54,6 +54,7 @@ KNEE_OFFSET_RAD = 0.375
 OMEGA0_RAD_S = 4.83
 ADAPTATION_GAINS = (0.2, 0.5, 0.8)
 RESET_GAIN = 1.0  # eq 17: a full reset of phi_ref at heel strike
+SIMULATION_RESET_OFFSET_RAD = 0.0  # eq 17: the simulation resets phi_ref to phi_robot, no offset (alpha is eq 20's, the robot's)
 PUSH_DURATION_S = 0.1
 PUSH_PHASE_STEP_RAD = 0.1
 TORQUE_LIMIT_NM = 1.5  # the real robot's (Sec. 6)

@@ -7,6 +7,9 @@
 # (a 2 m ramp, then level), steps in 2 mm; each point a whole terrain section, seeds 1..5, 40 s walks
 # (omega converged for the period). 'Without phase resetting': resetting and frequency adaptation off.
 name: terrain
+# measured on the spring-boom variant (the former defaults, bit for bit): on the free-boom defaults the
+# seesaw and the slopes are not walked yet (issue 17)
+config: ../spring_boom.yaml
 description: surfaces, seesaw, slopes (0.5 deg) and steps (2 mm), with and without phase resetting -> what walks, the slope and step limits, the period change on each surface
 base:
   sim.duration_s: 40

@@ -7,6 +7,10 @@ just after the snapshot, one not. After each left heel strike k the pushed fork'
 other's by d_k; once the fast modes have died out |d_k| ~ c |lambda|^k, so the decay per stride is exp of
 the slope of ln |d_k| (a least-squares line). Only with frequency adaptation does omega_ref move at all.
 
+A push of 1 mN shows the walk's own noise: on a smooth gait its deviation stays tiny; where it grows to
+the size of a real push's tail (the free boom's dry bearing friction sticks and slips), twice its largest
+value is a floor too, and the decay is fitted above it.
+
 The walk detects heel strikes on the physics grid, so a measured step period moves in whole time steps dt
 and omega_ref in quanta of K d(pi/T) = K omega^2 dt / pi (0.018 rad/s at K = 0.8, 1 ms): a deviation of a
 few quanta no longer decays geometrically but stalls on that grid. Fitting such a tail measured the grid,
@@ -26,8 +30,11 @@ from bipedcli.experiments.sweep import make_snapshot
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 
-#: strides walked after a push; at least this many are fitted; the first ones (the fast modes) are not
-STRIDES, FITTED, SKIP = 30, 15, 2
+#: strides walked after a push (at least 15, the issue's); at least FITTED of them above the floor are fitted
+#: (a fast mode, about 0.8 per stride on the free boom, reaches the floor in about 10); the first SKIP are not
+STRIDES, FITTED, SKIP = 30, 6, 2
+#: the walk's own noise: the largest deviation after a push this small (N), times NOISE_MARGIN, is a floor too
+TINY_PUSH_N, NOISE_MARGIN = 0.001, 2.0
 #: fitted: deviations above this many quanta of omega_ref (see the module docstring)
 FLOOR_QUANTA = 4.0
 #: the largest push tried for a deviation that stays above the floor long enough (N)
@@ -64,7 +71,9 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
     snap = make_snapshot(cfg, weights)
     omega = float(snap["ctrl"][2])  # CPGController.get_state: (phi, phi_ref, omega_ref, ...)
     quantum = cfg.cpg.adaptation_gain * omega ** 2 / math.pi * cfg.sim.timestep_s
-    floor = FLOOR_QUANTA * quantum
+    tiny = _deviations(cfg, weights, snap, TINY_PUSH_N, strides)
+    noise = float(tiny.max()) if tiny is not None and tiny.size else 0.0  # what nothing at all grows to
+    floor = max(FLOOR_QUANTA * quantum, NOISE_MARGIN * noise)
     force, d = force_n, None
     while force <= MAX_PUSH_N:
         d = _deviations(cfg, weights, snap, force, strides)
@@ -76,7 +85,7 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
             slope, _ = np.polyfit(k[use], np.log(d[use]), 1)
             return {"decay_per_stride": float(math.exp(slope)), "strides": int(d.size),
                     "fitted_strides": int(use.sum()), "push_n": force, "omega_quantum_rad_s": quantum,
-                    "floor_rad_s": floor, "deviation_rad_s": d.tolist(),
+                    "noise_rad_s": noise, "floor_rad_s": floor, "deviation_rad_s": d.tolist(),
                     "meaning": ("|omega_ref deviation| after each left heel strike of the plain walk, pushed minus "
                                 "unpushed; the decay is exp of the slope of its log over the strides where it is "
                                 f"above {FLOOR_QUANTA:g} quanta of omega_ref (heel strikes are detected on the "

@@ -10,7 +10,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from bipedcli.infra.errors import BipedError
 from bipedcli.robot.description import default_description
 from bipedcli.robot.model import describe_config
-from bipedcli.settings.config import Config, Float, Int, parse_override
+from bipedcli.settings.config import Config, parse_override
+from bipedcli.settings.base import Float, Int
 
 TWO_PI = 2.0 * math.pi
 CONDITIONS = ("phase_reset", "no_phase_reset")

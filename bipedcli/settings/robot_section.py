@@ -1,0 +1,88 @@
+"""The robot's section of the config: the model, its boom and torso, the motors, the contact, the PD servo.
+
+Every field is marked as the paper's or our assumption (``settings.assumptions`` reads the marks)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from bipedcli.settings.base import Float, _Strict
+
+
+class BoomConfig(_Strict):
+    """The tether boom (paper, Sec. 2: "constrained within the sagittal plane by a tether boom"): three joints on
+    the torso, slide x, slide z and pitch (rooty). The paper gives no parameter of it."""
+
+    pitch: Literal["free", "spring", "locked"] = Field("free", description="free: the boom keeps the sagittal plane only, torso pitch is free (the paper's mechanism as "
+        "stated); spring: a pitch spring-damper to the world (pitch_stiffness, pitch_damping: NOT the paper's, a named "
+        "variant, configs/spring_boom.yaml); locked: the boom holds the torso's pitch at 0 (a variant)",
+        json_schema_extra={"assumption": "the paper says the boom keeps the robot in the sagittal plane and nothing "
+                           "about pitch; a plane-keeping boom (the same group's, RABBIT's) leaves pitch free"})
+    pitch_stiffness: Float = Field(
+        10.0, le=1e4, ge=0, description="pitch spring to the world (Nm/rad), used only with pitch = spring",
+        json_schema_extra={"assumption": "not the paper's mechanism: the spring variant's torso-pitch spring (the "
+                           "former default, with which the free-pitch model of that time never walked)"})
+    pitch_damping: Float = Field(
+        0.5, le=1e3, ge=0, description="pitch damper to the world (Nms/rad), used only with pitch = spring",
+        json_schema_extra={"assumption": "not the paper's mechanism: the spring variant's torso-pitch damper"})
+    bearing_friction_nm: Float = Field(0.0215245, le=1, ge=0, description="dry friction of the boom's pitch bearing (Nm; MuJoCo frictionloss on rooty)",
+        json_schema_extra={"assumption": "the paper gives no boom bearing: a small dry friction of its pitch bearing (0.02 Nm, searched: configs/studies/free_pitch.yaml)"})
+    bearing_damping: Float = Field(0.00819891, le=0.1, ge=0, description="viscous friction of the boom's pitch bearing (Nms/rad), small by its bound",
+        json_schema_extra={"assumption": "the paper gives no boom bearing: a small viscous friction of its pitch bearing (searched with the gait)"})
+    mass_x_kg: Float = Field(1.33064, le=10, ge=0, description="the boom's effective mass for the hip's horizontal motion (kg; armature on rootx: "
+        "inertia without weight, the boom's rotation about its pivot seen at the robot)",
+        json_schema_extra={"assumption": "the paper gives no boom inertia (RABBIT's makers modelled theirs): its effective mass along the walk, "
+                           "searched (no boom mass: no walk found)"})
+    mass_z_kg: Float = Field(0.863873, le=10, ge=0, description="the boom's effective mass for the hip's vertical motion (kg; armature on rootz: "
+        "inertia without weight, a counterbalanced boom)",
+        json_schema_extra={"assumption": "the paper gives no boom inertia: its effective mass for vertical motion, searched (counterbalanced: no "
+                           "weight added)"})
+
+
+class TorsoConfig(_Strict):
+    """The torso's mass distribution (paper, Sec. 2: mass 1.0 kg only; the robot is 0.4 m tall with 0.2 m leg links,
+    so the torso hardly rises above the hips)."""
+
+    com_x_m: Float = Field(0.0115612, ge=-0.1, le=0.1, description="torso centre of mass ahead of the hip axis (m)",
+        json_schema_extra={"assumption": "the paper gives the torso's mass only: its centre of mass slightly ahead of the hip axis (searched)"})
+    com_z_m: Float = Field(-0.00604773, ge=-0.1, le=0.2, description="torso centre of mass above the hip axis (m; negative = "
+                           "below: motors and electronics hanging at hip level)",
+        json_schema_extra={"assumption": "the paper gives the torso's mass only; the robot (0.4 m tall, 0.2 m leg links) leaves little torso above "
+                           "the hips: at the hip axis (searched at or below it)"})
+    inertia_kgm2: Float = Field(0.0184132, ge=1e-5, le=0.1, description="torso pitch inertia about its centre of mass (kg m^2)",
+        json_schema_extra={"assumption": "the paper gives the torso's mass only, not its inertia (searched: a wide torso, radius of gyration 0.14 m)"})
+
+
+class RobotConfig(_Strict):
+    model: str | None = Field(None, description="MJCF file; null = models/biped5.xml (the paper's 5-link biped)",
+        json_schema_extra={"paper": "Sec. 2: the planar 5-link biped's masses and link lengths (inertias, soles and joint friction are ours)"})
+    legs: str | None = Field(None, max_length=2000, description="the legs' joints by kind and feet, "
+                             "'L: hip=J knee=J foot=F; R: ...' (see robot/description.py); null = the model's "
+                             "bipedcli.legs text, else joints <kind>_l / <kind>_r and feet foot_l / foot_r",
+        json_schema_extra={"paper": "Sec. 2: each leg of the 5-link biped has a hip and a knee (the model's names for them)"})
+    boom: BoomConfig = BoomConfig()
+    torso: TorsoConfig = TorsoConfig()
+    knee_gear: Float = Field(2.0, le=100, ge=0.1, description="knee transmission ratio (paper: 2.0)",
+        json_schema_extra={"paper": "Sec. 2: the knees' wire transmission ratio", "paper_value": "KNEE_GEAR"})
+    motor_torque_limit_nm: Float = Field(1.5, le=100, ge=0.01, description="motor torque limit (paper's experiment: 1.5 Nm)",
+        json_schema_extra={"paper": "Sec. 6: the real robot's torque command limit (applied in our simulation as well)", "paper_value": "TORQUE_LIMIT_NM"})
+    foot_friction: Float = Field(1.0, le=10, ge=0.01, description="foot-floor friction coefficient; paper: not given",
+        json_schema_extra={"assumption": "the paper does not give the friction between foot and floor"})
+    contact_timeconst_s: Float = Field(0.004, ge=0.0005, le=0.1, description="MuJoCo contact stiffness as a time constant "
+                                       "(paper: linear spring-damper, constants not given)",
+        json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants; MuJoCo's soft contact stands in"})
+
+
+class PDConfig(_Strict):
+    """Low-gain PD tracking of the DMP outputs (paper: 'low-gain PD', gains not given)."""
+
+    kp_hip: Float = Field(8.01272, le=1e4, ge=0, description="Nm/rad",
+        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip stiffness tuned by us"})
+    kd_hip: Float = Field(0.0929695, le=1e3, ge=0, description="Nms/rad",
+        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip damping tuned by us"})
+    kp_knee: Float = Field(7.14095, le=1e4, ge=0, description="Nm/rad (at the joint)",
+        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: knee stiffness tuned by us"})
+    kd_knee: Float = Field(0.0232415, le=1e3, ge=0, description="Nms/rad (at the joint)",
+        json_schema_extra={"assumption": "the paper says 'low-gain PD' only: knee damping tuned by us"})
