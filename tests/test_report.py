@@ -191,3 +191,15 @@ def test_an_extra_section_is_one_function(results, monkeypatch):
     monkeypatch.setattr(report, "SECTIONS", [lambda data: bad])
     with pytest.raises(ValueError, match="unlisted.png is not in REPORT_FILES"):
         report.figures(report.collect(rdata.discover(results)))
+
+
+def test_the_report_says_whether_resetting_helps_backward_pushes():
+    """Issue 17: the report says, with numbers, whether phase resetting helps backward pushes."""
+    import pandas as pd
+
+    rows = [{"phase_rad": ph, "direction": "backward", "phase_reset": r, "max_force_n": f}
+            for ph in (0.0, 1.0, 2.0) for r, f in ((True, -2.0 - ph / 10), (False, -1.0))]
+    text = paper_sections._backward_text(pd.DataFrame(rows))
+    assert "phase resetting helps" in text and "2.10 N on average" in text and "at 3 of 3 phases" in text
+    flipped = pd.DataFrame([dict(r, phase_reset=not r["phase_reset"]) for r in rows])
+    assert "does not help" in paper_sections._backward_text(flipped)

@@ -169,6 +169,26 @@ def _sweep_paper_rows(summary: dict, df: pd.DataFrame) -> list[PaperRow]:
     return rows
 
 
+def _backward_text(df: pd.DataFrame) -> str:
+    """Does phase resetting help backward pushes? The mean and range of the backward tolerance with and without
+    it, over the grid's phases (the paper's conclusion: resetting helps)."""
+    stats = {}
+    for reset in (True, False):
+        f = df[(df["phase_reset"] == reset) & (df["direction"] == "backward")]["max_force_n"].abs().to_numpy(float)
+        if f.size:
+            stats[reset] = (float(f.mean()), float(f.min()), float(f.max()), int((f > 0).sum()), int(f.size))
+    if len(stats) < 2:
+        return ""
+    (m1, lo1, hi1, *_), (m0, lo0, hi0, *_) = stats[True], stats[False]
+    better = sum(1 for ph in sorted(set(df["phase_rad"])) if _sweep_value_at(df, True, "backward", ph) is not None
+                 and (_sweep_value_at(df, True, "backward", ph) or 0) > (_sweep_value_at(df, False, "backward", ph) or 0))
+    n = len(set(df["phase_rad"]))
+    verdict = "helps" if m1 > m0 else "does not help"
+    return (f"<p><b>Backward pushes:</b> phase resetting {verdict} (the paper: it does): with it the robot copes with "
+            f"{m1:.2f} N on average ({lo1:.2f}-{hi1:.2f} N over the phases), without it {m0:.2f} N ({lo0:.2f}-"
+            f"{hi0:.2f} N); resetting tolerates more at {better} of {n} phases.</p>")
+
+
 def _unpushed(flags) -> str:
     """{"phase_reset": true, "no_phase_reset": false} as words."""
     if not isinstance(flags, dict):
@@ -185,6 +205,6 @@ def sweep_section(data: ReportData) -> Section:
     text = (f"<p>{esc(s.get('push'))}; {esc(s.get('search'))}. Survival: "
             f"{esc(s.get('survival_definition'))}. Unpushed, the robot keeps walking: "
             f"{esc(_unpushed(s.get('unpushed_survives')))}. {s.get('series')} series, "
-            f"{s.get('trials_total')} pushes.</p>")
+            f"{s.get('trials_total')} pushes.</p>" + _backward_text(df))
     return Section("3. Push test", text, paper_rows=_sweep_paper_rows(s, df),
                    figures=[Figure("push.png", "push tolerance", lambda: sweep_figure(df))])
