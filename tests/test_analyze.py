@@ -126,6 +126,7 @@ def test_push_force_from_a_sweep(tmp_path):
         push_force(a, tmp_path / "nothing")
 
 
+@pytest.mark.slow
 def test_floquet_command_on_the_defaults(tmp_path):
     out = tmp_path / "floquet"
     res = runner.invoke(app, ["analyze", "floquet", "--workers", "2", "--out", str(out), "--json"])
@@ -155,6 +156,7 @@ def test_floquet_command_on_the_defaults(tmp_path):
     assert "missing" in html and "prc.json" in html
 
 
+@pytest.mark.slow
 def test_prc_and_gsn_commands_on_a_coarse_grid(tmp_path):
     """On the spring-boom variant, where the CPG alone keeps the time without resetting (a null PRC); on the
     free-boom defaults a push leaves a lasting shift without resetting too."""

@@ -57,6 +57,7 @@ def bundled_as_c3d(path, analog_rate=1000.0, force_label="Fz2"):
 
 
 # --------------------------------------------------------------------------- the acceptance case
+@pytest.mark.slow
 @pytest.mark.parametrize("analog_rate", [1000.0, 200.0])
 def test_bundled_recording_as_c3d_learns_the_same_period(tmp_path, analog_rate):
     path, n_invalid = bundled_as_c3d(tmp_path / "moore.c3d", analog_rate)
@@ -101,6 +102,7 @@ def test_auto_picks_c3d_from_the_extension_or_the_header_never_as_text(tmp_path)
         load_demonstration(text, DemoConfig())
 
 
+@pytest.mark.slow
 def test_walker_round_trips_to_its_angles_and_period(tmp_path):
     path, t, hip, knee = walker_c3d(tmp_path / "walk.c3d", period=1.07)
     demo = load_demonstration(path, demo_cfg())

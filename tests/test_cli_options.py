@@ -39,6 +39,7 @@ def test_learn_json_prints_one_object_and_quiet_prints_nothing_else(tmp_path):
     assert quiet.exit_code == 0 and quiet.stdout == ""
 
 
+@pytest.mark.slow
 def test_walk_json_has_the_summary_keys(tmp_path):
     res = runner.invoke(app, ["walk", "--duration", "2", "--out", str(tmp_path / "w"), "--json"])
     assert res.exit_code == 0, res.output
@@ -157,6 +158,7 @@ def test_a_scheduler_without_workers_is_an_error(monkeypatch):
         sched.wait(10)
 
 
+@pytest.mark.slow
 def test_a_walk_on_a_weight_file_records_the_weights_learning_config(tmp_path):
     """config.yaml beside a walk describes its weights (40 kernels), not the defaults (30)."""
     import yaml

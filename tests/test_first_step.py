@@ -110,11 +110,13 @@ def _falls(weights, seeds, duration, *sets):
     return out
 
 
+@pytest.mark.slow
 def test_seeds_1_to_20_at_the_default_noise_walk_30_s(weights):
     """`biped walk --seed N --duration 30`, N = 1..20, on the defaults: none falls (issue 9, item 12)."""
     assert _falls(weights, range(1, 21), 30.0) == []
 
 
+@pytest.mark.slow
 def test_first_step_has_a_margin_beyond_the_default_noise(weights):
     """1.5 times the default start noise, other seeds (21..40): they walk on too (20 s each)."""
     noise = 1.5 * load_config(SPRING).sim.init_noise_rad

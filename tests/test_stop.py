@@ -40,6 +40,7 @@ def _stop(weights, seed, stop_at=20.0):
     return sim
 
 
+@pytest.mark.slow
 def test_ten_seeds_come_to_rest_standing(weights):
     """--stop-at 20, seeds 1..10: at rest (torso speed < 0.02 m/s over the last 2 s), not fallen, both feet
     loaded (double support). A seed that falls before 20 s falls on flat ground without a stop as well (its
@@ -88,6 +89,7 @@ def test_no_stop_by_default(weights):
     assert sim.stop_summary() == {} and not sim.ctrl.stopping
 
 
+@pytest.mark.slow
 def test_walk_stop_at_cli(tmp_path):
     """--stop-at without --duration walks until 6 s past the stop; summary.json says how it stopped."""
     out = tmp_path / "stop"

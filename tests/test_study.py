@@ -16,6 +16,7 @@ from typer.testing import CliRunner
 
 from bipedcli.cli.app import app
 from bipedcli.infra.errors import BipedError
+from bipedcli.settings.config import load_config
 
 pytestmark = pytest.mark.slow  # end-to-end studies/reproduce runs: the full suite, not the fast tier
 
@@ -121,7 +122,7 @@ def test_study_files_are_strict(tmp_path):
     # a section-valued key sets those keys of the section; {} changes nothing
     s = load_study(write("design: {kind: grid, keys: {cpg: [{}, {phase_reset: false, adaptation: false}]}}\n"))
     a, b = make_points(s)
-    assert a.cfg.cpg.phase_reset and not b.cfg.cpg.phase_reset and b.cfg.cpg.reset_offset_rad == 0.25
+    assert a.cfg.cpg.phase_reset and not b.cfg.cpg.phase_reset and b.cfg.cpg.reset_offset_rad == load_config().cpg.reset_offset_rad
 
 
 @pytest.mark.parametrize("name", ["assumptions", "seeds", "gains"])

@@ -12,19 +12,21 @@ runner = CliRunner()
 @pytest.mark.slow
 def test_floquet_as_a_study_stage_maps_max_lambda_against_k(tmp_path):
     out = tmp_path / "k"
-    args = ["study", "--stages", "walk,floquet", "--set", "cpg.reset_gain=0.5,1.0", "--set", "sim.duration_s=8",
-            "--out", str(out), "-q"]
+    # K on the spring-boom variant (0.886 and 0.836 there); a partial reset (cpg.reset_gain < 1) fails the
+    # Floquet self-check (error ~1: the linearisation does not predict that map), so it is no test of the map
+    args = ["study", "--stages", "walk,floquet", "--config", "spring_boom.yaml", "--set", "cpg.adaptation_gain=0.5,0.8",
+            "--set", "sim.duration_s=8", "--out", str(out), "-q"]
     res = runner.invoke(app, args)
     assert res.exit_code == 0, res.output
-    df = pd.read_parquet(out / "study.parquet").sort_values("cpg.reset_gain")
-    assert list(df["cpg.reset_gain"]) == [0.5, 1.0]
+    df = pd.read_parquet(out / "study.parquet").sort_values("cpg.adaptation_gain")
+    assert list(df["cpg.adaptation_gain"]) == [0.5, 0.8]
     lam = df["max_abs_lambda_phase_reset"].to_numpy()
     assert ((lam > 0) & (lam < 1)).all()  # both walk, both stable
-    assert lam[0] != lam[1]  # the reset gain changes the slowest mode
+    assert lam[0] > lam[1]  # a larger K: a faster adaptation mode
     folders = sorted(p for p in (out / "floquet").iterdir() if not p.name.startswith("."))
     assert [p.name for p in folders] == sorted(set(df["sweep_fp"]))
     stamps = [(p / "floquet.json").stat().st_mtime_ns for p in folders]
     again = runner.invoke(app, args)  # a rerun recomputes nothing and gives the same table
     assert again.exit_code == 0
     assert [(p / "floquet.json").stat().st_mtime_ns for p in folders] == stamps
-    pd.testing.assert_frame_equal(pd.read_parquet(out / "study.parquet").sort_values("cpg.reset_gain"), df)
+    pd.testing.assert_frame_equal(pd.read_parquet(out / "study.parquet").sort_values("cpg.adaptation_gain"), df)

@@ -47,6 +47,7 @@ def test_force_search_finds_threshold_and_flags_non_monotonic():
     assert f == 20 and mono
 
 
+@pytest.mark.slow
 def test_small_sweep_outputs_resume_and_determinism(tmp_path):
     a = tmp_path / "a"
     s, df = sweep(a)
@@ -111,6 +112,7 @@ def test_dask_cluster_gives_the_process_pool_table(tmp_path):
     pd.testing.assert_frame_equal(df_pool, df_dask)
 
 
+@pytest.mark.slow
 def test_a_store_without_finished_series_takes_a_new_config(tmp_path):
     """A sweep that failed before finishing any series does not lock its folder to its config."""
     out = tmp_path / "o"
@@ -227,6 +229,7 @@ def test_a_second_sweep_of_another_config_is_refused_while_one_runs(tmp_path, re
     assert_consistent(out)
 
 
+@pytest.mark.slow
 def test_a_mixed_store_is_refused_on_resume(tmp_path):
     """Issue 1: a series of another config in the store is never taken into the table."""
     out = tmp_path / "s"
@@ -239,6 +242,7 @@ def test_a_mixed_store_is_refused_on_resume(tmp_path):
     assert res.exit_code == 2 and "the store is mixed" in res.output and p.name in res.output
 
 
+@pytest.mark.slow
 def test_the_final_files_are_a_set_and_the_store_stays(tmp_path):
     """Re-running a finished sweep swaps its files in whole; series/ and store.json carry over; debris goes."""
     out = tmp_path / "s"
@@ -286,6 +290,7 @@ def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
     assert len(list((tmp_path / "s" / "series").glob("[0-9]*.json"))) == 1
 
 
+@pytest.mark.slow
 def test_a_full_disk_at_the_end_keeps_the_finished_sweep(tmp_path, monkeypatch):
     """ENOSPC while the final files are written: one line, exit 2, the previous files and the store intact."""
     out = tmp_path / "s"
@@ -335,6 +340,7 @@ def test_the_warm_up_walks_until_omega_has_converged_or_says_why_not():
         load_config(None, ["sweep.warmup_s=30", "sweep.warmup_max_s=20"])
 
 
+@pytest.mark.slow
 def test_the_table_gives_the_phase_from_the_reset_point_too(tmp_path):
     s, df = sweep(tmp_path / "s")
     alpha = load_config().cpg.reset_offset_rad

@@ -145,6 +145,7 @@ def test_terrain_in_c_equals_python(weights, monkeypatch, sets):
     assert a.fell == b.fell and a.fall_time == b.fall_time
 
 
+@pytest.mark.slow
 def test_walk_cli_on_the_seesaw(tmp_path):
     from rerun.chunk import RrdReader
 
@@ -161,6 +162,7 @@ def test_walk_cli_on_the_seesaw(tmp_path):
     assert res.exit_code == 2 and "terrain.kind" in res.output
 
 
+@pytest.mark.slow
 def test_the_terrain_study_file_and_its_table():
     """configs/studies/terrain.yaml is a study file (surfaces, seesaw, slopes in 0.5 deg, steps in 2 mm, with and
     without phase resetting); the table's limits are the largest values walked with every smaller one walked."""
@@ -217,6 +219,7 @@ def test_table_reads_back_from_its_json():
     assert res["conditions"]["with phase resetting"]["slope_limits"]["up"] == 0.5
 
 
+@pytest.mark.slow
 def test_terrain_study_end_to_end(tmp_path):
     """`biped study` on a small terrain study (its walks keep summaries only) writes the terrain table; the
     report on the results folder has "Terrain (Section 6)" with the table and figure; a rerun reuses every walk."""

@@ -25,8 +25,8 @@ def weights():
     return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
 
 
-def _walk(weights, duration, *sets):
-    cfg = load_config(None, list(sets))
+def _walk(weights, duration, *sets, config=None):
+    cfg = load_config(config, list(sets))
     return run_walk(cfg, weights, duration=duration).summary
 
 
@@ -46,9 +46,10 @@ def test_frequency_entrains_to_the_stepping_rhythm(weights, gain, duration):
     """From omega0 = 4.83 rad/s, omega converges and pi/omega matches the stepping period (Section 4.2).
 
     The robot's stepping follows the CPG, so omega creeps up at a fraction of K per step:
-    K = 0.2 needs about 250 steps (150 s), K = 0.8 about 60.
+    K = 0.2 needs about 250 steps (150 s), K = 0.8 about 60. On the spring-boom variant (the former defaults):
+    on the free-boom defaults K = 0.2 falls at 3 s and K = 0.8 needs 150 s (issue 17's note).
     """
-    s = _walk(weights, duration, f"cpg.adaptation_gain={gain}")
+    s = _walk(weights, duration, f"cpg.adaptation_gain={gain}", config="spring_boom.yaml")
     assert not s["fell"]
     assert abs(s["pi_over_omega_s"] - s["step_period_s"]) / s["step_period_s"] <= 0.02
     assert s["omega_final_rad_s"] > 6.0  # it moved far from 4.83
