@@ -93,6 +93,8 @@ pd:
   kd_hip: 0.0929695
   kp_knee: 7.14095
   kd_knee: 0.0232415
+  kp_ankle: 2.0
+  kd_ankle: 0.02
 cpg:
   omega0_rad_s: 4.83
   adaptation: true
@@ -105,6 +107,7 @@ cpg:
   amplitude_r0: 0.7
   knee_offset_rad: 0.375
   hip_offset_rad: -0.2
+  ankle_offset_rad: null
   coupling_gain: 1.54163
   reference_gain: 11.4346
 heel_strike:
@@ -125,6 +128,8 @@ first_step:
   shift_s: 0.208524
   swing_s: 0.104225
   swing_knee_rad: 0.540559
+  front_ankle_rad: null
+  rear_ankle_rad: null
   timeout_s: 1.0
 sim:
   duration_s: 20.0

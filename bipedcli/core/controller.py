@@ -24,6 +24,7 @@ from bipedcli.core.dmp import TWO_PI, steady_state_tables
 from bipedcli.core.oscillators import REFERENCE_OFFSETS, C
 from bipedcli.core.phase_reset import adapt_frequency, adaptation_gain, reset_phase
 from bipedcli.core.weights import WeightFile
+from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config
 
 TABLE_SIZE = 2048
@@ -58,6 +59,11 @@ class PrimitiveTables:
     @classmethod
     def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE, kinds=("hip", "knee")) -> "PrimitiveTables":
         g, y, z = {}, {}, {}
+        missing = [k for k in dict.fromkeys(kinds) if k not in w.joints]
+        if missing:
+            raise BipedError(f"the robot has {missing[0]} joints but the weights hold no {missing[0]} primitive: learn "
+                             f"them (biped learn) from a recording with {missing[0]} markers (for the ankle: heel and "
+                             "toe markers, demo.markers.heel/toe, or an ankle angle column)")
         for joint in dict.fromkeys(kinds):
             gj = w.primitive(joint).shape_table(n)
             y[joint], z[joint] = steady_state_tables(gj, w.alpha_z, w.beta_z)
@@ -74,6 +80,15 @@ class PrimitiveTables:
         yy = self.y[kind][i] * (1 - a) + self.y[kind][j] * a
         zz = self.z[kind][i] * (1 - a) + self.z[kind][j] * a
         return y_m + r0 * yy, r0 * zz
+
+
+def offset_of(kind: str, c, weights: WeightFile) -> float:
+    """The offset y_m of eq 4 for a joint kind: the knees' the paper's (cpg.knee_offset_rad); the hips' and ankles'
+    cpg.hip_offset_rad / cpg.ankle_offset_rad, or the demonstration's mean where that is null."""
+    if kind == "knee":
+        return c.knee_offset_rad
+    given = getattr(c, f"{kind}_offset_rad")
+    return weights.joints[kind].y_m if given is None else given
 
 
 class CPGController:
@@ -97,9 +112,7 @@ class CPGController:
         self.leg_of = tuple(layout.leg_of)
         self.nj = NJ = len(self.kinds)
         self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds)
-        hip_ym = weights.joints["hip"].y_m if c.hip_offset_rad is None else c.hip_offset_rad
-        ym = {"hip": hip_ym, "knee": c.knee_offset_rad}
-        self.y_m = [ym[k] for k in self.kinds]
+        self.y_m = [offset_of(k, c, weights) for k in self.kinds]
         self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
         self.mu = weights.mu
         self.r0 = c.amplitude_r0

@@ -5,7 +5,9 @@ CPG controller is activated at heel contact of the first step").
 The paper does not give the script; ours, in joint space with minimum-jerk blends:
 
 1. settle: stand at rest in double support, left foot ahead (front hip/knee), right behind
-   (rear hip/knee), both feet on the ground and the centre of mass between them. The default
+   (rear hip/knee), both feet on the ground (a robot with ankles: each sole flat, and
+   still flat at the end of the shift, unless first_step.front/rear_ankle_rad give angles
+   to hold until the swing) and the centre of mass between them. The default
    rear knee is the one that puts both feet level (``double_support_rear_knee``): the robot
    stands still, a statically stable start, so a small perturbation of the initial posture
    (``sim.init_noise_rad``, seed > 0) is absorbed instead of growing. (A stance on the front
@@ -43,6 +45,28 @@ def posture(layout, front: dict[str, float], rear: dict[str, float], front_leg: 
     return [(front if leg == front_leg else rear)[k] for leg, k in zip(layout.leg_of, layout.kinds)]
 
 
+def flat_ankle(hip: float, knee: float) -> float:
+    """The ankle angle (dorsiflexion positive, 0 = foot perpendicular to the shank) that puts the sole level at zero
+    torso pitch: the shank leans hip - knee from the vertical, the foot must turn back by as much."""
+    return knee - hip
+
+
+def initial_ankles(cfg: FirstStepConfig) -> tuple[float, float]:
+    """The front and rear ankle of the initial posture: first_step.front/rear_ankle_rad, or each sole flat."""
+    fa = flat_ankle(cfg.front_hip_rad, cfg.front_knee_rad) if cfg.front_ankle_rad is None else cfg.front_ankle_rad
+    ra = flat_ankle(cfg.rear_hip_rad, cfg.rear_knee_rad) if cfg.rear_ankle_rad is None else cfg.rear_ankle_rad
+    return fa, ra
+
+
+def shifted_ankles(cfg: FirstStepConfig) -> tuple[float, float]:
+    """The ankles at the end of the shift: the config's angles held, or each sole still flat (the front foot
+    stays flat on the ground as the body rolls over it; the rear sole parallel to the ground as it lifts)."""
+    fa = flat_ankle(cfg.shift_front_hip_rad, cfg.front_knee_rad) if cfg.front_ankle_rad is None else cfg.front_ankle_rad
+    ra = (flat_ankle(cfg.shift_rear_hip_rad, cfg.shift_rear_knee_rad) if cfg.rear_ankle_rad is None
+          else cfg.rear_ankle_rad)
+    return fa, ra
+
+
 class FirstStep:
     """Desired joint angles (one per joint of ``layout``, the left leg in front) and velocities over time.
 
@@ -53,13 +77,16 @@ class FirstStep:
 
     def __init__(self, cfg: FirstStepConfig, handover: list[float], layout=PAPER_LAYOUT):
         kn = cfg.front_knee_rad
-        self.initial = posture(layout, {"hip": cfg.front_hip_rad, "knee": kn},
-                               {"hip": cfg.rear_hip_rad, "knee": cfg.rear_knee_rad})
-        shifted = posture(layout, {"hip": cfg.shift_front_hip_rad, "knee": kn},
-                          {"hip": cfg.shift_rear_hip_rad, "knee": cfg.shift_rear_knee_rad})
-        # the swing's middle: the hips halfway to the hand-over, the rear knee flexed
-        knees = posture(layout, {"hip": 0.0, "knee": kn}, {"hip": 0.0, "knee": cfg.swing_knee_rad})
-        mid = [0.5 * (shifted[i] + handover[i]) if k == "hip" else knees[i] for i, k in enumerate(layout.kinds)]
+        # a robot with ankles: each sole flat in the initial and the shifted posture (or the config's angles, held)
+        fa, ra = initial_ankles(cfg)
+        sfa, sra = shifted_ankles(cfg)
+        self.initial = posture(layout, {"hip": cfg.front_hip_rad, "knee": kn, "ankle": fa},
+                               {"hip": cfg.rear_hip_rad, "knee": cfg.rear_knee_rad, "ankle": ra})
+        shifted = posture(layout, {"hip": cfg.shift_front_hip_rad, "knee": kn, "ankle": sfa},
+                          {"hip": cfg.shift_rear_hip_rad, "knee": cfg.shift_rear_knee_rad, "ankle": sra})
+        # the swing's middle: the hips (and ankles) halfway to the hand-over, the rear knee flexed
+        knees = posture(layout, {"hip": 0.0, "knee": kn, "ankle": 0.0}, {"hip": 0.0, "knee": cfg.swing_knee_rad, "ankle": 0.0})
+        mid = [knees[i] if k == "knee" else 0.5 * (shifted[i] + handover[i]) for i, k in enumerate(layout.kinds)]
         self.keys = np.array([self.initial, self.initial, shifted, mid, list(handover)], float)
         t1 = cfg.settle_s
         t2 = t1 + cfg.shift_s
@@ -82,14 +109,16 @@ class FirstStep:
 
 def double_support_rear_knee(bot, front_hip: float, front_knee: float, rear_hip: float,
                              tol: float = 1e-6) -> float | None:
-    """The rear knee that puts both feet level (double support) at zero torso pitch, or None.
+    """The rear knee that puts both feet level (double support) at zero torso pitch, or None (ankles: soles flat).
 
     ``bot``: a ``robot.Biped`` (its posture is overwritten). With the rear thigh behind the torso
     (``rear_hip`` <= 0) knee flexion raises the rear foot monotonically, so a bisection on
     [0, 1.5] rad; None when even a straight rear knee leaves the rear foot above the front one.
     """
-    def rise(knee: float) -> float:
-        bot.set_posture(*posture(bot.desc, {"hip": front_hip, "knee": front_knee}, {"hip": rear_hip, "knee": knee}))
+    def rise(knee: float) -> float:  # with ankles: each sole flat
+        bot.set_posture(*posture(bot.desc, {"hip": front_hip, "knee": front_knee,
+                                            "ankle": flat_ankle(front_hip, front_knee)},
+                                 {"hip": rear_hip, "knee": knee, "ankle": flat_ankle(rear_hip, knee)}))
         (_, z_front), (_, z_rear) = bot.foot_positions()
         return float(z_rear - z_front)
 

@@ -13,12 +13,12 @@ as static ``unit`` / ``description`` values on the entity):
 ``world/terrain``                      static terrain (Boxes3D: slope, step, rough, the
                                        seesaw's pivot and plate at rest), m
 ``robot``                              Transform3D: (torso_x, 0, 0) per time step, m
-``robot/links``                        Capsules3D, 5 per time step (torso, left thigh,
-                                       left shank, right thigh, right shank), in the
-                                       robot frame: translations, quaternions,
-                                       lengths and radii, m
-``robot/joints``                       Points3D, 6 per time step (torso top, hip,
-                                       left knee, left foot, right knee, right foot)
+``robot/links``                        Capsules3D, one per link per time step (torso, then
+                                       each leg's bodies: the 5-link's thigh and shank,
+                                       a 7-link's foot too), in the robot frame:
+                                       translations, quaternions, lengths and radii, m
+``robot/joints``                       Points3D per time step (torso top, hip, each
+                                       leg's joints below the hip and its foot)
 ``signals/<J>/angle_rad/desired``      desired joint angle (DMP output), rad
 ``signals/<J>/angle_rad/actual``       measured joint angle, rad
 ``signals/<J>/torque_Nm``              PD torque at the joint, N m
@@ -218,10 +218,11 @@ def blueprint(labels) -> rrb.Blueprint:
 
 ABOUT = """# bipedcli walk
 
-Planar 5-link biped walking under rhythmic DMPs on coupled oscillators (Nakanishi et al. 2004).
+A planar biped (the paper's 5-link, or the model given; its links drawn from the model's geometry) walking
+under rhythmic DMPs on coupled oscillators (Nakanishi et al. 2004).
 Time line `time` in simulated seconds. Units are in the entity paths (`angle_rad`, `torque_Nm`,
 `omega_ref_rad_s`, `touch_L_N`, ...) and in the series names. Angles: hip and knee flexion
-positive; torso pitch positive = leaning forward. Desired = the DMP outputs (before the CPG
+positive, ankle dorsiflexion positive; torso pitch positive = leaning forward. Desired = the DMP outputs (before the CPG
 starts: the scripted first step).
 """
 

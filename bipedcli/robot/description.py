@@ -9,7 +9,7 @@ here instead of naming them. The mapping of joint names to legs and kinds comes 
       <custom><text name="bipedcli.legs" data="L: hip=HIP_JOINT knee=KNEE_JOINT foot=FOOT; R: ..."/></custom>
 
   one ``;``-separated entry per leg (left first), its joints ``kind=joint`` from the torso down
-  (each joint's actuator has the joint's name) and ``foot=NAME``: the foot's touch sensor, site and
+  (each joint's actuator has the joint's name; kinds: hip, knee, ankle) and ``foot=NAME``: the foot's touch sensor, site and
   geom (one name for the three);
 * without it, a naming convention: legs L and R, joints ``<kind>_<l|r>`` for each known kind the
   model has, feet ``foot_<l|r>``.
@@ -36,7 +36,8 @@ ROOT_TEXT = "bipedcli.root"
 ROOT_JOINTS = ("rootx", "rootz", "rooty")  # the boom: torso x, z and pitch (defaults)
 TORSO = "torso"
 LEG_NAMES = ("L", "R")  # the naming convention's legs (left first); the right leg's oscillators run pi behind
-KINDS = ("hip", "knee")  # joint kinds the controller knows (gains pd.kp_<kind>, offsets, weights by kind)
+KINDS = ("hip", "knee", "ankle")  # joint kinds the controller knows (gains pd.kp_<kind>, offsets, weights by kind)
+PAPER_KINDS = ("hip", "knee")  # the 5-link biped's (the convention's when a model has none of the kinds)
 NLEG = 2
 
 
@@ -44,7 +45,7 @@ NLEG = 2
 class Joint:
     name: str  # the MJCF joint, and its actuator
     leg: str  # "L" | "R"
-    kind: str  # "hip" | "knee"
+    kind: str  # "hip" | "knee" | "ankle"
 
     @property
     def label(self) -> str:
@@ -175,7 +176,7 @@ def _convention(model: mujoco.MjModel) -> tuple[Leg, ...]:
     for leg in LEG_NAMES:
         s = leg.lower()
         kinds = [k for k in KINDS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{k}_{s}") >= 0]
-        legs.append(Leg(leg, tuple(Joint(f"{k}_{s}", leg, k) for k in kinds or KINDS), f"foot_{s}"))
+        legs.append(Leg(leg, tuple(Joint(f"{k}_{s}", leg, k) for k in kinds or PAPER_KINDS), f"foot_{s}"))
     return tuple(legs)
 
 

@@ -29,9 +29,25 @@ from bipedcli.settings.config import TerrainConfig
 DEFAULT_MODEL = MODELS / "biped5.xml"
 
 
+def model_path(model: str | None) -> Path:
+    """The MJCF of ``robot.model``: null = models/biped5.xml; a path that exists (or an absolute one) is the
+    user's file; else a bundled model of that name (``biped7.xml``, ``biped7`` or ``models/biped7.xml``, from any
+    folder: the installed package's copy); else the path as given (refused by check_input)."""
+    if not model:
+        return DEFAULT_MODEL
+    p = Path(model)
+    if p.exists() or p.is_absolute():
+        return p
+    if len(p.parts) == 1 or (len(p.parts) == 2 and p.parts[0] == "models"):
+        for name in (p.name, p.name + ".xml"):
+            if (MODELS / name).is_file():
+                return MODELS / name
+    return p
+
+
 def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
     """The MJCF's spec (with ``robot.legs`` as its ``bipedcli.legs`` text, if given) and its description."""
-    path = Path(cfg.model) if cfg.model else DEFAULT_MODEL
+    path = model_path(cfg.model)
     check_input(path, "robot model")
     try:
         spec = mujoco.MjSpec.from_file(str(path))
@@ -203,10 +219,27 @@ class Biped:
         d.qpos[self.qpos_pitch] = pitch
         d.qpos[self.joint_qpos] = angles
         mujoco.mj_kinematics(self.model, d)
-        radius = self.model.geom_size[self.model.geom(self.desc.feet[0]).id, 0]
-        lowest = min(d.site_xpos[s, 2] for s in self.foot_site) - radius
-        d.qpos[self.qpos_z] = -lowest
+        d.qpos[self.qpos_z] = -min(self.sole_heights())
         mujoco.mj_forward(self.model, d)
+
+    def sole_heights(self) -> list[float]:
+        """The lowest point of each foot's geom (m; a sphere's, a capsule's or a box's), from the last kinematics."""
+        m, d = self.model, self.data
+        out = []
+        for foot, site in zip(self.desc.feet, self.foot_site):
+            g = m.geom(foot).id
+            size, t = m.geom_size[g], m.geom_type[g]
+            if t == mujoco.mjtGeom.mjGEOM_SPHERE:  # the 5-link's rounded soles (site and sphere at one point)
+                out.append(d.site_xpos[site, 2] - size[0])
+                continue
+            zaxis = np.abs(d.geom_xmat[g].reshape(3, 3)[2])  # |world z| of the geom's local axes
+            if t == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                out.append(d.geom_xpos[g, 2] - zaxis[2] * size[1] - size[0])
+            elif t == mujoco.mjtGeom.mjGEOM_BOX:
+                out.append(d.geom_xpos[g, 2] - float(zaxis @ size))
+            else:
+                out.append(d.geom_xpos[g, 2] - m.geom_rbound[g])
+        return out
 
 
 def skeleton_points(desc: RobotDescription) -> list[str]:

@@ -205,6 +205,10 @@ class CPGConfig(_Strict):
         json_schema_extra={"paper": "Sec. 5: the knees' offset y_m", "paper_value": "KNEE_OFFSET_RAD"})
     hip_offset_rad: Float | None = Field(-0.2, ge=-3.2, le=3.2, description="y_m of the hips; null = the demo's mean (paper: not given)",
         json_schema_extra={"assumption": "the paper gives the offset y_m of the knees only, not of the hips"})
+    ankle_offset_rad: Float | None = Field(None, ge=-3.2, le=3.2, description="y_m of the ankles (dorsiflexion "
+                                           "positive; a robot with ankles only); null = the demo's mean",
+        json_schema_extra={"assumption": "the paper's robot has no ankles: a robot with ankles takes the demonstration's "
+                           "mean ankle angle as its offset unless given (the human's mean; the DMP's shape is the human's)"})
     coupling_gain: Float = Field(1.54163, le=1000, ge=0, description="kappa of eq 10; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the coupling gain kappa of eq 10"})
     reference_gain: Float = Field(11.4346, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",
@@ -257,6 +261,12 @@ class FirstStepConfig(_Strict):
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the rear leg's swing"})
     swing_knee_rad: Float = Field(0.540559, ge=0, le=2.0, description="peak knee flexion of the swing leg",
         json_schema_extra={"assumption": "the paper's first step is not given: the swing knee's peak flexion"})
+    front_ankle_rad: Float | None = Field(None, ge=-1.0, le=1.0, description="a robot with ankles: the front ankle, "
+                                          "held through the settle and the shift; null = the sole flat (initial and shifted posture)",
+        json_schema_extra={"assumption": "the paper's robot has no ankles: the front ankle of the first step (default: the sole flat on the ground)"})
+    rear_ankle_rad: Float | None = Field(None, ge=-1.0, le=1.0, description="a robot with ankles: the rear ankle, held "
+                                         "until the swing; null = the sole flat (initial and shifted posture)",
+        json_schema_extra={"assumption": "the paper's robot has no ankles: the rear ankle of the first step (default: the sole flat on the ground)"})
     timeout_s: Float = Field(1.0, le=10, ge=0.01, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})
 

@@ -1,0 +1,2 @@
+robot:
+  model: biped7.xml
