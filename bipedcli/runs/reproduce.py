@@ -88,6 +88,10 @@ def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
     return [s for s in STAGES if (not only or s in only) and s not in (skip or [])]
 
 
+class _NotComputed(Exception):
+    """A sweep or stability analysis that could not be computed (its one-line reason)."""
+
+
 class _Chain:
     """One reproduce run: where it writes, what it did, the shared pool."""
 
@@ -106,6 +110,21 @@ class _Chain:
     def close(self, ok: bool) -> None:
         if self._pool is not None:
             release(self._pool, [], True, ok)
+
+    def optional(self, name: str, folder: Path, fp: str, required: list[str], fn) -> None:
+        """The push sweep or a stability analysis: as ``run``, but one that cannot be computed for this gait (a
+        robot that falls in the sweep's warm-up, a stride map its Jacobian does not predict) is said and left to
+        the report, which lists it as missing, instead of ending the chain."""
+        def guarded(stage_fp: str) -> None:
+            try:
+                fn(stage_fp)
+            except BipedError as exc:  # the analysis's own failure (not a refused --out or lock: those end the chain)
+                raise _NotComputed(str(exc)) from None
+
+        try:
+            self.run(name, folder, fp, required, guarded)
+        except _NotComputed as exc:
+            self._say(name, f"not computed: {exc}", folder)
 
     def run(self, name: str, folder: Path, fp: str, required: list[str], fn) -> None:
         """A stage, unless its folder holds its current result."""
@@ -163,7 +182,7 @@ class _Chain:
     def sweep(self, weights: WeightFile, inputs: dict) -> Path:
         cfg, sweep_dir = self.cfg, self.out / "sweep"
         if "sweep" in self.stages:
-            self.run("sweep", sweep_dir, sweep_fingerprint(cfg, weights), SWEEP_FILES,
+            self.optional("sweep", sweep_dir, sweep_fingerprint(cfg, weights), SWEEP_FILES,
                      lambda fp: sweep_stage(cfg, weights, inputs, sweep_dir, executor=self.pool,
                                             label=f"{self.workers} worker process(es)", stage_fp=fp))
         return sweep_dir
@@ -176,15 +195,15 @@ class _Chain:
         swept = sweep_dir if (sweep_dir / "summary.json").is_file() else None
         force, _ = push_force(acfg, swept)
         if "floquet" in self.stages:
-            self.run("floquet", fq_dir, analysis_fingerprint("floquet", cfg, weights, acfg), FLOQUET_FILES,
+            self.optional("floquet", fq_dir, analysis_fingerprint("floquet", cfg, weights, acfg), FLOQUET_FILES,
                      lambda fp: floquet_stage(cfg, weights, fq_dir, executor=self.pool, acfg=acfg, stage_fp=fp))
         if "prc" in self.stages:
-            self.run("prc", prc_dir, analysis_fingerprint("prc", cfg, weights, acfg, force), PRC_FILES,
+            self.optional("prc", prc_dir, analysis_fingerprint("prc", cfg, weights, acfg, force), PRC_FILES,
                      lambda fp: prc_stage(cfg, weights, prc_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
                                           stage_fp=fp))
         if "gsn" in self.stages:
             reuse = prc_dir if (prc_dir / "prc.json").is_file() else None
-            self.run("gsn", gsn_dir, analysis_fingerprint("gsn", cfg, weights, acfg, force), GSN_FILES,
+            self.optional("gsn", gsn_dir, analysis_fingerprint("gsn", cfg, weights, acfg, force), GSN_FILES,
                      lambda fp: gsn_stage(cfg, weights, gsn_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
                                           prc_dir=reuse, stage_fp=fp))
 

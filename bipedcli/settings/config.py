@@ -208,7 +208,7 @@ class CPGConfig(_Strict):
     ankle_offset_rad: Float | None = Field(None, ge=-3.2, le=3.2, description="y_m of the ankles (dorsiflexion "
                                            "positive; a robot with ankles only); null = the demo's mean",
         json_schema_extra={"assumption": "the paper's robot has no ankles: a robot with ankles takes the demonstration's "
-                           "mean ankle angle as its offset unless given (the human's mean; the DMP's shape is the human's)"})
+                           "mean ankle angle as its offset unless given"})
     coupling_gain: Float = Field(1.54163, le=1000, ge=0, description="kappa of eq 10; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the coupling gain kappa of eq 10"})
     reference_gain: Float = Field(11.4346, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",

@@ -87,7 +87,7 @@ class PDConfig(_Strict):
     kd_knee: Float = Field(0.0232415, le=1e3, ge=0, description="Nms/rad (at the joint)",
         json_schema_extra={"assumption": "the paper says 'low-gain PD' only: knee damping tuned by us"})
     kp_ankle: Float = Field(2.0, le=1e4, ge=0, description="Nm/rad (a robot with ankles only)",
-        json_schema_extra={"assumption": "the paper's robot has no ankles: the ankle stiffness of a robot with ankles "
-                           "(models/biped7.xml), low like the others (a compliant ankle lets the sole settle flat)"})
+        json_schema_extra={"assumption": "the paper's robot has no ankles: a robot with ankles' ankle stiffness, low like "
+                           "the others (a compliant ankle lets the sole settle flat)"})
     kd_ankle: Float = Field(0.02, le=1e3, ge=0, description="Nms/rad (a robot with ankles only)",
         json_schema_extra={"assumption": "the paper's robot has no ankles: the ankle damping of a robot with ankles, low like the others"})

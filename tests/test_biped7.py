@@ -1,0 +1,189 @@
+"""Bring your own robot (issue 19): the bundled 7-link biped with ankles (models/biped7.xml, configs/biped7.yaml),
+ankles in the controller, the first step and the log, and other planar MJCFs given by --set robot.model=PATH."""
+
+import json
+import os
+import re
+
+import mujoco
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from bipedcli.cli.app import app
+from bipedcli.core.controller import CPGController
+from bipedcli.core.first_step import FirstStep, flat_ankle, initial_ankles, shifted_ankles
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.paths import MODELS
+from bipedcli.robot.model import DEFAULT_MODEL, Biped, build_model, describe_config, model_path
+from bipedcli.settings.config import load_config
+
+runner = CliRunner()
+SEVEN = MODELS / "biped7.xml"
+
+
+@pytest.fixture(scope="module")
+def weights():
+    from bipedcli.runs.stages import weights_and_inputs
+
+    return weights_and_inputs(None, load_config())[0]
+
+
+def seven(*sets):
+    return load_config("biped7.yaml", list(sets))
+
+
+def test_the_bundled_seven_link_model_is_described_with_ankles():
+    d = describe_config(seven().robot)
+    assert d.nj == 6 and d.kinds == ("hip", "knee", "ankle") * 2
+    assert [[j.kind for j in leg.joints] for leg in d.legs] == [["hip", "knee", "ankle"]] * 2
+    assert d.joint_names == ("hip_l", "knee_l", "ankle_l", "hip_r", "knee_r", "ankle_r")
+    assert d.labels[2] == "L_ANKLE" and "q_R_ANKLE" in d.log_columns and "tau_L_ANKLE" in d.log_columns
+    bot = Biped(build_model(seven().robot))
+    m = bot.model
+    mass = {b: m.body(b).mass[0] for b in ("torso", "thigh_l", "shank_l", "foot_l")}
+    assert mass == pytest.approx({"torso": 1.0, "thigh_l": 0.43, "shank_l": 0.05, "foot_l": 0.05})
+    assert list(bot.torque_limit) == [1.5, 3.0, 1.5] * 2  # ankles direct drive at the motor's limit
+    lo, hi = m.jnt_range[m.joint("ankle_l").id]
+    assert -0.7 < lo < -0.5 and 0.5 < hi < 0.7
+
+
+def test_six_joints_couple_in_phase_within_a_leg_and_anti_phase_across():
+    d = describe_config(seven().robot)
+    c = d.coupling
+    for i in range(6):
+        for j in range(6):
+            want = 0 if i == j else (1 if d.leg_of[i] == d.leg_of[j] else -1)
+            assert c[i, j] == want
+    assert list(d.offsets) == [0.0] * 3 + [np.pi] * 3
+
+
+def test_a_bundled_model_is_found_by_name_from_any_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for name in ("biped7.xml", "biped7", "models/biped7.xml"):
+        assert model_path(name) == SEVEN
+    assert model_path(None) == DEFAULT_MODEL
+    assert load_config("biped7.yaml").robot.model == "biped7.xml"
+    with pytest.raises(BipedError, match="robot model .*nope.xml"):
+        build_model(load_config(None, ["robot.model=nope.xml"]).robot)
+
+
+def test_ankles_take_their_gains_offset_and_primitive_by_kind(weights):
+    cfg = seven("pd.kp_ankle=1.25", "pd.kd_ankle=0.015")
+    bot = Biped(build_model(cfg.robot, pd=cfg.pd))
+    assert list(bot.joint_kp[[2, 5]]) == [1.25, 1.25] and list(bot.joint_kd[[2, 5]]) == pytest.approx([0.015] * 2)
+    c = CPGController(cfg, weights, bot.torque_limit, 0.001, layout=bot.desc)
+    ym = cfg.cpg.ankle_offset_rad if cfg.cpg.ankle_offset_rad is not None else weights.joints["ankle"].y_m
+    assert c.y_m[2] == c.y_m[5] == ym
+    assert c.g[2] == c.tables.g["ankle"] and c.g[2] != c.tables.g["knee"]
+    c2 = CPGController(seven("cpg.ankle_offset_rad=0.1"), weights, bot.torque_limit, 0.001, layout=bot.desc)
+    assert c2.y_m[2] == 0.1
+    c3 = CPGController(seven("cpg.ankle_offset_rad=null"), weights, bot.torque_limit, 0.001, layout=bot.desc)
+    assert c3.y_m[2] == weights.joints["ankle"].y_m  # null: the demonstration's mean
+
+
+def test_weights_without_an_ankle_are_a_one_line_error_naming_the_fix(weights):
+    cfg = seven()
+    no_ankle = weights.model_copy(update={"joints": {k: v for k, v in weights.joints.items() if k != "ankle"}})
+    bot = Biped(build_model(cfg.robot))
+    with pytest.raises(BipedError, match="no ankle primitive.*recording with ankle markers") as e:
+        CPGController(cfg, no_ankle, bot.torque_limit, 0.001, layout=bot.desc)
+    assert "\n" not in str(e.value)
+
+
+def test_the_first_step_holds_the_ankles_with_the_soles_flat(weights):
+    cfg = seven()
+    fs = cfg.first_step
+    bot = Biped(build_model(cfg.robot))
+    c = CPGController(cfg, weights, bot.torque_limit, 0.001, layout=bot.desc)
+    handover = c.desired_at(np.pi)
+    script = FirstStep(fs, handover, layout=bot.desc)
+    fa, ra = initial_ankles(fs)
+    assert script.initial[2] == fa and script.initial[5] == ra
+    if fs.front_ankle_rad is None:
+        assert fa == flat_ankle(fs.front_hip_rad, fs.front_knee_rad)
+    for t in (0.0, fs.settle_s):  # held through the settle
+        y, _ = script.target(t)
+        assert y[2] == pytest.approx(fa) and y[5] == pytest.approx(ra)
+    sfa, sra = shifted_ankles(fs)  # the soles still flat after the shift (or the config's angles, held)
+    y, _ = script.target(script.lift_s)
+    assert y[2] == pytest.approx(sfa) and y[5] == pytest.approx(sra)
+    if fs.front_ankle_rad is None:
+        assert sfa == flat_ankle(fs.shift_front_hip_rad, fs.front_knee_rad)
+    held = FirstStep(fs.model_copy(update={"front_ankle_rad": 0.1, "rear_ankle_rad": -0.05}), handover, bot.desc)
+    for t in (0.0, fs.settle_s, held.lift_s):
+        y, _ = held.target(t)
+        assert y[2] == pytest.approx(0.1) and y[5] == pytest.approx(-0.05)
+    assert script.target(script.end_s)[0] == pytest.approx(handover)
+    # the flat ankle puts the sole level: the foot's x axis horizontal at zero pitch
+    bot.set_posture(0.3, 0.2, flat_ankle(0.3, 0.2), -0.1, 0.4, flat_ankle(-0.1, 0.4))
+    for foot in ("foot_l", "foot_r"):
+        assert abs(bot.data.xmat[bot.model.body(foot).id][6]) < 1e-12  # R[2, 0]: the sole's slope
+    assert min(bot.sole_heights()) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.skipif(os.environ.get("BIPEDCLI_PURE_PYTHON") == "1", reason="the C kernel is off")
+def test_the_c_kernel_and_the_python_loop_are_bit_identical_on_the_seven_link(weights):
+    from bipedcli.sim.loop import KERNEL, WalkSimulation
+
+    if KERNEL is None:
+        pytest.skip("the C kernel is not built")
+    cfg = seven("seed=1")
+    logs, strikes = [], []
+    for step in ("c", "python"):
+        sim = WalkSimulation(cfg, weights, step=step)
+        sim.run(3.0, log_every=5)
+        logs.append(sim.log_array())
+        strikes.append([(s.time_s, s.leg, s.x_m) for s in sim.strikes])
+        assert sim.columns[4:10] == ["phi_L_HIP", "phi_L_KNEE", "phi_L_ANKLE", "phi_R_HIP", "phi_R_KNEE",
+                                     "phi_R_ANKLE"]
+    assert logs[0].shape == logs[1].shape and np.array_equal(logs[0], logs[1], equal_nan=True)
+    assert strikes[0] == strikes[1]
+
+
+def _other_planar_model(tmp_path):
+    """biped5.xml with other link lengths (thigh 0.22 m, shank 0.16 m + its sole) and masses."""
+    xml = DEFAULT_MODEL.read_text()
+    xml = xml.replace('fromto="0 0 0 0 0 -0.2" size="0.015"', 'fromto="0 0 0 0 0 -0.22" size="0.015"')
+    xml = xml.replace('<body name="shank_l" pos="0 0 -0.2">', '<body name="shank_l" pos="0 0 -0.22">')
+    xml = xml.replace('<body name="shank_r" pos="0 0 -0.2">', '<body name="shank_r" pos="0 0 -0.22">')
+    xml = xml.replace("-0.18", "-0.16").replace('mass="0.43"', 'mass="0.5"').replace('mass="0.05"', 'mass="0.08"')
+    path = tmp_path / "other5.xml"
+    path.write_text(xml)
+    assert re.search(r'mass="0.5"', xml) and "-0.16" in xml
+    return path
+
+
+def test_another_planar_model_walks_or_fails_with_one_line(tmp_path):
+    path = _other_planar_model(tmp_path)
+    out = tmp_path / "walk"
+    res = runner.invoke(app, ["walk", "-q", "--duration", "4", "--set", f"robot.model={path}", "--out", str(out)])
+    assert res.exit_code in (0, 2), res.output
+    assert "Traceback" not in res.output
+    assert res.exception is None or isinstance(res.exception, SystemExit), repr(res.exception)
+    if res.exit_code == 0:
+        s = json.loads((out / "summary.json").read_text())
+        assert s["sim_time_s"] > 0 and isinstance(s["fell"], bool)
+    else:
+        assert len(res.output.strip().splitlines()) == 1
+
+
+def test_a_model_missing_an_ankle_actuator_is_named(tmp_path):
+    xml = SEVEN.read_text()
+    xml = re.sub(r'\s*<general name="ankle_r"[^>]*/>', "", xml)
+    path = tmp_path / "no_ankle_actuator.xml"
+    path.write_text(xml)
+    with pytest.raises(BipedError, match="actuator 'ankle_r'") as e:
+        build_model(seven(f"robot.model={path}").robot)
+    assert "\n" not in str(e.value)
+    res = runner.invoke(app, ["walk", "-q", "--duration", "1", "--config", "biped7.yaml", "--set",
+                              f"robot.model={path}", "--out", str(tmp_path / "w")])
+    assert res.exit_code == 2 and "actuator 'ankle_r'" in res.output and "Traceback" not in res.output
+
+
+def test_a_sole_that_is_not_a_sphere_stands_on_the_ground():
+    bot = Biped(build_model(seven().robot))
+    bot.set_posture(0.2, 0.1, 0.3, -0.1, 0.2, 0.3)  # tilted soles: the lowest point (a toe or heel) on the floor
+    assert min(bot.sole_heights()) == pytest.approx(0.0, abs=1e-12)
+    g = bot.model.geom("foot_l").id
+    assert bot.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE
