@@ -187,3 +187,13 @@ def test_a_sole_that_is_not_a_sphere_stands_on_the_ground():
     assert min(bot.sole_heights()) == pytest.approx(0.0, abs=1e-12)
     g = bot.model.geom("foot_l").id
     assert bot.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE
+
+
+def test_reproduce_of_a_robot_that_falls_ends_with_a_report_that_says_so(tmp_path):
+    out = tmp_path / "r"
+    res = runner.invoke(app, ["reproduce", "--quick", "--config", "biped7.yaml", "--set", "pd.kp_knee=1", "--set",
+                              "sim.duration_s=3", "--workers", "1", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "sweep      not computed: the robot fell" in res.output and "Traceback" not in res.output
+    html = (out / "report" / "report.html").read_text()
+    assert "(the robot fell)" in html and "missing" in html
