@@ -31,7 +31,9 @@ def _floquet_sentence(conditions: dict) -> str:
     for name, c in conditions.items():
         m = c.get("max_abs")
         if m is None:
-            out.append(f"{_label(name).capitalize()} there is no periodic gait to analyse.")
+            why = c.get("error")
+            out.append(f"{_label(name).capitalize()} no multipliers: {why}." if why and c.get("walking") else
+                       f"{_label(name).capitalize()} there is no periodic gait to analyse.")
             continue
         lead = (c.get("eigenvectors") or [{}])[0].get("dominant") or [{}]
         verdict = "asymptotically stable" if m < 1 else "unstable"
@@ -98,7 +100,7 @@ def _floquet_html(fq_path: Path, parts: list, figs: dict) -> None:
     r = json.loads(read_text(fq_path))
     rows = []
     for name, c in r.get("conditions", {}).items():
-        lead = c.get("eigenvectors", [{}])[0]
+        lead = (c.get("eigenvectors") or [{}])[0]
         dom = ", ".join(f"{d['name']} {d['weight']:.2f}" for d in lead.get("dominant", []))
         exc = ", ".join(f"{d['name']} {d['weight']:.2f}" for d in lead.get("excited_by", []))
         g = c.get("gait", {})

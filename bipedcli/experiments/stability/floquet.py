@@ -68,6 +68,14 @@ def _condition_result(g: Gait, J1: np.ndarray, J2: np.ndarray, check: dict, ptp:
     }
 
 
+def _no_result(cfg: Config, name: str, why: str, walking: bool) -> dict:
+    """A condition without multipliers (no periodic gait, or a failed self-check), and why: claims nothing."""
+    c = Condition.of(name, cfg)
+    return {"state_names": c.names, "left_out": c.left_out, "walking": walking, "error": why, "stable": False,
+            "max_abs": None, "max_abs_eps2": None, "selfcheck_rel_error": None, "multipliers_re": [],
+            "multipliers_im": [], "multipliers_abs_eps2": [], "eigenvectors": []}
+
+
 def _submit_jacobian(runner: Runner, g: Gait, acfg: AnalyzeConfig) -> tuple[list, int, list]:
     """Submit the central differences of both steps (eps, eps2) of one gait's stride map, in batches."""
 
@@ -137,10 +145,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
                                               acfg.selfcheck_strides))
         out = {}
         for name, why in failed.items():
-            c = Condition.of(name, cfg)
-            out[name] = {"state_names": c.names, "left_out": c.left_out, "walking": False, "error": why,
-                         "stable": False, "max_abs": None, "max_abs_eps2": None, "selfcheck_rel_error": None,
-                         "multipliers_re": [], "multipliers_im": [], "multipliers_abs_eps2": [], "eigenvectors": []}
+            out[name] = _no_result(cfg, name, why, walking=False)
         for name, g in gaits.items():
             Js = _jacobians(g, acfg, *batches[name])
             if not all(np.all(np.isfinite(J)) for J in Js):
@@ -158,10 +163,12 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
                      "pred_norm": float(np.linalg.norm(pred / g.scale))}
             err = check["rel_error"]
             if err is None or not math.isfinite(err) or err > acfg.selfcheck_max_error:
-                raise BipedError(f"{name}: the self-check failed (relative error {err}, more than "
-                                 f"analyze.selfcheck_max_error = {acfg.selfcheck_max_error:g}): the Jacobian at "
-                                 f"eps = {acfg.eps:g} does not predict the stride map; no multipliers are "
-                                 "claimed (try another --eps)")
+                out[name] = _no_result(cfg, name, f"the self-check failed (relative error {err:.3g}, more than "
+                                       f"analyze.selfcheck_max_error = {acfg.selfcheck_max_error:g}): the Jacobian "
+                                       f"at eps = {acfg.eps:g} does not predict the stride map; no multipliers are "
+                                       "claimed (try another --eps)", walking=True)
+                out[name]["selfcheck_rel_error"] = err
+                continue
             numbers, ptp = gait_numbers(local, g)
             out[name] = _condition_result(g, Js[0], Js[1], check, ptp)
             out[name]["gait"] = numbers
@@ -169,6 +176,8 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
             if g.cond.note:
                 out[name]["note"] = g.cond.note
         out = {k: out[k] for k in CONDITIONS if k in out}
+        if all(c.get("max_abs") is None for c in out.values()):
+            raise BipedError("no condition gave multipliers: " + "; ".join(f"{k}: {c['error']}" for k, c in out.items()))
         _check_against_walk(cfg, weights, acfg, out)
         timing["jacobians_and_checks_s"] = time.perf_counter() - t1
     timing["total_s"] = time.perf_counter() - t0
