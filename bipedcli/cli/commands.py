@@ -113,10 +113,10 @@ def walk(
     as_json: JsonOpt = False,
     quiet: QuietOpt = False,
 ) -> None:
-    """Simulate the 5-link biped in MuJoCo under the learned CPG.
+    """Simulate the biped (the bundled 5-link, or robot.model) in MuJoCo under the learned CPG.
 
-    Starts from standing with a scripted first step; the CPG (four rhythmic DMPs on
-    coupled oscillators) takes over at the first heel strike, with phase resetting
+    Starts from standing with a scripted first step; the CPG (one rhythmic DMP per
+    joint on coupled oscillators) takes over at the first heel strike, with phase resetting
     and frequency adaptation at every heel strike. Writes summary.json,
     timeseries.parquet, steps.parquet, walk.rrd (open with `rerun walk.rrd`),
     filmstrip.png, walk.png and config.yaml.
