@@ -24,12 +24,10 @@ from pydantic import (
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, read_text, shown
 from bipedcli.infra.paths import CONFIGS, DEFAULT_CONFIG
-from bipedcli.settings.base import Bool, Float, Int, _Strict, check_utf8  # noqa: F401  (re-exported)
-from bipedcli.settings.robot_section import (  # noqa: F401
-    BoomConfig,
+from bipedcli.settings.base import Bool, Float, Int, _Strict
+from bipedcli.settings.robot_section import (
     PDConfig,
     RobotConfig,
-    TorsoConfig,
 )
 
 
