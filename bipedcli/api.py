@@ -75,11 +75,12 @@ def sweep(weights: WeightFile | LearnResult, cfg: Config | None = None, out: str
         return run_sweep(cfg, w, Path(tmp) / "sweep", workers=n)
 
 
-def report(results: str | Path, out: str | Path | None = None) -> Path:
-    """``biped report``: report.html from finished stage folders under ``results`` (no simulation); returns its
-    path (default ``RESULTS/report/report.html``)."""
+def report(results: str | Path, out: str | Path | None = None, figure_format: str = "png") -> Path:
+    """``biped report``: report.html from finished stage folders under ``results`` (no simulation), its figures
+    as ``figure_format`` (png, svg or pdf) files beside it; returns its path (default
+    ``RESULTS/report/report.html``)."""
     out = Path(out) if out is not None else Path(results) / "report"
-    report_stage(Path(results), out)
+    report_stage(Path(results), out, figure_format=figure_format)
     return out / "report.html"
 
 

@@ -484,6 +484,37 @@ def test_pool_workers_leave_ctrl_c_to_the_command():
         stop_pool(ex)
 
 
+def _blocked_signals() -> set:
+    import signal
+
+    return set(signal.pthread_sigmask(signal.SIG_BLOCK, []))
+
+
+def test_a_worker_started_from_another_thread_outlives_it_and_leaves_ctrl_c_to_the_command():
+    """``biped reproduce`` runs stages in threads, and a worker starts from whichever submits first. Linux sends
+    PR_SET_PDEATHSIG when the *thread* that started the worker ends: such a worker must not get it (it would die
+    with the stage's thread and break the pool), and it cannot inherit SIG_IGN from a thread (it gets SIGINT
+    blocked instead)."""
+    import os
+    import signal
+    import threading
+
+    from bipedcli.infra.pool import process_pool, stop_pool
+
+    ex = process_pool(1)
+    try:
+        got = {}
+        t = threading.Thread(target=lambda: got.update(pid=ex.submit(os.getpid).result(timeout=120)))
+        t.start()
+        t.join()
+        assert got["pid"] != os.getpid()
+        assert ex.submit(os.getpid).result(timeout=60) == got["pid"]  # the thread is gone, the worker is not
+        assert signal.SIGINT in ex.submit(_blocked_signals).result(timeout=60)
+        assert signal.SIGINT not in _blocked_signals()  # the command still gets Ctrl-C
+    finally:
+        stop_pool(ex)
+
+
 # --------------------------------------------------------------------------- 17, 18, 20. checks before computing
 CAL = """name: c
 parameters: {robot.foot_friction: [0.5, 1.5]}

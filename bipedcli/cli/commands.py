@@ -11,6 +11,7 @@ from bipedcli.cli.common import (
     CONTEXT,
     ConfigOpt,
     Echo,
+    FigureFormatOpt,
     JsonOpt,
     QuietOpt,
     SetOpt,
@@ -237,6 +238,7 @@ def report(
                                                 "default: results/reproduce (what biped reproduce writes) if it "
                                                 "holds any, else results.")] = None,
     out: Annotated[Optional[Path], typer.Option(help="Output folder (default: RESULTS/report).")] = None,
+    figure_format: FigureFormatOpt = "png",
     as_json: JsonOpt = False,
     quiet: QuietOpt = False,
 ) -> None:
@@ -253,7 +255,7 @@ def report(
     results = results if results is not None else default_results()
     out = out or results / "report"
     check_out_early(out, ["report.html", "report.json"], report_known)
-    data = report_stage(results, out)
+    data = report_stage(results, out, figure_format=figure_format)
     say = Echo(as_json, quiet)
     say(f"report   {out / 'report.html'}")
     if data["missing"]:
@@ -281,6 +283,7 @@ def reproduce(
                                                       "(repeatable), e.g. --skip prc --skip gsn.")] = None,
     workers: Annotated[Optional[int], typer.Option(min=1, help="Worker processes (default: one per core).")] = None,
     out: Annotated[Path, typer.Option(help="Output folder: one subfolder per stage.")] = Path("results/reproduce"),
+    figure_format: FigureFormatOpt = "png",
     as_json: JsonOpt = False,
     quiet: QuietOpt = False,
 ) -> None:
@@ -301,7 +304,8 @@ def reproduce(
     stages = selected(only, skip)
     cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
     acfg = analyze_config(QUICK_ANALYZE if quick else {})
-    res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=say, stages=stages, analyze=acfg)
+    res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=say, stages=stages, analyze=acfg,
+                        figure_format=figure_format)
     say(f"done     in {res['wall_time_s']:.1f} s: open {out / 'report' / 'report.html'}")
     say.result(res)
 

@@ -7,7 +7,7 @@ import functools
 import re
 import time
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated, Literal, Optional
 
 import typer
 
@@ -34,6 +34,9 @@ SetOpt = Annotated[Optional[list[str]], typer.Option("--set", "-s", metavar="KEY
                                                           "the value is read as YAML).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print the summary as one JSON object on stdout "
                                        "(messages go to stderr).")]
+FigureFormatOpt = Annotated[Literal["png", "svg", "pdf"], typer.Option(
+    "--figure-format", help="The report's figures as png, svg or pdf files (svg: embedded as such; pdf: the page "
+    "embeds PNG copies). Figures copied from a stage's folder stay PNG.")]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars and no summary lines "
                                         "(errors still go to stderr).")]
 

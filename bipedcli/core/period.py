@@ -20,7 +20,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import PeriodConfig
@@ -109,6 +108,8 @@ def _harmonic_residual(freq: float, t: np.ndarray, x: np.ndarray, n_harm: int) -
 
 
 def harmonic_fit_period(t: np.ndarray, x: np.ndarray, rate_hz: float, guesses: list[float], cfg: PeriodConfig) -> float:
+    from scipy.optimize import minimize_scalar  # here, not at import: scipy.optimize is slow to import
+
     best_f, best_r = None, np.inf
     for g in guesses:
         f0 = 1.0 / g

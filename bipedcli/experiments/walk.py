@@ -239,9 +239,9 @@ def filmstrip_window(steps: pd.DataFrame, ts: pd.DataFrame, summary: dict | None
     return max(0.0, end - 0.4), end, 15.0
 
 
-def artefacts(result: WalkResult) -> dict[str, bytes]:
-    """timeseries.parquet, steps.parquet (with units, see ``parquet_with_units``), walk.rrd, filmstrip.png,
-    walk.png, as bytes (written atomically by the caller)."""
+def artefacts(result: WalkResult, figure: bool = True) -> dict[str, bytes]:
+    """timeseries.parquet, steps.parquet (with units, see ``parquet_with_units``), walk.rrd, filmstrip.png and
+    (``figure``) walk.png, as bytes (written atomically by the caller)."""
 
     sim, ts, steps = result.sim, result.timeseries, result.steps
     q = qpos_rows(ts, sim.z0)
@@ -257,9 +257,11 @@ def artefacts(result: WalkResult) -> dict[str, bytes]:
     png, how = filmstrip_png(sim.m, ts["time_s"].to_numpy()[idx], q[idx], points[idx],
                              f"{what} at {fps:g} fps ({a:.2f}-{b:.2f} s)")
     result.summary["filmstrip_renderer"] = how
-    return {"timeseries.parquet": parquet_with_units(ts, timeseries_fields(sim.desc)),
-            "steps.parquet": parquet_with_units(steps, STEPS_FIELDS),
-            "walk.rrd": rrd, "filmstrip.png": png, "walk.png": walk_figure(ts, steps)}
+    files = {"timeseries.parquet": parquet_with_units(ts, timeseries_fields(sim.desc)),
+             "steps.parquet": parquet_with_units(steps, STEPS_FIELDS), "walk.rrd": rrd, "filmstrip.png": png}
+    if figure:
+        files["walk.png"] = walk_figure(ts, steps)
+    return files
 
 
 #: omega still moving by more than this over the last LAST_STEPS steps: the walk has not converged

@@ -7,6 +7,8 @@ points come from ``bipedcli.settings.paper``.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import io
 
 import matplotlib
@@ -19,9 +21,36 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+#: the formats a figure can be written in (``biped report --figure-format``)
+FIGURE_FORMATS = ("png", "svg", "pdf")
+_FORMAT: contextvars.ContextVar[str] = contextvars.ContextVar("figure_format", default="png")
+
+
+@contextlib.contextmanager
+def figure_format(fmt: str):
+    """Figures drawn inside are written as ``fmt`` (png, svg or pdf) instead of PNG."""
+    if fmt not in FIGURE_FORMATS:
+        raise ValueError(f"figure format {fmt!r} is not one of {', '.join(FIGURE_FORMATS)}")
+    token = _FORMAT.set(fmt)
+    try:
+        yield
+    finally:
+        _FORMAT.reset(token)
+
+
+def image_format(data: bytes) -> str:
+    """png, svg or pdf, from a figure's first bytes."""
+    head = data[:256].lstrip()
+    return "pdf" if head.startswith(b"%PDF") else "svg" if head.startswith((b"<?xml", b"<svg")) else "png"
+
+
 def to_png(fig, dpi: int = 110) -> bytes:
+    """The figure as PNG (or, inside ``figure_format``, as SVG or PDF), closed."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    fmt = _FORMAT.get()
+    meta = {"Date": None} if fmt == "svg" else {"CreationDate": None} if fmt == "pdf" else {}
+    with matplotlib.rc_context({"svg.hashsalt": "bipedcli"}):  # with no date: the same figure, the same bytes
+        fig.savefig(buf, format=fmt, dpi=dpi, bbox_inches="tight", metadata=meta)
     plt.close(fig)
     return buf.getvalue()
 

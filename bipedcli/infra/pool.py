@@ -24,12 +24,14 @@ def _watch_parent(parent_pid: int) -> None:
             os._exit(1)
 
 
-def _worker_init(parent_pid: int) -> None:
-    """Pool initializer: the worker dies with the command however the command ends (SIGKILL included)."""
+def _worker_init(parent_pid: int, death_signal: bool = True) -> None:
+    """Pool initializer: the worker dies with the command however the command ends (SIGKILL included).
+    ``death_signal``: PR_SET_PDEATHSIG (at once; but Linux sends it when the *thread* that started the worker
+    ends, so a worker started from another thread than the main one relies on the parent watch alone)."""
     close_inherited_locks()  # a forked worker must not keep the output folder locked
     for s in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, signal.SIG_DFL)  # not the parent's "unwind" handler: a worker just ends
-    if sys.platform.startswith("linux"):
+    if death_signal and sys.platform.startswith("linux"):
         try:
             ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
         except (OSError, AttributeError):
@@ -65,16 +67,23 @@ def process_pool(workers: int):
 
 class _Pool(ProcessPoolExecutor):
     """Workers start with Ctrl-C ignored: the command handles it (and kills them), so a worker that is still
-    importing when it comes prints no traceback of its own. The disposition is inherited across exec."""
+    importing when it comes prints no traceback of its own. The disposition (from the main thread) or the
+    blocked signal (from another thread, which cannot set dispositions) is inherited across exec."""
 
     def _spawn_process(self):
         main = threading.current_thread() is threading.main_thread()
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        if main:
+            old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        else:
+            mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        self._initargs = (self._initargs[0], main)  # see _worker_init
         try:
             super()._spawn_process()
         finally:
             if main:
                 signal.signal(signal.SIGINT, old)
+            else:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
 def release(ex, futures, own: bool, finished: bool) -> None:

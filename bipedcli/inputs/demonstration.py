@@ -51,7 +51,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.signal import butter, resample_poly, sosfiltfilt
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, open_regular
@@ -369,6 +368,8 @@ def to_point_rate(x: np.ndarray, per_frame: int) -> np.ndarray:
     zero-phase polyphase decimation, sample ``k`` at the time of point frame ``k``."""
     if per_frame <= 1:
         return np.asarray(x, float)
+    from scipy.signal import resample_poly  # here, not at import: scipy.signal takes a second to import
+
     return resample_poly(np.asarray(x, float), 1, per_frame, padtype="line")
 
 
@@ -535,6 +536,8 @@ def lowpass(x: np.ndarray, rate_hz: float, cutoff_hz: float) -> np.ndarray:
     """4th-order zero-phase Butterworth low-pass."""
     if cutoff_hz >= 0.5 * rate_hz:
         return x
+    from scipy.signal import butter, sosfiltfilt  # here, not at import: scipy.signal takes a second to import
+
     sos = butter(4, cutoff_hz, fs=rate_hz, output="sos")
     return sosfiltfilt(sos, x)
 

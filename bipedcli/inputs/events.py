@@ -16,7 +16,6 @@ Both kinematic rules come early: on the bundled recording (force plate and marke
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import find_peaks
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.inputs.demonstration import Demonstration
@@ -43,6 +42,8 @@ def forward_maxima(t: np.ndarray, x: np.ndarray, min_interval_s: float) -> np.nd
     """Times of the maxima of ``x`` at least ``min_interval_s`` apart (parabolic refinement)."""
     dt = float(t[1] - t[0])
     prom = 0.3 * float(np.ptp(x))
+    from scipy.signal import find_peaks  # here, not at import: scipy.signal takes a second to import
+
     idx, _ = find_peaks(x, distance=max(1, int(min_interval_s / dt)), prominence=prom)
     out = []
     for i in idx:

@@ -27,8 +27,11 @@ STUDY_FIGURE_PREFIXES = ("study_", "assumptions_", "calibration_", "terrain_")
 
 
 def is_report_file(name: str) -> bool:
-    """A file a report writes: a fixed one, or a study's or calibration's figure."""
-    return name in REPORT_FILES or (name.endswith(".png") and name.startswith(STUDY_FIGURE_PREFIXES))
+    """A file a report writes: a fixed one, or a study's or calibration's figure (as PNG, SVG or PDF)."""
+    stem, _, ext = name.rpartition(".")
+    if ext not in ("png", "svg", "pdf"):
+        return name in REPORT_FILES
+    return f"{stem}.png" in REPORT_FILES or name.startswith(STUDY_FIGURE_PREFIXES)
 STAGE_MARKERS = ("weights.json", "summary.json", "steps.parquet", "timeseries.parquet", "sweep.parquet")
 STUDY_MARKERS = ("study.json", "calibration.parquet")
 MAIN_GAIN = paper.ADAPTATION_GAINS[1]  # the walk of Fig. 2-4 (the paper shows one run; ours: K = 0.5)

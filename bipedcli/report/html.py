@@ -7,6 +7,8 @@ import html
 
 import numpy as np
 
+from bipedcli.graphics.plots import image_format
+
 
 # --------------------------------------------------------------------------- formatting
 def esc(x) -> str:
@@ -14,8 +16,10 @@ def esc(x) -> str:
     return html.escape(str(x), quote=False)
 
 
-def data_uri(png: bytes) -> str:
-    return f"data:image/png;base64,{base64.b64encode(png).decode()}"
+def data_uri(image: bytes) -> str:
+    """A PNG or SVG image as a data: URI."""
+    kind = "svg+xml" if image_format(image) == "svg" else "png"
+    return f"data:image/{kind};base64,{base64.b64encode(image).decode()}"
 
 
 def img(png: bytes, alt: str) -> str:

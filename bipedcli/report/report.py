@@ -46,6 +46,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from bipedcli import __version__
+from bipedcli.graphics.plots import figure_format, image_format
 from bipedcli.report.data import (
     PaperRow,
     ReportData,
@@ -86,15 +87,21 @@ SECTIONS: list[Callable[[ReportData], Section | None]] = [score_section, demo_se
 
 
 # --------------------------------------------------------------------------- figures
-def figures(data: ReportData) -> dict[str, bytes]:
-    """Every section's figures, drawn: PNG bytes by file name."""
-    out = {}
+def figures(data: ReportData, fmt: str = "png") -> tuple[dict[str, bytes], dict[str, bytes]]:
+    """Every section's figures, drawn: (the files by name, in ``fmt`` where the report draws them; the images the
+    page embeds, by the figure's name). A PDF page cannot embed PDF: its images are drawn again as PNG. Figures
+    copied from a stage's folder (the analyses', a study's) stay PNG, as their stage wrote them."""
+    files, page = {}, {}
     for section in data.sections:
         for fig in section.figures:
             if not is_report_file(fig.name):
                 raise ValueError(f"report figure {fig.name} is not in REPORT_FILES")
-            out[fig.name] = fig.make()
-    return out
+            with figure_format(fmt):
+                made = fig.make()
+            files[f"{fig.name.rsplit('.', 1)[0]}.{image_format(made)}"] = made
+            page[fig.name] = fig.make() if image_format(made) == "pdf" else made
+    return files, page
+
 
 def render(data: ReportData, figs: dict[str, bytes]) -> str:
     """The self-contained report.html (figures embedded)."""
@@ -112,8 +119,8 @@ reproduced by bipedcli {__version__} from the results in <code>{esc(data.root)}<
 """
 
 
-def build(root: Path) -> tuple[str, dict[str, bytes], dict]:
-    """The report's HTML, its figures as PNG, and report.json's content."""
+def build(root: Path, fmt: str = "png") -> tuple[str, dict[str, bytes], dict]:
+    """The report's HTML, its figures (as ``fmt``: png, svg or pdf) by file name, and report.json's content."""
     data = collect(discover(root))
-    figs = figures(data)
-    return render(data, figs), figs, data.to_json()
+    files, page = figures(data, fmt)
+    return render(data, page), files, data.to_json()

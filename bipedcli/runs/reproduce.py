@@ -1,10 +1,11 @@
 """``biped reproduce``: the paper's Section 5 as one chain of stages, each in its own folder under OUT.
 
-learn -> walks with K = 0.2, 0.5, 0.8 (Fig. 5) -> push sweep -> stability analyses (Floquet,
-PRC, GSN) -> report. A stage whose config and inputs are unchanged since it last ran (its stage
-record, ``runs.records``) is not recomputed. Everything that runs in parallel shares ONE
-process pool (the three walks side by side, then the sweep's series, then the analyses'
-forks): workers start once, not once per stage. Workers compute, this process writes.
+learn -> (walks with K = 0.2, 0.5, 0.8 (Fig. 5) | push sweep | Floquet multipliers) -> PRC -> GSN
+-> report. A stage whose config and inputs are unchanged since it last ran (its stage record,
+``runs.records``) is not recomputed. The walks, the sweep and the Floquet analysis need only the
+weights and run side by side; the PRC needs the sweep's push size and reuses the Floquet
+analysis's fixed points. Everything shares ONE process pool (the walks, the sweep's series, the
+analyses' forks): workers start once, not once per stage. Workers compute, this process writes.
 
 ``only`` / ``skip`` choose stages (``STAGES``); a stage needs the folders of those before it,
 which must then be there already (a clear error otherwise).
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import json
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from bipedcli.core.weights import WeightFile
@@ -100,16 +102,20 @@ class _Chain:
         self.acfg = analyze
         self.done: dict[str, str] = {}
         self._pool = None
+        self._closed = False
 
     @property
     def pool(self):
         if self._pool is None:
+            if self._closed:
+                raise BipedError("stopped: another stage failed")
             self._pool = process_pool(self.workers)
         return self._pool
 
     def close(self, ok: bool) -> None:
-        if self._pool is not None:
-            release(self._pool, [], True, ok)
+        pool, self._pool, self._closed = self._pool, None, True
+        if pool is not None:
+            release(pool, [], True, ok)
 
     def optional(self, name: str, folder: Path, fp: str, required: list[str], fn) -> None:
         """The push sweep or a stability analysis: as ``run``, but one that cannot be computed for this gait (a
@@ -170,11 +176,11 @@ class _Chain:
                     continue
             todo.append((label, folder, fp, ck))
         t0 = time.perf_counter()
-        futures = [self.pool.submit(walk_task, ck.model_dump_json(), weights.model_dump_json()) if len(todo) > 1
-                   else None for _, _, _, ck in todo]
+        futures = [self.pool.submit(walk_task, ck.model_dump_json(), weights.model_dump_json(), "report")
+                   if len(todo) > 1 else None for _, _, _, ck in todo]
         for (label, folder, fp, ck), fut in zip(todo, futures):
             files, summary = fut.result() if fut is not None else walk_task(ck.model_dump_json(),
-                                                                            weights.model_dump_json())
+                                                                            weights.model_dump_json(), "report")
             with stage_guard(folder, fp, expect=WALK_FILES):
                 write_walk(ck, inputs, folder, files, summary, fp)
             self._say(f"walk {label}", f"computed in {time.perf_counter() - t0:.1f} s", folder)
@@ -187,16 +193,21 @@ class _Chain:
                                             label=f"{self.workers} worker process(es)", stage_fp=fp))
         return sweep_dir
 
-    def analyses(self, weights: WeightFile, sweep_dir: Path) -> None:
-        """Floquet multipliers, then the PRC on the sweep's grid with 10% of its smallest tolerated push (the
-        default force without a finished sweep), then the GSN from the PRC's pushes."""
+    def floquet(self, weights: WeightFile) -> None:
+        """Floquet multipliers of both conditions (their fixed points are kept for the PRC)."""
+        if "floquet" in self.stages:
+            fq_dir = self.out / "floquet"
+            self.optional("floquet", fq_dir, analysis_fingerprint("floquet", self.cfg, weights, self.acfg),
+                          FLOQUET_FILES, lambda fp: floquet_stage(self.cfg, weights, fq_dir, executor=self.pool,
+                                                                  acfg=self.acfg, stage_fp=fp))
+
+    def responses(self, weights: WeightFile, sweep_dir: Path) -> None:
+        """The PRC on the sweep's grid with 10% of its smallest tolerated push (the default force without a
+        finished sweep), then the GSN from the PRC's pushes."""
         cfg, out, acfg = self.cfg, self.out, self.acfg
-        fq_dir, prc_dir, gsn_dir = out / "floquet", out / "prc", out / "gsn"
+        prc_dir, gsn_dir = out / "prc", out / "gsn"
         swept = sweep_dir if (sweep_dir / "summary.json").is_file() else None
         force, _ = push_force(acfg, swept)
-        if "floquet" in self.stages:
-            self.optional("floquet", fq_dir, analysis_fingerprint("floquet", cfg, weights, acfg), FLOQUET_FILES,
-                     lambda fp: floquet_stage(cfg, weights, fq_dir, executor=self.pool, acfg=acfg, stage_fp=fp))
         if "prc" in self.stages:
             self.optional("prc", prc_dir, analysis_fingerprint("prc", cfg, weights, acfg, force), PRC_FILES,
                      lambda fp: prc_stage(cfg, weights, prc_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
@@ -207,9 +218,26 @@ class _Chain:
                      lambda fp: gsn_stage(cfg, weights, gsn_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
                                           prc_dir=reuse, stage_fp=fp))
 
+    def middle(self, weights: WeightFile, inputs: dict) -> None:
+        """The walks, the sweep and the Floquet analysis side by side (each its own thread here, their work on
+        the one pool: both cores stay busy), then the PRC and GSN (they need the sweep's push size). The first
+        stage to fail stops the pool, so the others end at once, and its error is the one raised."""
+        _ = self.pool  # made here, before the threads: one pool
+        with ThreadPoolExecutor(3, thread_name_prefix="bipedcli-stage") as threads:
+            jobs = [threads.submit(self.walks, weights, inputs)] if "walk" in self.stages else []
+            sweep = threads.submit(self.sweep, weights, inputs)
+            jobs += [sweep, threads.submit(self.floquet, weights)]
+            try:
+                for job in jobs:
+                    job.result()
+            except BaseException:
+                self.close(False)
+                raise
+        self.responses(weights, sweep.result())
+
 
 def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str] | None = None,
-              analyze: AnalyzeConfig | None = None) -> dict:
+              analyze: AnalyzeConfig | None = None, figure_format: str = "png") -> dict:
     """learn -> walk with K = 0.2, 0.5, 0.8 -> push sweep -> stability analyses -> report (``stages``: a subset
     of ``STAGES``, default all), skipping stages that are up to date; returns what each stage did, the
     report's data and the score D against the paper."""
@@ -219,17 +247,14 @@ def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str
     ok = False
     try:
         weights, inputs = chain.learn()
-        if "walk" in chain.stages:
-            chain.walks(weights, inputs)
-        sweep_dir = chain.sweep(weights, inputs)
-        chain.analyses(weights, sweep_dir)
+        chain.middle(weights, inputs)
         ok = True
     finally:
         chain.close(ok)
     data = None
     if "report" in chain.stages:
         t0 = time.perf_counter()
-        data = report_stage(out, out / "report")
+        data = report_stage(out, out / "report", figure_format=figure_format)
         chain._say("report", f"built in {time.perf_counter() - t0:.1f} s", out / "report" / "report.html")
     score = results_score(out, cfg)  # the score D and its terms
     for line in describe(score) if score else []:

@@ -111,14 +111,15 @@ def walk_fp(cfg: Config, inputs: dict) -> str:
 
 def walk_task(cfg_json: str, weights_json: str, keep: str = "all") -> tuple[dict, dict]:
     """A walk stage's files (bytes) and summary, computed in a worker; the caller writes them.
-    ``keep``: the study's ``walk_files`` (summary: the steps table only, no recording or figures)."""
+    ``keep``: the study's ``walk_files`` (summary: the steps table only, no recording or figures); "report":
+    without walk.png (``biped reproduce``: its report draws those figures for every walk)."""
 
     cfg = Config.model_validate_json(cfg_json)
     weights = WeightFile.model_validate_json(weights_json)
     result = run_walk(cfg, weights)
     if keep == "summary":
         return {"steps.parquet": parquet_with_units(result.steps, STEPS_FIELDS)}, result.summary
-    return dict(artefacts(result)), result.summary
+    return dict(artefacts(result, figure=keep != "report")), result.summary
 
 
 def walk_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, progress=None,
@@ -163,11 +164,12 @@ def report_known(name: str) -> bool:
     return name in REPORT_FILES or name == STAGE_FILE or is_report_file(name)
 
 
-def report_stage(results: Path, out: Path, stage_fp: str | None = None) -> dict:
+def report_stage(results: Path, out: Path, stage_fp: str | None = None, figure_format: str = "png") -> dict:
+    """report.html, report.json and the figures (as ``figure_format``: png, svg or pdf) from RESULTS into OUT."""
     check_results(results)
     fp = stage_fp or hashlib.sha256(os.fsencode(Path(results).resolve())).hexdigest()[:16]
     with stage_guard(out, fp, expect=["report.html", "report.json"], allowed=report_known):
-        doc, figs, data = build(results)
+        doc, figs, data = build(results, figure_format)
         files = dict(figs)
         files["report.html"] = doc
         files["report.json"] = to_json(data)

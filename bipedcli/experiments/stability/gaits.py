@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,8 +49,25 @@ def _fixed(runner: Runner, local: Walker, tmpl: Template, cond: Condition, x0: n
     return fp.x, scale, rec
 
 
+#: the fixed points last found in this process, by their inputs: ``biped reproduce`` finds them once for the
+#: Floquet analysis and the PRC (the search is deterministic, so a copy is what a new search would give)
+_FOUND: dict[str, dict] = {}
+
+
 def converged_gaits(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, runner: Runner,
                     local: Walker) -> dict[str, "Gait | str"]:
+    """:func:`find_gaits`, or a copy of what it found last for the same config, weights and analysis settings."""
+    key = hashlib.sha256("\0".join((cfg.model_dump_json(), weights.model_dump_json(),
+                                    acfg.model_dump_json())).encode()).hexdigest()
+    if key not in _FOUND:
+        found = find_gaits(cfg, weights, acfg, runner, local)
+        _FOUND.clear()
+        _FOUND[key] = found
+    return copy.deepcopy(_FOUND[key])
+
+
+def find_gaits(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, runner: Runner,
+               local: Walker) -> dict[str, "Gait | str"]:
     """The fixed points of both conditions (or, for a condition without a walking gait, why not).
 
     "phase_reset": the warm-up walk (``sweep.make_snapshot``, with phase resetting and adaptation
