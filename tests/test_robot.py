@@ -141,3 +141,19 @@ def test_diverged_walk_never_reports_success(tmp_path, weights):
     assert np.isfinite(s["sim_time_s"])
     res = runner.invoke(app, ["walk", "--duration", "2", "--set", "pd.kp_hip=1e12", "--out", str(tmp_path / "c")])
     assert res.exit_code == 2 and "pd.kp_hip" in res.output and not (tmp_path / "c").exists()
+
+
+def test_mujocos_warnings_go_to_stderr_not_to_a_log_file_in_the_current_folder(tmp_path, monkeypatch, caplog):
+    import mujoco
+
+    import bipedcli.robot.model  # noqa: F401  (installs the handler)
+
+    monkeypatch.chdir(tmp_path)
+    m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><joint name='j' type='hinge'/><geom size='.1'/>"
+                                       "</body></worldbody><actuator><motor joint='j'/></actuator></mujoco>")
+    d = mujoco.MjData(m)
+    d.ctrl[0] = float("nan")
+    with caplog.at_level("WARNING", logger="bipedcli.mujoco"):
+        mujoco.mj_step(m, d)
+    assert "Nan, Inf or huge value in CTRL" in caplog.text
+    assert list(tmp_path.iterdir()) == []  # no MUJOCO_LOG.TXT

@@ -9,6 +9,7 @@ Which joints, feet and bodies those are is the model's description (``descriptio
 from __future__ import annotations
 
 import functools
+import logging
 from pathlib import Path
 
 import mujoco
@@ -27,6 +28,16 @@ from bipedcli.settings.robot_section import PDConfig, RobotConfig
 from bipedcli.settings.config import TerrainConfig
 
 DEFAULT_MODEL = MODELS / "biped5.xml"
+
+_MUJOCO_LOG = logging.getLogger("bipedcli.mujoco")
+
+
+def _mujoco_warning(message: str) -> None:
+    """MuJoCo's warnings go to stderr (through ``logging``), not to MUJOCO_LOG.TXT in the current folder."""
+    _MUJOCO_LOG.warning("MuJoCo: %s", message.strip())
+
+
+mujoco.set_mju_user_warning(_mujoco_warning)
 
 
 def model_path(model: str | None) -> Path:
