@@ -214,3 +214,36 @@ def calibrate(
         say(line)
     say(f"wrote    {out}/calibrated.yaml, calibration.parquet, convergence.png, calibration.json")
     say.result({k: v for k, v in s.items() if k != "lines"})
+
+
+@app.command()
+@user_errors
+def variants(
+    seeds: Annotated[int, typer.Option(min=1, max=100, help="Walks from seeds 1..N per variant.")] = 10,
+    quick: Annotated[bool, typer.Option("--quick", help="20 s walks and the sweep of reproduce --quick (a 0.5 rad "
+                                        "grid searched to 0.25 N) instead of the config's 60 s walks and 0.1 rad "
+                                        "grid.")] = False,
+    only: Annotated[Optional[list[str]], typer.Option("--only", metavar="VARIANT", help="Only these variants "
+                                                      "(repeatable): free, spring, locked.")] = None,
+    workers: WorkersOpt = None,
+    out: Annotated[Path, typer.Option(help="Output folder: one subfolder per variant. The default is where "
+                                      "`biped report` (on results/reproduce) finds it.")] = Path(
+                                          "results/reproduce/variants"),
+    as_json: JsonOpt = False,
+    quiet: QuietOpt = False,
+) -> None:
+    """Which robot the paper had: each boom variant walks from seeds 1..N and takes the push sweep.
+
+    free: the defaults (the boom keeps the sagittal plane, the torso's pitch is free, eq 17
+    without offset). spring: configs/spring_boom.yaml (a pitch spring to the world and the
+    reset offset alpha = 0.25 rad). locked: the defaults with a boom that holds the torso's
+    pitch. `biped report` puts them side by side (section "Which robot the paper had").
+    """
+    from bipedcli.runs.variants import run_variants
+
+    say = Echo(as_json, quiet)
+    t0 = time.perf_counter()
+    res = run_variants(out, list(range(1, seeds + 1)), quick=quick, workers=workers or os.cpu_count() or 1,
+                       echo=say, only=only)
+    say(f"done     in {time.perf_counter() - t0:.1f} s: {out}")
+    say.result(res)

@@ -214,9 +214,9 @@ PAPER_PUSH = {series: [(phase, n.value) for n in numbers for phase in n.at_phase
               for series, numbers in paper.PUSH_NUMBERS.items()}
 
 
-def sweep_figure(df) -> bytes:
-    """Tolerated push force against reference phase: forward/backward, with/without phase resetting."""
-    fig, ax = plt.subplots(figsize=(9, 5))
+def push_curves(ax, df) -> None:
+    """Tolerated push force against reference phase (forward/backward, with/without phase resetting) over the
+    paper's points, on ``ax``."""
     styles = {("phase_reset", "forward"): ("tab:red", "-"), ("no_phase_reset", "forward"): ("tab:red", "--"),
               ("phase_reset", "backward"): ("tab:blue", "-"), ("no_phase_reset", "backward"): ("tab:blue", "--")}
     for (cond, d), (color, ls) in styles.items():
@@ -233,7 +233,31 @@ def sweep_figure(df) -> bytes:
     ax.set_xlabel("reference phase at push (rad)")
     ax.set_ylabel("largest tolerated force (N); backward < 0")
     ax.set_xlim(0, 2 * np.pi)
+
+
+def sweep_figure(df) -> bytes:
+    """Tolerated push force against reference phase: forward/backward, with/without phase resetting."""
+    fig, ax = plt.subplots(figsize=(9, 5))
+    push_curves(ax, df)
     ax.set_title("push test (0.1 s on the torso); open circles: a larger force also survived")
     ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.13))
+    fig.tight_layout()
+    return to_png(fig)
+
+
+def variants_figure(panels: list[tuple[str, object]]) -> bytes:
+    """One push-curve panel per (title, sweep table or None: not swept), the paper's points on each."""
+    fig, ax = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.5), squeeze=False, sharey=True)
+    for a, (title, df) in zip(ax[0], panels):
+        if df is None:
+            a.text(0.5, 0.5, "no sweep (the robot falls)", ha="center", va="center", transform=a.transAxes)
+            a.set_xlabel("reference phase at push (rad)")
+            a.set_xlim(0, 2 * np.pi)
+        else:
+            push_curves(a, df)
+        a.set_title(title)
+    handles, labels = next(((h, lab) for h, lab in (a.get_legend_handles_labels() for a in ax[0]) if h), ([], []))
+    if handles:
+        fig.legend(handles, labels, fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, 0.0))
     fig.tight_layout()
     return to_png(fig)

@@ -70,6 +70,7 @@ from bipedcli.report.score import score_section
 from bipedcli.report.stability import stability_section
 from bipedcli.report.studies import studies_section
 from bipedcli.report.terrain import terrain_section
+from bipedcli.report.variants import variants_section
 from bipedcli.settings import assumptions
 
 
@@ -81,6 +82,7 @@ def collect(res: Results) -> ReportData:
     return data
 
 SECTIONS: list[Callable[[ReportData], Section | None]] = [score_section, demo_section, walk_section, sweep_section,
+                                                    variants_section,
                                                     experiment_section, terrain_section, stability_section,
                                                     studies_section,
                                                     assumptions_section, provenance_section]

@@ -1,0 +1,101 @@
+"""``biped variants``: which robot the paper had (issue 17). Each boom variant walks from seeds 1..N and takes
+the push sweep, so the report can put them side by side: walks or not, period, omega, the score D and the push
+curves over the paper's points.
+
+The variants (``settings.variants.VARIANTS``): the defaults (a boom that keeps the sagittal plane and leaves the torso's pitch
+free, eq 17 without offset: the paper's set-up as far as it says), ``configs/spring_boom.yaml`` (a pitch
+spring to the world and the reset offset alpha = 0.25 rad: two parts the paper does not have) and the
+defaults with a boom that locks the torso's pitch (a part the paper does not have). OUT/<variant>/ holds
+variant.json and config.yaml, with the sweep stage's folder in sweep/ (the sweep's own files and store).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from bipedcli.experiments import score as sc
+from bipedcli.infra.errors import BipedError
+from bipedcli.infra.outputs import check_out, to_json, write_set
+from bipedcli.infra.paths import CONFIGS
+from bipedcli.infra.pool import process_pool, release
+from bipedcli.runs.stages import SWEEP_FILES, sweep_stage, walk_task, weights_and_inputs
+from bipedcli.settings.config import Config, config_to_yaml, load_config
+from bipedcli.settings.variants import NAMES, VARIANTS
+
+#: --quick: the sweep of ``biped reproduce --quick`` (a 0.5 rad grid searched to 0.25 N) and 20 s walks
+QUICK = ["sim.duration_s=20", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25"]
+FILES = ["variant.json", "config.yaml"]
+
+
+def _walks(pool, cfg: Config, weights_json: str, seeds: list[int]) -> list:
+    futures = []
+    for seed in seeds:
+        c = cfg.model_copy(deep=True)
+        c.seed = seed
+        futures.append(pool.submit(walk_task, c.model_dump_json(), weights_json, "summary"))
+    return futures
+
+
+def _gait(summaries: list[dict]) -> dict:
+    """Walks or not from how many seeds, and the walkers' mean period and omega (None without a walker)."""
+    walkers = [s for s in summaries if not s.get("fell")]
+    mean = (lambda key: statistics.fmean(float(s[key]) for s in walkers) if walkers else None)
+    return {"seeds": [s.get("seed") for s in summaries], "walked": len(walkers), "of": len(summaries),
+            "falls_at_s": [s.get("fall_time_s") for s in summaries if s.get("fell")],
+            "step_period_s": mean("step_period_s"), "omega_final_rad_s": mean("omega_final_rad_s")}
+
+
+def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int = 1, echo=print,
+                 only: list[str] | None = None) -> dict[str, dict]:
+    """Every variant (or those named in ``only``): its walks from ``seeds`` (summaries only), then its push sweep
+    (not computed for a gait that falls in the sweep's warm-up: the reason is recorded); returns variant.json's
+    content by variant."""
+    for name in only or []:
+        if name not in NAMES:
+            raise BipedError(f"unknown variant {name!r}; the variants are {', '.join(NAMES)}")
+    chosen = [v for v in VARIANTS if not only or v[0] in only]
+    out = check_out(out)
+    plans = []
+    for name, config, sets, parts in chosen:
+        cfg = load_config(CONFIGS / config, list(sets) + (QUICK if quick else []))  # the bundled file
+        check_out(out / name, expect=FILES)
+        plans.append((name, config, sets, parts, cfg))
+    pool, ok, results, walks = process_pool(workers), False, {}, {}
+    try:
+        learned = {}
+        for name, _, _, _, cfg in plans:  # every variant's walks queued first: the pool stays busy
+            weights, inputs = learned.setdefault(cfg.model_dump_json(include={"demo", "period", "dmp", "lwr"}),
+                                                 weights_and_inputs(None, cfg))
+            walks[name] = _walks(pool, cfg, weights.model_dump_json(), seeds)
+        for name, config, sets, parts, cfg in plans:
+            t0 = time.perf_counter()
+            weights, inputs = learned[cfg.model_dump_json(include={"demo", "period", "dmp", "lwr"})]
+            gait = _gait([f.result()[1] | {"seed": s} for f, s in zip(walks[name], seeds)])
+            echo(f"{name:<8} walks from {gait['walked']} of {gait['of']} seeds")
+            sweep_dir, sweep = out / name / "sweep", None
+            try:
+                sweep = sweep_stage(cfg, weights, inputs, sweep_dir, executor=pool, label=f"{workers} worker(s)")
+                swept = None
+            except BipedError as exc:  # a gait that falls in the warm-up: said, not the end of the run
+                swept = str(exc)
+            df = pd.read_parquet(sweep_dir / "sweep.parquet") if sweep is not None else None
+            s = sc.score(sc.numbers({"step_period_s": gait["step_period_s"],
+                                     "omega_final_rad_s": gait["omega_final_rad_s"],
+                                     "fell": gait["walked"] == 0}, df))
+            results[name] = {"variant": name, "config": config, "overrides": list(sets), "parts_not_in_paper": parts,
+                             "quick": quick, **gait, "sweep": "sweep" if sweep is not None else None,
+                             "sweep_not_computed": swept, "score": s, "wall_time_s": time.perf_counter() - t0}
+            keep = ("sweep",) if (sweep_dir / SWEEP_FILES[0]).is_file() else ()
+            write_set(out / name, {"variant.json": to_json(results[name]), "config.yaml": config_to_yaml(cfg)},
+                      keep=keep, known=FILES + ["sweep"])
+            d = s["D"]
+            echo(f"{name:<8} D = {'n/a' if d is None else f'{d:.3f}'} over {s['n_terms']} of 7 numbers"
+                 + (f"; sweep not computed: {swept}" if swept else ""))
+        ok = True
+    finally:
+        release(pool, [f for fs in walks.values() for f in fs] if not ok else [], True, ok)
+    return results

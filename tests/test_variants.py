@@ -1,0 +1,40 @@
+"""`biped variants` (issue 17: which robot the paper had) and the report's section on it."""
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from bipedcli.cli.app import app
+
+runner = CliRunner()
+
+
+@pytest.mark.slow
+def test_variants_walk_sweep_and_stand_side_by_side_in_the_report(tmp_path):
+    out = tmp_path / "results" / "variants"
+    res = runner.invoke(app, ["variants", "--quick", "--seeds", "2", "--only", "free", "--only", "locked",
+                              "--workers", "2", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    free = json.loads((out / "free" / "variant.json").read_text())
+    locked = json.loads((out / "locked" / "variant.json").read_text())
+    assert free["parts_not_in_paper"] == [] and locked["parts_not_in_paper"]
+    assert free["seeds"] == [1, 2] and free["walked"] == 2 and free["of"] == 2  # the defaults walk
+    assert 0.3 < free["step_period_s"] < 0.5 and free["score"]["n_terms"] == 7
+    assert (out / "free" / "sweep" / "sweep.parquet").is_file() and free["sweep"] == "sweep"
+    assert locked["walked"] == 0 and locked["falls_at_s"] and locked["sweep"] is None  # a locked pitch falls
+    assert "warm-up" in locked["sweep_not_computed"] and locked["score"]["D"] is None
+    assert not (out / "spring").exists()  # --only
+    rep = runner.invoke(app, ["report", "--results", str(tmp_path / "results"), "--out", str(tmp_path / "rep")])
+    assert rep.exit_code == 0, rep.output
+    doc = (tmp_path / "rep" / "report.html").read_text()
+    table = doc[doc.index("id='variants'"):doc.index("</table>", doc.index("id='variants'"))]
+    assert table.index("<td>free</td>") < table.index("<td>locked</td>")
+    assert "<td>2 of 2</td>" in table and "<td>0 of 2</td>" in table and f"<td>{free['score']['D']:.3f}</td>" in table
+    assert (tmp_path / "rep" / "variants.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_an_unknown_variant_is_one_line(tmp_path):
+    res = runner.invoke(app, ["variants", "--only", "bouncy", "--out", str(tmp_path / "v")])
+    assert res.exit_code == 2 and "unknown variant 'bouncy'; the variants are free, spring, locked" in res.output
+    assert not (tmp_path / "v").exists()
