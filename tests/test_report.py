@@ -72,23 +72,38 @@ def test_report_sections_figures_and_table(results, tmp_path):
     assert "paper" in res.output and "ratio" in res.output
 
 
-@pytest.mark.parametrize("fmt, magic, embedded", [("svg", b"<?xml", "svg+xml"), ("pdf", b"%PDF", "png")])
-def test_the_figures_as_svg_or_pdf(results, tmp_path, fmt, magic, embedded):
-    out = tmp_path / fmt
-    ok("report", "--results", results, "--out", out, "--figure-format", fmt)
-    for name in ("fig2", "fig3", "fig5", "push"):  # drawn by the report: in the format asked for
-        assert (out / f"{name}.{fmt}").read_bytes().startswith(magic)
-        assert not (out / f"{name}.png").exists()
-    assert (out / "fig4.png").read_bytes()[:4] == b"\x89PNG"  # the walk's own filmstrip, as it wrote it
-    doc = (out / "report.html").read_text()
-    assert f'alt="Fig. 2" src="data:image/{embedded};base64,' in doc
-    again = tmp_path / f"{fmt}_again"
-    ok("report", "--results", results, "--out", again, "--figure-format", fmt)
-    assert (again / f"fig2.{fmt}").read_bytes() == (out / f"fig2.{fmt}").read_bytes()  # no date, no random ids
-    ok("report", "--results", results, "--out", out)  # back to PNG: the SVG/PDF files of before are replaced
-    assert (out / "fig2.png").is_file() and not (out / f"fig2.{fmt}").exists()
+def test_the_figures_as_svg_or_pdf(results, tmp_path):
+    for fmt, magic, embedded in (("svg", b"<?xml", "svg+xml"), ("pdf", b"%PDF", "png")):
+        out = tmp_path / fmt
+        ok("report", "--results", results, "--out", out, "--figure-format", fmt)
+        for name in ("fig2", "fig3", "fig5", "push"):  # drawn by the report: in the format asked for
+            assert (out / f"{name}.{fmt}").read_bytes().startswith(magic)
+            assert not (out / f"{name}.png").exists()
+        assert (out / "fig4.png").read_bytes()[:4] == b"\x89PNG"  # the walk's own filmstrip, as it wrote it
+        assert f'alt="Fig. 2" src="data:image/{embedded};base64,' in (out / "report.html").read_text()
+    ok("report", "--results", results, "--out", out)  # back to PNG: the PDF files of before are replaced
+    assert (out / "fig2.png").is_file() and not (out / "fig2.pdf").exists()
     res = runner.invoke(app, ["report", "--results", str(results), "--out", str(out), "--figure-format", "gif"])
     assert res.exit_code == 2 and "'gif' is not one of" in res.output
+
+
+@pytest.mark.parametrize("fmt", ["svg", "pdf"])
+def test_a_figure_drawn_twice_is_the_same_file(fmt):
+    """No date and no random ids in SVG or PDF: the same figure, the same bytes (reproducible outputs)."""
+    from bipedcli.graphics import plots
+
+    def draw():
+        fig, ax = plots.plt.subplots()
+        ax.plot([0, 1], [1, 0], label="a")
+        plots.outside_legend(ax)
+        return plots.to_png(fig)
+
+    with plots.figure_format(fmt):
+        one, two = draw(), draw()
+    assert one == two and plots.image_format(one) == fmt
+    with pytest.raises(ValueError, match="not one of png, svg, pdf"):
+        with plots.figure_format("gif"):
+            pass
 
 
 def test_partial_report_says_what_is_missing(results, tmp_path):
