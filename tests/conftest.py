@@ -156,3 +156,18 @@ def _other_recording(folder: Path) -> dict[str, Path]:
 @pytest.fixture(scope="session")
 def other_recordings(tmp_path_factory) -> dict[str, Path]:
     return _other_recording(tmp_path_factory.mktemp("other"))
+
+
+_LEARNED: dict = {}
+
+
+def bundled_weights(cfg):
+    """The bundled recording learned under ``cfg``: once per test process for each config (the modules that walk
+    on it share it; a copy each time, so no test changes another's)."""
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+
+    key = cfg.model_dump_json()
+    if key not in _LEARNED:
+        _LEARNED[key] = learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    return _LEARNED[key].model_copy(deep=True)

@@ -67,6 +67,7 @@ def test_coordinates_and_what_is_left_out():
     assert Condition.of("phase_reset").names == pr
 
 
+@pytest.mark.slow
 def test_fixed_points_and_the_map_is_the_continuous_fork(setup):
     cfg, w, acfg, local, gaits = setup
     for name in CONDITIONS:
@@ -84,6 +85,7 @@ def test_fixed_points_and_the_map_is_the_continuous_fork(setup):
     assert local.unaligned == 0
 
 
+@pytest.mark.slow
 def test_the_map_does_not_see_the_step_grid(setup):
     """Moving the state along its own flow by a fraction of a step must leave the next section's state
     alone: the touchdowns are aligned to the grid, so no sawtooth of the 1 ms step remains (without the

@@ -49,6 +49,7 @@ def rms_deg(a, b) -> float:
 
 
 # --------------------------------------------------------------------------- markers
+@pytest.mark.slow
 def test_bundled_ankle_agrees_with_one_computed_by_hand():
     df = bundled_table()
     hand = ankle_by_hand(df).to_numpy()
@@ -212,6 +213,7 @@ def test_a_weight_file_with_an_ankle_loads_and_one_without_a_knee_is_refused(tmp
         load_weights(path)
 
 
+@pytest.mark.slow
 def test_learn_cli_mentions_the_ankles_fit(tmp_path):
     res = runner.invoke(app, ["learn", "--out", str(tmp_path / "l")])
     assert res.exit_code == 0, res.output
@@ -220,6 +222,7 @@ def test_learn_cli_mentions_the_ankles_fit(tmp_path):
     assert set(w.joints) == {"hip", "knee", "ankle"}
 
 
+@pytest.mark.slow
 def test_learn_says_when_the_ankle_is_dropped(tmp_path):
     t, hip, knee = gait_signals(1.1, 8.0)
     ank = ankle_signal(t, 1.1)

@@ -68,6 +68,7 @@ def test_a_bundled_model_is_found_by_name_from_any_folder(tmp_path, monkeypatch)
         build_model(load_config(None, ["robot.model=nope.xml"]).robot)
 
 
+@pytest.mark.slow
 def test_ankles_take_their_gains_offset_and_primitive_by_kind(weights):
     cfg = seven("pd.kp_ankle=1.25", "pd.kd_ankle=0.015")
     bot = Biped(build_model(cfg.robot, pd=cfg.pd))
@@ -82,6 +83,7 @@ def test_ankles_take_their_gains_offset_and_primitive_by_kind(weights):
     assert c3.y_m[2] == weights.joints["ankle"].y_m  # null: the demonstration's mean
 
 
+@pytest.mark.slow
 def test_weights_without_an_ankle_are_a_one_line_error_naming_the_fix(weights):
     cfg = seven()
     no_ankle = weights.model_copy(update={"joints": {k: v for k, v in weights.joints.items() if k != "ankle"}})
@@ -91,6 +93,7 @@ def test_weights_without_an_ankle_are_a_one_line_error_naming_the_fix(weights):
     assert "\n" not in str(e.value)
 
 
+@pytest.mark.slow
 def test_the_first_step_holds_the_ankles_with_the_soles_flat(weights):
     cfg = seven()
     fs = cfg.first_step
@@ -122,6 +125,7 @@ def test_the_first_step_holds_the_ankles_with_the_soles_flat(weights):
     assert min(bot.sole_heights()) == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.environ.get("BIPEDCLI_PURE_PYTHON") == "1", reason="the C kernel is off")
 def test_the_c_kernel_and_the_python_loop_are_bit_identical_on_the_seven_link(weights):
     from bipedcli.sim.loop import KERNEL, WalkSimulation
@@ -154,6 +158,7 @@ def _other_planar_model(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_another_planar_model_walks_or_fails_with_one_line(tmp_path):
     path = _other_planar_model(tmp_path)
     out = tmp_path / "walk"
@@ -189,6 +194,7 @@ def test_a_sole_that_is_not_a_sphere_stands_on_the_ground():
     assert bot.model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE
 
 
+@pytest.mark.slow
 def test_reproduce_of_a_robot_that_falls_ends_with_a_report_that_says_so(tmp_path):
     out = tmp_path / "r"
     res = runner.invoke(app, ["reproduce", "--quick", "--config", "biped7.yaml", "--set", "pd.kp_knee=1", "--set",

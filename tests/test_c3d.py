@@ -206,6 +206,7 @@ def _events_file(tmp_path, strikes, **kw):
     return walker_c3d(tmp_path / "ev.c3d", events=ev, first_frame=51, **kw)[0]
 
 
+@pytest.mark.slow
 def test_foot_strike_events_give_phase_zero_when_there_is_no_force(tmp_path):
     right = [0.83, 1.93, 3.03, 4.13, 5.23, 6.33, 7.43, 8.53]  # first frame 51: the recording is 0.5-8.49 s
     path = _events_file(tmp_path, right)
@@ -261,6 +262,7 @@ def test_truncated_file_is_refused(tmp_path):
         load_demonstration(path, DemoConfig())
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_corrupted_c3d_gives_biped_error_never_another_exception(tmp_path_factory, data):

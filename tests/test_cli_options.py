@@ -30,6 +30,7 @@ def test_dash_h_is_help_everywhere():
         assert res.exit_code == 0 and "Usage:" in res.output and "--help" in res.output
 
 
+@pytest.mark.slow
 def test_learn_json_prints_one_object_and_quiet_prints_nothing_else(tmp_path):
     res = runner.invoke(app, ["learn", "--out", str(tmp_path / "a"), "--json", "-q"])
     assert res.exit_code == 0, res.output
@@ -48,6 +49,7 @@ def test_walk_json_has_the_summary_keys(tmp_path):
     assert "physics steps/s" not in res.stdout  # the human lines went to stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["null", "walk #2.txt", "true", "[a].txt"])
 def test_demo_paths_are_strings_not_yaml(tmp_path, name):
     """--demo null is a file named null, and '#' starts no YAML comment."""
@@ -117,6 +119,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_an_http_server_is_not_a_scheduler(monkeypatch):
     """A port where an HTTP server answers: a clear line within the connect timeout, not a hang."""
     pytest.importorskip("distributed")
@@ -142,6 +145,7 @@ def test_an_http_server_is_not_a_scheduler(monkeypatch):
         server.shutdown()
 
 
+@pytest.mark.slow
 def test_a_scheduler_without_workers_is_an_error(monkeypatch):
     pytest.importorskip("distributed")
     port = _free_port()

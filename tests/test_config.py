@@ -21,6 +21,7 @@ FLOAT_KEYS = ["cpg.coupling_gain", "pd.kp_hip", "robot.foot_friction", "sweep.fo
 SETTINGS = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(key=st.sampled_from(FLOAT_KEYS), value=st.floats(allow_nan=True, allow_infinity=True))
 def test_any_float_override_is_valid_or_one_line(key, value):
@@ -37,6 +38,7 @@ def test_any_float_override_is_valid_or_one_line(key, value):
     assert math.isfinite(got) and got == pytest.approx(value)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(text=st.text(max_size=40))
 def test_any_override_text_is_valid_or_one_line(text):
@@ -49,6 +51,7 @@ def test_any_override_text_is_valid_or_one_line(text):
         assert isinstance(cfg, Config)
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(seed=st.integers(min_value=0, max_value=10**6), k=st.floats(min_value=0, max_value=1))
 def test_overrides_round_trip_through_the_written_config(tmp_path_factory, seed, k):

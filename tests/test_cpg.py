@@ -99,6 +99,7 @@ def test_frequency_adaptation_eq15_drives_phase_difference_to_zero():
     assert abs(wrap(p2 - p1)) < 1e-4
 
 
+@pytest.mark.slow
 def test_dmps_converge_to_their_steady_state():
     """From a perturbed start (y, z and the amplitude r off the cycle), CPGController.step's DMPs (eq 2,
     4-5) settle on the limit cycle y = y_m + r0 Y(phi), z = r0 Z(phi) of steady_state_tables; started on

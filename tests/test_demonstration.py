@@ -49,6 +49,7 @@ def test_hole_in_the_time_column_is_refused_like_a_nan_gap(tmp_path):
     assert re.search(r"jumps from 6\.99 s to 12 s, a gap of 5\.01 s: too long to fill \(demo\.max_gap_s = 0\.1\)", msg)
 
 
+@pytest.mark.slow
 def test_short_hole_in_time_is_bridged_like_a_short_nan_gap(tmp_path):
     t, hip, knee = gait_signals(1.1, 8.0)
     keep = np.ones(t.size, bool)
@@ -144,6 +145,7 @@ def test_numbers_in_messages_have_four_significant_digits(tmp_path):
 
 
 # --------------------------------------------------------------------------- property tests
+@pytest.mark.slow
 @SMALL
 @given(period=st.floats(0.6, 1.6), rate=st.sampled_from([50.0, 60.0, 100.0, 120.0]),
        cycles=st.floats(3.5, 6.0), phase=st.floats(0, 2 * np.pi), offset=st.floats(-20, 20), t0=st.floats(0, 1e4))

@@ -105,6 +105,7 @@ def _renamed_model(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_a_robot_with_other_names_walks_the_same(tmp_path):
     """The joints are found from the model's description: other names, the same walk, in C and in Python."""
     from conftest import BUNDLED_DEMO

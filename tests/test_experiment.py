@@ -37,6 +37,7 @@ def test_experiment_yaml_holds_the_papers_hardware_settings():
         paper.EXPERIMENT_OMEGA0_RAD_S, True, paper.EXPERIMENT_K0, paper.EXPERIMENT_RESET_OFFSET_RAD)
 
 
+@pytest.mark.slow
 def test_hardware_settings_walk_60_s_from_ten_seeds_at_about_the_papers_period():
     """Issue 13's acceptance: experiment.yaml, seeds 1..10, 60 s each: none falls, every stepping period (the mean
     of the last 20 steps) within 0.35-0.40 s (the paper: about 0.37 s), with omega still far below pi/T."""

@@ -41,6 +41,7 @@ def write_trc(path, t, points: dict, units="mm", scale=1000.0):
     return path
 
 
+@pytest.mark.slow
 def test_a_trc_file_gives_the_same_angles_as_the_marker_table(tmp_path):
     raw = pd.read_csv(BUNDLED_DEMO, sep=r"\s+", comment=None, skiprows=1, header=None)
     header = BUNDLED_DEMO.read_text().splitlines()[0].lstrip("%").split()
@@ -70,6 +71,7 @@ def write_mot(path, t, hip_deg, knee_deg):
     return path
 
 
+@pytest.mark.slow
 def test_sto_files_read_like_mot_and_a_knee_sign_mistake_is_warned_with_its_fix(tmp_path):
     t, hip, knee = gait_signals(1.2, 8.0)
     good = write_mot(tmp_path / "walk.sto", t, hip, -knee)  # OpenSim: knee_angle_r is flexion-negative
@@ -96,6 +98,7 @@ def test_a_walk_still_converging_is_warned_with_how_long_to_run():
     assert "too few" in walk_warnings(dict(s, n_steps=12, omega_change_last_steps=None))[0]
 
 
+@pytest.mark.slow
 def test_a_short_walk_says_so_and_fail_on_fall_exits_1(tmp_path):
     res = runner.invoke(app, ["walk", "--duration", "6", "--out", str(tmp_path / "w"), "-q"])
     assert res.exit_code == 0 and "warning" in res.stderr and "too few" in res.stderr

@@ -3,7 +3,7 @@ and that it starts walking from every perturbed initial posture (issue 9, item 1
 
 import numpy as np
 import pytest
-from conftest import BUNDLED_DEMO
+from conftest import bundled_weights
 
 from bipedcli.core.first_step import FirstStep, double_support_rear_knee
 from bipedcli.inputs.demonstration import load_demonstration
@@ -18,7 +18,7 @@ HANDOVER = [-0.0033, 0.3763, 0.3014, 0.2591]  # about the CPG's posture at phi_r
 @pytest.fixture(scope="module")
 def weights():
     cfg = load_config(SPRING)
-    return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    return bundled_weights(cfg)
 
 
 # the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): the first step's design (a level stance at rest, every seed starting) works there; on

@@ -160,6 +160,7 @@ def test_newton_reports_non_convergence():
     assert not fp.converged and 1 <= fp.iterations <= 3 and fp.residual == pytest.approx(1.0)
 
 
+@pytest.mark.slow
 def test_the_walks_decay_and_the_agreement_rule():
     """The check of floquet.json against the walk: a decay fitted as exp(slope of ln |d_k|), the agreement
     within 0.05 (issue 17, 6). The end-to-end value on the defaults is in tests/test_analyze.py."""

@@ -18,6 +18,7 @@ def run(*args):
     return runner.invoke(app, [str(a) for a in args])
 
 
+@pytest.mark.slow
 def test_learn_bundled_demo_writes_everything(tmp_path):
     out = tmp_path / "learn"
     res = run("learn", "--out", out, "--set", "dmp.n_kernels=25")
@@ -39,6 +40,7 @@ def test_learn_bundled_demo_writes_everything(tmp_path):
     assert "period" in res.output and "NRMSE" in res.output
 
 
+@pytest.mark.slow
 def test_same_config_same_numbers(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     assert run("learn", "--out", a).exit_code == 0
@@ -47,6 +49,7 @@ def test_same_config_same_numbers(tmp_path):
     assert wa["joints"] == wb["joints"] and wa["period_s"] == wb["period_s"]
 
 
+@pytest.mark.slow
 def test_weights_regenerate_the_demo_cycle(tmp_path):
     """The weight file alone regenerates the trajectory (DMP module, eq 1-7)."""
     from bipedcli.core.weights import load_weights
@@ -61,6 +64,7 @@ def test_weights_regenerate_the_demo_cycle(tmp_path):
         assert np.sqrt(np.mean((y - demo) ** 2)) / np.ptp(demo) <= 0.03
 
 
+@pytest.mark.slow
 def test_synthetic_csv_kinematic_phase_zero(tmp_path, synthetic_csv):
     out = tmp_path / "o"
     res = run("learn", "--demo", synthetic_csv, "--out", out)
@@ -70,6 +74,7 @@ def test_synthetic_csv_kinematic_phase_zero(tmp_path, synthetic_csv):
     assert abs(s["period_s"] - 1.1) / 1.1 < 0.005
 
 
+@pytest.mark.slow
 def test_mot_with_configured_columns(tmp_path):
     t, hip, knee = gait_signals(1.05, 6.0, rate=60)
     header = ["Coordinates", "version=1", f"nRows={t.size}", "nColumns=3", "inDegrees=yes", "endheader"]
@@ -85,6 +90,7 @@ def test_mot_with_configured_columns(tmp_path):
     assert np.mean(w["joints"]["knee"]["demo_cycle"]) > 0.3
 
 
+@pytest.mark.slow
 def test_opensim_recordings_period():
     """The OpenSim subject01 trial: stride time 1.23 s from the heel marker (shared data README)."""
     from bipedcli.inputs.demonstration import load_demonstration
@@ -98,6 +104,7 @@ def test_opensim_recordings_period():
         assert res.summary["fit_nrmse"]["hip"] <= 0.03 and res.summary["fit_nrmse"]["knee"] <= 0.03
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["mot", "csv"])
 def test_another_recording_is_learned_in_its_own_format_and_period(other_recordings, kind):
     """A second recording (made from the bundled one, 12% faster, as OpenSim .mot and as CSV): its period is
@@ -173,6 +180,7 @@ def test_bad_demo_one_line_exit_2_no_output(tmp_path, kind, message):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_short_nan_gap_is_filled(tmp_path):
     t, hip, knee = gait_signals(1.1, 8.0)
     hip[100:104] = np.nan
@@ -211,6 +219,7 @@ def test_bad_config_file_contents(tmp_path):
     assert res.exit_code == 2 and "dmp.alpha_z" in res.output
 
 
+@pytest.mark.slow
 def test_failed_run_keeps_previous_outputs(tmp_path, synthetic_csv):
     out = tmp_path / "out"
     assert run("learn", "--demo", synthetic_csv, "--out", out).exit_code == 0
@@ -233,6 +242,7 @@ def test_bad_weight_file(tmp_path, content, message):
     assert res.exit_code == 2 and message in res.output and "Traceback" not in res.output
 
 
+@pytest.mark.slow
 def test_weight_file_with_inconsistent_lengths(tmp_path):
     out = tmp_path / "w"
     assert run("learn", "--out", out).exit_code == 0
@@ -244,6 +254,7 @@ def test_weight_file_with_inconsistent_lengths(tmp_path):
     assert run("inspect", out / "weights.json").exit_code == 0
 
 
+@pytest.mark.slow
 def test_console_script_exit_code_and_stderr(tmp_path):
     """The real process: one line on stderr, exit status 2, nothing on stdout."""
     import subprocess

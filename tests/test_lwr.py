@@ -58,6 +58,7 @@ def test_forgetting_factor_tracks_a_changed_target():
     assert errors[0.95] < 0.35 * errors[1.0]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["batch", "incremental"])
 def test_learned_primitive_fits_bundled_demo(method):
     from conftest import BUNDLED_DEMO

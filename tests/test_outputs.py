@@ -201,6 +201,7 @@ def test_check_out_refuses_what_cannot_hold_outputs(tmp_path, monkeypatch):
         check_out(tmp_path / "new")
 
 
+@pytest.mark.slow
 def test_walk_onto_an_existing_file_refuses_before_simulating(tmp_path, weights, monkeypatch):
     """Issue 10: `biped walk --duration 600 --out FILE` says no at once."""
     import bipedcli.experiments.walk
@@ -306,6 +307,7 @@ def test_a_lock_of_another_config_is_refused_naming_its_holder(tmp_path):
         proc.wait()
 
 
+@pytest.mark.slow
 def test_a_lock_of_the_same_config_waits(tmp_path):
     out = tmp_path / "out"
     proc = holder(out, "aaaa", 1.5)

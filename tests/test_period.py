@@ -9,6 +9,7 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import PeriodConfig
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("period,cycles,noise,drift,rate,seed", [
     (1.17, 5.0, 0.0, 0.0, 100.0, 0),
     (1.17, 5.37, 1.0, 0.0, 100.0, 1),      # non-integer number of cycles, noise
@@ -32,6 +33,7 @@ def test_report_selects_method():
     assert fft.period_s == fft.fft_s and acf.period_s == acf.autocorrelation_s
 
 
+@pytest.mark.slow
 def test_spectrum_peak_is_the_reported_fft_frequency():
     t, hip, knee = gait_signals(1.25, 8.0)
     est = estimate_period(t, [hip, knee], PeriodConfig())

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
-from conftest import BUNDLED_DEMO
+from conftest import bundled_weights
 from rerun.chunk import RrdReader
 
 from bipedcli.experiments import walk
@@ -19,8 +19,6 @@ from bipedcli.experiments.walk import (
     run_walk,
 )
 from bipedcli.graphics.recording import LINKS, signals, write_rrd
-from bipedcli.inputs.demonstration import load_demonstration
-from bipedcli.inputs.learn import learn
 from bipedcli.robot.description import default_description
 from bipedcli.robot.model import skeleton
 from bipedcli.settings.config import load_config
@@ -33,7 +31,7 @@ SIGNALS = signals(JOINTS)
 @pytest.fixture(scope="module")
 def weights():
     cfg = load_config()
-    return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    return bundled_weights(cfg)
 
 
 @pytest.fixture(scope="module")
@@ -73,6 +71,7 @@ def _views(path) -> list[tuple[str, str]]:
     return views
 
 
+@pytest.mark.slow
 def test_rrd_has_a_blueprint_with_the_robot_beside_the_joint_signals(outputs):
     _, out = outputs
     views = _views(out / "walk.rrd")
@@ -85,6 +84,7 @@ def test_rrd_has_a_blueprint_with_the_robot_beside_the_joint_signals(outputs):
     assert any("omega" in n for n in names) and any("phase" in n for n in names)
 
 
+@pytest.mark.slow
 def test_links_are_capsules_at_every_logged_time(outputs):
     res, out = outputs
     ts = res.timeseries
@@ -112,6 +112,7 @@ def test_links_are_capsules_at_every_logged_time(outputs):
     assert np.allclose(np.array(links["Capsules3D:radii"])[0], [0.03, 0.015, 0.01, 0.015, 0.01])
 
 
+@pytest.mark.slow
 def test_joints_floor_and_units_in_the_signal_paths(outputs):
     res, out = outputs
     rrd = out / "walk.rrd"
@@ -132,6 +133,7 @@ def test_joints_floor_and_units_in_the_signal_paths(outputs):
     assert len(strikes["TextLog:text"]) == len(res.steps) > 0
 
 
+@pytest.mark.slow
 def test_parquet_columns_carry_units(outputs):
     res, out = outputs
     ts_units, st_units = read_units(out / "timeseries.parquet"), read_units(out / "steps.parquet")

@@ -72,6 +72,7 @@ def test_a_lock_path_that_is_not_a_regular_file_is_refused(tmp_path):
     assert victim.read_text() == "precious"
 
 
+@pytest.mark.slow
 def test_a_command_with_a_linked_lock_says_one_line(tmp_path):
     out = tmp_path / "learn"
     victim = tmp_path / "victim.txt"
@@ -242,6 +243,7 @@ def test_a_report_over_results_with_a_fifo_for_a_json_file_does_not_block(tmp_pa
 
 
 # --------------------------------------------------------------------------- 5. sizes counted before expanding
+@pytest.mark.slow
 def test_a_huge_study_grid_or_seed_list_is_refused_before_expansion(tmp_path, alarm):
 
     keys = ", ".join(f"k{i}.x: [{', '.join(str(v) for v in range(10))}]" for i in range(6))
@@ -299,6 +301,7 @@ def test_a_demo_named_with_bytes_that_are_not_utf8_is_one_line(tmp_path, monkeyp
     one_line_error(res, "not valid UTF-8", "r\\xff")
 
 
+@pytest.mark.slow
 def test_outputs_and_a_report_under_a_folder_not_named_in_utf8(tmp_path):
     import bipedcli.runs.stages as stages
     from bipedcli.infra.outputs import sha256_bytes, text_bytes

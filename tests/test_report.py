@@ -35,6 +35,7 @@ def results(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow
 def test_report_sections_figures_and_table(results, tmp_path):
     out = tmp_path / "rep"
     res = ok("report", "--results", results, "--out", out)
@@ -72,6 +73,7 @@ def test_report_sections_figures_and_table(results, tmp_path):
     assert "paper" in res.output and "ratio" in res.output
 
 
+@pytest.mark.slow
 def test_the_figures_as_svg_or_pdf(results, tmp_path):
     for fmt, magic, embedded in (("svg", b"<?xml", "svg+xml"), ("pdf", b"%PDF", "png")):
         out = tmp_path / fmt
@@ -106,6 +108,7 @@ def test_a_figure_drawn_twice_is_the_same_file(fmt):
             pass
 
 
+@pytest.mark.slow
 def test_partial_report_says_what_is_missing(results, tmp_path):
     part = tmp_path / "part"
     shutil.copytree(results / "learn", part / "learn")
@@ -150,6 +153,7 @@ def copy_results(results, dest):
     return dest
 
 
+@pytest.mark.slow
 def test_a_partial_report_leaves_no_figure_of_an_older_one(results, tmp_path):
     out = tmp_path / "rep"
     ok("report", "--results", results, "--out", out)
@@ -161,6 +165,7 @@ def test_a_partial_report_leaves_no_figure_of_an_older_one(results, tmp_path):
     assert "Partial report, missing" in (out / "report.html").read_text()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("damage,folder,reason", [
     (lambda d: (d / "summary.json").write_text('{"n_steps": 3, '), "walk_K0.8", "summary.json is corrupt"),
     (lambda d: (d / "timeseries.parquet").write_bytes((d / "timeseries.parquet").read_bytes()[:2000]),
@@ -183,6 +188,7 @@ def test_a_damaged_input_is_skipped_with_its_reason(results, tmp_path, damage, f
     assert f"<td>{folder}</td>" not in provenance  # nothing of it went into the report
 
 
+@pytest.mark.slow
 def test_only_damaged_inputs_is_one_line_with_the_reasons(results, tmp_path):
     root = tmp_path / "r"
     shutil.copytree(results / "walk_K0.5", root / "walk_K0.5")
@@ -194,6 +200,7 @@ def test_only_damaged_inputs_is_one_line_with_the_reasons(results, tmp_path):
     assert not (root / "report").exists()
 
 
+@pytest.mark.slow
 def test_an_extra_section_is_one_function(results, monkeypatch):
     """The hook for later sections: a function returning a Section, placed by its position in SECTIONS."""
     def extra(data):

@@ -4,12 +4,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import BUNDLED_DEMO
+from conftest import bundled_weights
 
 from bipedcli.core.controller import CPGController
 from bipedcli.core.phase_reset import reset_phase
-from bipedcli.inputs.demonstration import load_demonstration
-from bipedcli.inputs.learn import learn
 from bipedcli.settings.config import load_config
 from bipedcli.sim.loop import WalkSimulation
 
@@ -17,7 +15,7 @@ from bipedcli.sim.loop import WalkSimulation
 @pytest.fixture(scope="module")
 def weights():
     cfg = load_config()
-    return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    return bundled_weights(cfg)
 
 
 @pytest.mark.parametrize("k", [0.0, 0.3, 0.5, 1.0])

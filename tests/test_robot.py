@@ -6,14 +6,12 @@ import re
 
 import numpy as np
 import pytest
-from conftest import BUNDLED_DEMO
+from conftest import bundled_weights
 from typer.testing import CliRunner
 
 import bipedcli.sim.loop as simulation
 from bipedcli.cli.app import app
 from bipedcli.infra.errors import BipedError
-from bipedcli.inputs.demonstration import load_demonstration
-from bipedcli.inputs.learn import learn
 from bipedcli.robot.model import DEFAULT_MODEL, Biped, build_model
 from bipedcli.settings.config import load_config
 from bipedcli.settings.robot_section import RobotConfig
@@ -25,7 +23,7 @@ runner = CliRunner()
 @pytest.fixture(scope="module")
 def weights():
     cfg = load_config()
-    return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    return bundled_weights(cfg)
 
 
 def _model_without(tmp_path, *patterns):
@@ -69,6 +67,7 @@ def test_missing_actuators_are_all_named(tmp_path):
     assert "actuator 'hip_l'" in msg and "actuator 'knee_r'" in msg and "touch sensor 'foot_r'" in msg
 
 
+@pytest.mark.slow
 def test_missing_parts_through_the_cli_are_a_clean_error(tmp_path):
     cfg = _model_without(tmp_path, r'(?s)<sensor>.*?</sensor>')
     res = runner.invoke(app, ["walk", "--duration", "1", "--set", f"robot.model={cfg.model}",

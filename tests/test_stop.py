@@ -4,12 +4,10 @@ import json
 
 import numpy as np
 import pytest
-from conftest import BUNDLED_DEMO
+from conftest import bundled_weights
 from typer.testing import CliRunner
 
 from bipedcli.cli.app import app
-from bipedcli.inputs.demonstration import load_demonstration
-from bipedcli.inputs.learn import learn
 from bipedcli.settings.config import load_config
 from bipedcli.sim.loop import (
     LOG_COLUMNS,
@@ -25,7 +23,7 @@ runner = CliRunner()
 @pytest.fixture(scope="module")
 def weights():
     cfg = load_config(SPRING)
-    return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    return bundled_weights(cfg)
 
 
 # the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): stopping (eq 2 with r0 = 0, the offsets moved to a double support) works there; on

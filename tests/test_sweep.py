@@ -256,6 +256,7 @@ def test_the_final_files_are_a_set_and_the_store_stays(tmp_path):
     assert {p.name: p.read_bytes() for p in (out / "series").iterdir()} == store
 
 
+@pytest.mark.slow
 def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
     """What a Dask client gets on exit: every future cancelled, so the cluster drops the rest. The executor
     runs the first task it is given and holds the others (as a busy cluster would): deterministic."""
@@ -323,6 +324,7 @@ def test_a_bracket_from_the_neighbours_result_finds_the_same_threshold_in_fewer_
     assert 4.9 <= f <= 5.0 and not mono
 
 
+@pytest.mark.slow
 def test_the_warm_up_walks_until_omega_has_converged_or_says_why_not():
     from bipedcli.experiments.sweep import make_snapshot
     from bipedcli.runs.stages import weights_and_inputs

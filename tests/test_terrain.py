@@ -5,13 +5,11 @@ import math
 
 import numpy as np
 import pytest
-from conftest import BUNDLED_DEMO
+from conftest import bundled_weights
 from typer.testing import CliRunner
 
 from bipedcli.cli.app import app
 from bipedcli.infra.paths import CONFIGS
-from bipedcli.inputs.demonstration import load_demonstration
-from bipedcli.inputs.learn import learn
 from bipedcli.robot.model import Biped, build_model
 from bipedcli.robot.terrain import SURFACES, Terrain, rough_profile
 from bipedcli.settings.config import TerrainConfig, load_config
@@ -23,7 +21,7 @@ runner = CliRunner()
 @pytest.fixture(scope="module")
 def weights():
     cfg = load_config()
-    return learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).weights
+    return bundled_weights(cfg)
 
 
 # the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): the seesaw and the slopes are walked works there; on
@@ -106,6 +104,7 @@ def test_seesaw_plate_rests_on_its_near_end_and_tilts(weights):
     assert sim.d.qpos[7] > 0.01  # the far end went down under the robot's weight and stayed there
 
 
+@pytest.mark.slow
 def test_seesaw_ten_seeds_with_phase_resetting(weights):
     """Seeds 1..10 walk onto, across and off the plate with phase resetting (issue 13's acceptance)."""
     crossed = []
@@ -333,6 +332,7 @@ def test_table_separates_conditions_surfaces_and_rough_ground():
     assert body[0][1] == "2/2" and body[0][4] == "0/2" and body[3][1] == "1/2" and body[3][4] == "-"
 
 
+@pytest.mark.slow
 def test_stale_terrain_files_do_not_pass_for_a_study_s_own(tmp_path):
     """A study that varies no terrain, run into a folder holding terrain files of another run, removes them (the
     folder is one run) and says nothing of terrain; --walk-files takes all or summary only."""

@@ -85,6 +85,7 @@ def fake(monkeypatch):
     return state
 
 
+@pytest.mark.slow
 def test_view_walk_logs_what_run_walk_logs_and_keeps_real_time(weights, fake):
     cfg = load_config()
     res = viewer.view_walk(cfg, weights, duration=2.0)
@@ -99,6 +100,7 @@ def test_view_walk_logs_what_run_walk_logs_and_keeps_real_time(weights, fake):
     assert res.summary["wall_time_s"] == pytest.approx(2.0, abs=0.3)
 
 
+@pytest.mark.slow
 def test_view_walk_stops_when_the_window_closes(weights, fake):
     fake["frames"] = 30
     res = viewer.view_walk(load_config(), weights, duration=5.0)
@@ -106,12 +108,14 @@ def test_view_walk_stops_when_the_window_closes(weights, fake):
     assert 0.3 < res.summary["sim_time_s"] < 0.6 and not res.summary["fell"]
 
 
+@pytest.mark.slow
 def test_view_walk_stops_when_the_robot_falls(weights, fake):
     res = viewer.view_walk(load_config(None, ["pd.kp_knee=1"]), weights, duration=5.0)
     assert res.summary["fell"] and res.summary["viewer"]["stopped"] == "fell"
     assert res.summary["sim_time_s"] < 5.0
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.environ.get("BIPEDCLI_TEST_VIEWER"), reason="opens a window: set BIPEDCLI_TEST_VIEWER=1")
 def test_the_real_viewer(weights):
     viewer.check_display()

@@ -66,6 +66,7 @@ def test_perturbed_initial_postures_still_walk(weights):
     assert ok >= 8
 
 
+@pytest.mark.slow
 def test_snapshot_forks_bit_for_bit(weights):
     cfg = load_config()
     sim = WalkSimulation(cfg, weights)
@@ -80,6 +81,7 @@ def test_snapshot_forks_bit_for_bit(weights):
     assert first[2] == [s.time_s for s in sim.strikes]
 
 
+@pytest.mark.slow
 def test_phase_reset_resets_reference_phase(weights):
     """At each heel strike after the first, phi_ref jumps to phi_robot + alpha (eq 17, 20)."""
     cfg = load_config()
@@ -131,6 +133,7 @@ def test_walk_cli_outputs(tmp_path):
     assert img.shape[1] > 3 * img.shape[0] and img[..., :3].std() > 0.05
 
 
+@pytest.mark.slow
 def test_a_fall_after_a_few_steps_is_reported(tmp_path):
     """Without the boom's mass (robot.boom.mass_x_kg = 0) the free-pitch robot falls after its first steps (at
     about 2.0 s, 2 steps): a short step list, no cv; still a clean report."""
@@ -169,6 +172,7 @@ def test_walk_bad_input(tmp_path, args, message):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_c_kernel_equals_the_python_loop(weights, monkeypatch):
     """The optional C kernel of the loop (bipedcli/sim/_cpgloop.c) gives the Python loop's trajectories exactly."""
     import bipedcli.sim.loop as simulation
@@ -192,6 +196,7 @@ def test_c_kernel_equals_the_python_loop(weights, monkeypatch):
     assert [s.time_s for s in a.strikes] == [s.time_s for s in b.strikes]
 
 
+@pytest.mark.slow
 def test_filmstrip_falls_back_to_stick_figures_without_opengl(weights, monkeypatch):
     """Where no OpenGL context exists the same recorded states are drawn as stick figures."""
     import io
@@ -224,6 +229,7 @@ def test_walks_on_weights_from_another_recording(name, other_recordings):
     assert not s["fell"] and s["mean_speed_m_s"] > 0.15 and s["step_period_cv"] < 0.02
 
 
+@pytest.mark.slow
 def test_controller_phase_update_is_eq10_with_reference_coupling(weights):
     """One CPGController.step advances the phases by dt * phase_velocity (eq 10-11 + reference coupling)."""
     from bipedcli.core.controller import CPGController
@@ -242,6 +248,7 @@ def test_controller_phase_update_is_eq10_with_reference_coupling(weights):
     assert c.phi_ref == pytest.approx(ref0 + 1e-3 * c.omega_ref)
 
 
+@pytest.mark.slow
 def test_first_step_hands_over_to_the_cpg_without_a_jump(weights):
     """The script ends in the CPG's posture at the hand-over phase; at the first right heel strike
     the CPG starts there, so the desired angles are continuous across the hand-over."""
@@ -265,6 +272,7 @@ def test_first_step_hands_over_to_the_cpg_without_a_jump(weights):
     assert np.all(jump <= np.maximum(3 * typical, 0.02)), (jump, typical)
 
 
+@pytest.mark.slow
 def test_actuators_apply_the_controllers_pd_torques(weights):
     """The MuJoCo actuators' joint torques equal CPGController.torques (the logged tau_*), clipped too:
     in the first step and on the CPG, with the default torque limits and with low ones."""
@@ -282,6 +290,7 @@ def test_actuators_apply_the_controllers_pd_torques(weights):
     assert saturated > 0  # the clipping was exercised
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stop_on_fall", [True, False])
 def test_c_kernel_equals_the_python_loop_through_a_fall(weights, monkeypatch, stop_on_fall):
     """A hard push makes the robot fall: same fall, same rows, same end in both implementations."""
