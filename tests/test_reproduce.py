@@ -93,3 +93,40 @@ def test_reproduce_refuses_a_file_as_out_before_computing(tmp_path):
 
     with pytest.raises(BipedError, match=r"cannot create output folder .*f/x: .*f is not a folder"):
         run(load_config(), f / "x", 1)  # f/x: its parent is a file
+
+
+def test_ctrl_c_while_the_stages_run_side_by_side_ends_at_once_and_leaves_no_worker(tmp_path):
+    """The walks, the sweep and the Floquet analysis run in threads on one pool: Ctrl-C (or a failing stage) stops
+    the pool and the command, not just the thread it reached; every stage folder is a finished set or absent."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import psutil
+
+    out = tmp_path / "r"
+    proc = subprocess.Popen([sys.executable, "-m", "bipedcli.cli", "reproduce", "--quick", "--workers", "2",
+                             "--out", str(out)], stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "MUJOCO_GL": "egl"})
+    deadline = time.monotonic() + 240
+    children = []
+    while time.monotonic() < deadline and not (out / "learn" / "weights.json").is_file():
+        time.sleep(0.2)
+    time.sleep(3.0)  # the walks, the sweep and the fixed-point search are running
+    children = psutil.Process(proc.pid).children(recursive=True)
+    assert len(children) >= 2  # the pool's workers
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and err.strip().splitlines()[-1] == "error: interrupted", err
+    assert "Traceback" not in err
+    gone, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive
+    for d in out.iterdir():
+        if not d.is_dir() or d.name not in STAGES:
+            continue
+        if (d / "stage.json").is_file():  # a stage that finished: its whole set
+            assert is_current(d, json.loads((d / "stage.json").read_text())["fingerprint"], STAGES[d.name]), d
+        else:  # an interrupted sweep keeps its resumable store, nothing else
+            assert d.name == "sweep" and {p.name for p in d.iterdir()} <= {"series", "store.json"}, d

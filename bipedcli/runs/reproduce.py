@@ -14,8 +14,8 @@ which must then be there already (a clear error otherwise).
 from __future__ import annotations
 
 import json
+import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from bipedcli.core.weights import WeightFile
@@ -221,19 +221,46 @@ class _Chain:
     def middle(self, weights: WeightFile, inputs: dict) -> None:
         """The walks, the sweep and the Floquet analysis side by side (each its own thread here, their work on
         the one pool: both cores stay busy), then the PRC and GSN (they need the sweep's push size). The first
-        stage to fail stops the pool, so the others end at once, and its error is the one raised."""
+        stage to fail (or Ctrl-C) stops the pool and is what is raised; the other stages' threads are daemons
+        left waiting on the stopped pool (the command ends without them)."""
         _ = self.pool  # made here, before the threads: one pool
-        with ThreadPoolExecutor(3, thread_name_prefix="bipedcli-stage") as threads:
-            jobs = [threads.submit(self.walks, weights, inputs)] if "walk" in self.stages else []
-            sweep = threads.submit(self.sweep, weights, inputs)
-            jobs += [sweep, threads.submit(self.floquet, weights)]
-            try:
-                for job in jobs:
-                    job.result()
-            except BaseException:
-                self.close(False)
-                raise
+        jobs = [_Job(self.walks, weights, inputs)] if "walk" in self.stages else []
+        sweep = _Job(self.sweep, weights, inputs)
+        jobs += [sweep, _Job(self.floquet, weights)]
+        try:
+            while True:  # short joins: Ctrl-C reaches this thread, and the first failure ends the wait
+                failed = next((j for j in jobs if not j.is_alive() and j.error is not None), None)
+                if failed is not None:
+                    raise failed.error
+                alive = [j for j in jobs if j.is_alive()]
+                if not alive:
+                    break
+                alive[0].join(0.1)
+        except BaseException:
+            self.close(False)
+            raise
         self.responses(weights, sweep.result())
+
+
+class _Job(threading.Thread):
+    """A stage run in a daemon thread; ``result()`` its return value or its exception."""
+
+    def __init__(self, fn, *args):
+        super().__init__(daemon=True, name=f"bipedcli-{fn.__name__}")
+        self.fn, self.args, self.value, self.error = fn, args, None, None
+        self.start()
+
+    def run(self) -> None:
+        try:
+            self.value = self.fn(*self.args)
+        except BaseException as exc:  # noqa: BLE001  (raised by result() in the main thread)
+            self.error = exc
+
+    def result(self):
+        self.join()
+        if self.error is not None:
+            raise self.error
+        return self.value
 
 
 def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str] | None = None,
