@@ -200,3 +200,45 @@ def test_a_60_s_walk_writes_fast(tmp_path):
     write_rrd(tmp_path / "walk.rrd", ts, points, steps)
     links = _columns(tmp_path / "walk.rrd", "/robot/links", static=False)
     assert len(links["time"]) == n
+
+
+def test_a_sole_is_drawn_from_its_heel_to_its_toe_from_the_model(tmp_path):
+    """The 7-link's feet (capsule soles): skeleton() appends each sole's heel and toe (the foot geom's ends),
+    skeleton_links() a capsule between them with the geom's radius; the 5-link's sphere feet add nothing."""
+    import mujoco
+
+    from bipedcli.graphics.recording import capsules, link_style
+    from bipedcli.robot.model import Biped, build_model, skeleton_links, soles
+
+    m = build_model(load_config("biped7.yaml").robot)
+    bot = Biped(m)
+    assert [m.geom(g).name for g, *_ in soles(m)] == ["foot_l", "foot_r"]
+    links = skeleton_links(m)
+    assert [n for n, *_ in links][-2:] == ["foot_l sole", "foot_r sole"]
+    rng = np.random.default_rng(1)
+    q = np.column_stack([rng.uniform(-1, 1, 4), rng.uniform(0.3, 0.4, 4), rng.uniform(-0.2, 0.2, 4),
+                         rng.uniform(-0.5, 0.5, (4, bot.desc.nj))])
+    points = skeleton(m, q)
+    assert points.shape == (4, 8 + 4, 3)
+    d = mujoco.MjData(m)
+    adr = [m.jnt_qposadr[m.joint(n).id] for n in bot.desc.qpos_names]
+    start, quat, length = capsules(points, links)
+    for i, row in enumerate(q):
+        d.qpos[adr] = row
+        mujoco.mj_kinematics(m, d)
+        for k, foot in enumerate(("foot_l", "foot_r")):
+            g = m.geom(foot).id
+            axis = d.geom_xmat[g].reshape(3, 3)[:, 2] * m.geom_size[g, 1]
+            ends = sorted([d.geom_xpos[g] - axis, d.geom_xpos[g] + axis],
+                          key=lambda p: (d.xmat[m.geom_bodyid[g]].reshape(3, 3)[:, 0] @ p))
+            heel, toe = points[i, 8 + 2 * k], points[i, 9 + 2 * k]
+            assert np.allclose([heel, toe], ends, atol=1e-12)
+            assert np.allclose(start[i, 7 + k], heel) and length[i, 7 + k] == pytest.approx(0.07)
+    # the model's bare pose: the sole from 0.02 m behind the ankle to 0.05 m ahead, 0.01 m above the floor (its axis)
+    p0 = skeleton(m, np.array([[0.0, 0.0, 0.0] + [0.0] * bot.desc.nj]))[0]
+    assert np.allclose(p0[8], [-0.02, 0.04, 0.01]) and np.allclose(p0[9], [0.05, 0.04, 0.01])
+    radii, _ = link_style(m, links)
+    assert radii[-1] == pytest.approx(0.01)
+    five = build_model(load_config().robot)
+    assert soles(five) == [] and len(skeleton_links(five)) == len(LINKS)
+    assert skeleton(five, np.zeros((1, 7))).shape == (1, 6, 3)

@@ -66,6 +66,7 @@ def filmstrip_png(model, times: np.ndarray, qpos_rows: np.ndarray, points: np.nd
     lines = ground_lines(model) if frames is None else []
     chains = skeleton_chains(describe(model))
     feet = [c[-1] for c in chains]
+    k0 = 2 + sum(len(c) - 1 for c in chains)  # skeleton's heel and toe points (robot.model.soles) from here
     fig, axes = plt.subplots(1, n, figsize=(2.2 * n, 2.6))
     axes = np.atleast_1d(axes)
     for k, ax in enumerate(axes):
@@ -76,6 +77,8 @@ def filmstrip_png(model, times: np.ndarray, qpos_rows: np.ndarray, points: np.nd
             x0 = p[1, 0]
             for idx, color in zip([[0, 1], *chains], ("tab:brown", "tab:blue", "tab:red", "tab:green")):
                 ax.plot(p[idx, 0] - x0, p[idx, 2], "-o", color=color, lw=3, ms=4)
+            for i, color in zip(range(k0, p.shape[0] - 1, 2), ("tab:blue", "tab:red")):  # the soles, heel to toe
+                ax.plot(p[[i, i + 1], 0] - x0, p[[i, i + 1], 2], "-", color=color, lw=3)
             for seg in lines:
                 ax.plot(seg[:, 0] - x0, seg[:, 1], color="k", lw=1)
             ax.set_xlim(-0.3, 0.3)

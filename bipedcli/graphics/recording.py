@@ -15,10 +15,13 @@ as static ``unit`` / ``description`` values on the entity):
 ``robot``                              Transform3D: (torso_x, 0, 0) per time step, m
 ``robot/links``                        Capsules3D, one per link per time step (torso, then
                                        each leg's bodies: the 5-link's thigh and shank,
-                                       a 7-link's foot too), in the robot frame:
-                                       translations, quaternions, lengths and radii, m
+                                       a 7-link's foot too; then each sole, from the
+                                       foot geom's heel to its toe: robot.model.soles),
+                                       in the robot frame: translations, quaternions,
+                                       lengths and radii, m
 ``robot/joints``                       Points3D per time step (torso top, hip, each
-                                       leg's joints below the hip and its foot)
+                                       leg's joints below the hip and its foot; each
+                                       sole's heel and toe)
 ``signals/<J>/angle_rad/desired``      desired joint angle (DMP output), rad
 ``signals/<J>/angle_rad/actual``       measured joint angle, rad
 ``signals/<J>/torque_Nm``              PD torque at the joint, N m

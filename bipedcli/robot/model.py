@@ -271,9 +271,36 @@ def skeleton_chains(desc: RobotDescription) -> list[list[int]]:
     return chains
 
 
+SOLE_TYPES = tuple(int(t) for t in (mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_BOX))
+
+
+def soles(model: mujoco.MjModel) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """The feet with a sole (a capsule, cylinder or box foot geom; not a sphere's point foot), leg by leg:
+    (geom id, heel, toe) with heel and toe in the geom's frame: the ends of its axis (a capsule's or
+    cylinder's z, a box's longest), the heel the one behind in its body's frame (smaller x)."""
+    out = []
+    for foot in describe(model).feet:
+        g = model.geom(foot).id
+        t = int(model.geom_type[g])
+        if t not in SOLE_TYPES:
+            continue
+        size = model.geom_size[g]
+        box = t == int(mujoco.mjtGeom.mjGEOM_BOX)
+        axis = int(np.argmax(size)) if box else 2
+        end = np.zeros(3)
+        end[axis] = size[axis] if box else size[1]
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, model.geom_quat[g])
+        forward = rot.reshape(3, 3)[0] @ end  # the end's x in the body frame
+        heel, toe = (-end, end) if forward >= 0 else (end, -end)
+        out.append((g, heel, toe))
+    return out
+
+
 def skeleton_links(model: mujoco.MjModel) -> list[tuple[str, int, int, int]]:
     """The links as (body name, geom drawn, index of the start and end point in ``skeleton``'s rows): the
-    torso from the hip to its top, then each leg's bodies down the leg; the geom is the body's first capsule."""
+    torso from the hip to its top, then each leg's bodies down the leg; the geom is the body's first capsule;
+    then each sole (:func:`soles`: "<foot geom> sole", from its heel to its toe, the points after the legs')."""
     desc = describe(model)
     bodies = iter(desc.link_bodies(model)[1:])  # the joints' bodies, leg by leg: one per link of a chain
     out = [(desc.torso, 1, 0)]
@@ -284,11 +311,15 @@ def skeleton_links(model: mujoco.MjModel) -> list[tuple[str, int, int, int]]:
         geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == bid]
         caps = [g for g in geoms if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE] or geoms
         links.append((body, caps[0] if caps else -1, a, b))
+    k = 2 + sum(len(leg.joints) for leg in desc.legs)
+    for i, (g, _, _) in enumerate(soles(model)):
+        links.append((f"{model.geom(g).name} sole", g, k + 2 * i, k + 2 * i + 1))
     return links
 
 
 def skeleton(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
-    """World positions (n, k, 3) of ``skeleton_points`` for each row of qpos (n, 3 + joints).
+    """World positions (n, k, 3) of ``skeleton_points`` for each row of qpos (n, 3 + joints), then the heel
+    and toe of each sole (:func:`soles`; none for point feet).
 
     A row holds the description's ``qpos_names`` (the boom's x, z, pitch and the joints; placed by name).
     """
@@ -301,7 +332,8 @@ def skeleton(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
         chain += [(0, int(model.jnt_bodyid[model.joint(j.name).id])) for j in leg.joints[1:]]
         chain.append((1, model.site(leg.foot).id))
     top = np.array([0.0, 0.0, 0.1])
-    out = np.empty((qpos.shape[0], 2 + len(chain), 3))
+    sole = soles(model)
+    out = np.empty((qpos.shape[0], 2 + len(chain) + 2 * len(sole), 3))
     for i, q in enumerate(qpos):
         d.qpos[adr] = q
         mujoco.mj_kinematics(model, d)
@@ -310,4 +342,8 @@ def skeleton(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
         out[i, 1] = hip
         for k, (site, idx) in enumerate(chain):
             out[i, 2 + k] = d.site_xpos[idx] if site else d.xpos[idx]
+        for k, (g, heel, toe) in enumerate(sole):
+            rot = d.geom_xmat[g].reshape(3, 3)
+            out[i, 2 + len(chain) + 2 * k] = d.geom_xpos[g] + rot @ heel
+            out[i, 3 + len(chain) + 2 * k] = d.geom_xpos[g] + rot @ toe
     return out
