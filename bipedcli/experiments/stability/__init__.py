@@ -40,6 +40,14 @@ point, with omega_ref frozen at its value). With an annealed gain (``cpg.anneal`
 is frozen in "phase_reset" too; a config that walks without phase resetting gives
 "no_phase_reset" its own gait (:func:`converged_gaits`).
 
+**Soles.** The forks align the heel strike (the one contact event of a round foot) with the step grid. A foot
+with a sole (the 7-link's) makes and breaks contact at several points in each stance, and with MuJoCo's
+default contact impedance (``solimp`` 0.9 at zero penetration) the 7-link's trailing toe chatters at push-off
+(3-4 contacts made and broken at almost no force); the number of chatters changes with a perturbation of
+1e-7, the map has jumps of 1e-3 below that scale and the plain walk is not periodic itself (omega_ref wanders
+by 0.03 rad/s from stride to stride): no fixed point converges and the self-check fails, as it should, so
+no multipliers are claimed for it (issue 19).
+
 Outputs: ``floquet.json`` / ``floquet.png`` (:func:`floquet_stage`), ``prc.parquet`` /
 ``prc.png`` (:func:`prc_stage`), ``gsn.json`` (:func:`gsn_stage`); :func:`stability_section`
 renders them for the report.

@@ -163,10 +163,14 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
                      "pred_norm": float(np.linalg.norm(pred / g.scale))}
             err = check["rel_error"]
             if err is None or not math.isfinite(err) or err > acfg.selfcheck_max_error:
-                out[name] = _no_result(cfg, name, f"the self-check failed (relative error {err:.3g}, more than "
-                                       f"analyze.selfcheck_max_error = {acfg.selfcheck_max_error:g}): the Jacobian "
-                                       f"at eps = {acfg.eps:g} does not predict the stride map; no multipliers are "
-                                       "claimed (try another --eps)", walking=True)
+                why = (f"the self-check failed (relative error {err:.3g}, more than analyze.selfcheck_max_error = "
+                       f"{acfg.selfcheck_max_error:g}): the Jacobian at eps = {acfg.eps:g} does not predict the stride "
+                       "map; no multipliers are claimed (try another --eps)")
+                if not g.newton.get("converged", True):
+                    why += (f"; and the fixed point did not converge (Newton's residual {g.newton['residual']:.2g}, "
+                            f"analyze.newton_tol = {acfg.newton_tol:g}): the stride map is not smooth at this eps, or "
+                            "the gait not period-one")
+                out[name] = _no_result(cfg, name, why, walking=True)
                 out[name]["selfcheck_rel_error"] = err
                 continue
             numbers, ptp = gait_numbers(local, g)
