@@ -87,9 +87,15 @@ def _walk_check_html(conditions: dict) -> str:
     if rate is None:
         why = decay.get("why")
         return f"<p>Check against the walk: {_esc(why)}.</p>" if why else ""
+    pred = (c.get("walk_decay_predicted") or {}).get("decay_per_stride")
     text = (f"Check against the walk: after a {_num(decay.get('push_n'))} N push, omega_ref's deviation in the plain "
-            f"walk shrinks by {_num(rate)} per stride (fitted over its last {decay.get('fitted_strides')} strides), "
-            f"the dominant multiplier is {_num(c.get('max_abs'))}: a difference of {_num(agree.get('difference'))}")
+            f"walk shrinks by {_num(rate)} per stride (fitted over {decay.get('fitted_strides')} strides), ")
+    if pred is not None and agree.get("compared_with", "").startswith("the Jacobian"):
+        text += (f"the stride map's Jacobian predicts {_num(pred)} for the same push and fit (the dominant multiplier "
+                 f"is {_num(c.get('max_abs'))}: the rate over a finite window is |lambda| only for one real, well "
+                 f"separated multiplier): a difference of {_num(agree.get('difference'))}")
+    else:
+        text += f"the dominant multiplier is {_num(c.get('max_abs'))}: a difference of {_num(agree.get('difference'))}"
     if agree.get("agrees") is False:
         return (f"<p class='missing'>{_esc(text)}, more than {_num(agree.get('tolerance'))}: the stride map does not "
                 "describe the walk's slowest mode here; read the multipliers with care.</p>")

@@ -3,9 +3,10 @@ plain simulation (the one `biped walk` runs, heel strikes on the 1 ms grid), per
 Floquet multiplier of the stride map (floquet.json: ``walk_decay``).
 
 From the converged gait (the sweep's snapshot), two forks walk on: one pushed for ``sweep.push_duration_s``
-just after the snapshot, one not. After each left heel strike k the pushed fork's omega_ref differs from the
-other's by d_k; once the fast modes have died out |d_k| ~ c |lambda|^k, so the decay per stride is exp of
-the slope of ln |d_k| (a least-squares line). Only with frequency adaptation does omega_ref move at all.
+from where phi_ref next reaches ``PUSH_PHASE_RAD``, one not. After each left heel strike k the pushed fork's
+omega_ref differs from the other's by d_k; once the fast modes have died out |d_k| ~ c |lambda|^k, so the decay
+per stride is exp of the slope of ln |d_k| (a least-squares line). Only with frequency adaptation does omega_ref
+move at all.
 
 A push of 1 mN shows the walk's own noise: on a smooth gait its deviation stays tiny; where it grows to
 the size of a real push's tail (the free boom's dry bearing friction sticks and slips), twice its largest
@@ -15,8 +16,17 @@ The walk detects heel strikes on the physics grid, so a measured step period mov
 and omega_ref in quanta of K d(pi/T) = K omega^2 dt / pi (0.018 rad/s at K = 0.8, 1 ms): a deviation of a
 few quanta no longer decays geometrically but stalls on that grid. Fitting such a tail measured the grid,
 not the mode (on K = 0.8: 0.93 per stride against a multiplier of 0.84). So only deviations above
-``FLOOR_QUANTA`` quanta are fitted, after the first ``SKIP`` strides, and the push is doubled (from the
+``FLOOR_QUANTA`` quanta are fitted, after the first ``SKIP`` strides, and the push is raised by ``PUSH_STEP`` (from the
 given force) until at least ``FITTED`` strides stay above that floor.
+
+That fitted rate is the dominant multiplier only when the slowest mode is one real multiplier well apart from
+the rest. On the free boom it is a complex pair nearly at one point (0.689 +- 0.033i: its eigenvectors nearly
+parallel, almost a Jordan block), and a deviation there goes as |lambda|^k (A cos k theta + B sin k theta) with
+theta = 0.05, i.e. nearly k |lambda|^k over the first dozen strides: a log-line over strides 2-12 gives 0.78-0.81
+for |lambda| = 0.69, in the plain walk and in the stride map's own forks and in J^k alike. So the walk is compared
+with what the Jacobian predicts for the same measurement (:func:`predicted_decay`): the same push (force, phase
+of phi_ref) on the fixed point, J^k from the first section after it, omega_ref's deviation fitted by the same
+rule (:func:`fit_decay`) over the same strides.
 """
 
 from __future__ import annotations
@@ -39,6 +49,13 @@ TINY_PUSH_N, NOISE_MARGIN = 0.001, 2.0
 FLOOR_QUANTA = 4.0
 #: the largest push tried for a deviation that stays above the floor long enough (N)
 MAX_PUSH_N = 16.0
+#: the push grows by this factor until the deviation stays above the floor long enough: sqrt 2, not 2 (on the
+#: free boom a fast decay needs more than 2 N where 4 N, past the smallest tolerated push, falls)
+PUSH_STEP = math.sqrt(2.0)
+#: the push starts where phi_ref reaches this phase (not wherever the warm-up ended: there a 2.8 N push can be past
+#: the smallest tolerated one, 2.4 N at 2.8 rad on the free boom); 1.2 rad, mid-step after the left heel strike,
+#: near the largest tolerated push (the paper's 9.1 N at 1.1 rad; 6.7 N at 1.4 rad on the free boom)
+PUSH_PHASE_RAD = 1.2
 
 
 def _left_omegas(sim: WalkSimulation, first: int) -> list[float]:
@@ -46,13 +63,15 @@ def _left_omegas(sim: WalkSimulation, first: int) -> list[float]:
 
 
 def _deviations(cfg: Config, weights: WeightFile, snap: dict, force_n: float, strides: int) -> np.ndarray | None:
-    """|omega_ref pushed - unpushed| after each left heel strike, or None when a walk fell."""
+    """|omega_ref pushed - unpushed| after each left heel strike, or None when a walk fell. The push starts
+    where phi_ref next reaches PUSH_PHASE_RAD (both forks walk there first)."""
     sim = WalkSimulation(cfg, weights)
     runs = []
     for force in (0.0, force_n):
         sim.restore(snap)
-        first = len(sim.strikes)  # a fresh simulation restored: its strikes start here
-        t0 = sim.time + 0.05
+        sim.run(2 * math.pi / sim.ctrl.omega_ref + 0.5, stop_at_phase=PUSH_PHASE_RAD)
+        first = len(sim.strikes)  # the left heel strikes after the push's start
+        t0 = sim.time
         sim.push = (t0, t0 + cfg.sweep.push_duration_s, force)
         sim.run((strides + 3) * 2 * math.pi / sim.ctrl.omega_ref)
         sim.push = (0.0, 0.0, 0.0)
@@ -61,6 +80,57 @@ def _deviations(cfg: Config, weights: WeightFile, snap: dict, force_n: float, st
         runs.append(_left_omegas(sim, first))
     n = min(len(runs[0]), len(runs[1]), strides)
     return np.abs(np.array(runs[1][:n]) - np.array(runs[0][:n]))
+
+
+def fit_decay(d, floor: float, fitted: int = FITTED, skip: int = SKIP, at=None) -> tuple[float | None, list]:
+    """exp of the slope of ln |d_k| over the strides k >= ``skip`` with |d_k| > ``floor`` (None: fewer than
+    ``fitted`` of them), or over the strides ``at``; and the strides fitted."""
+    d = np.abs(np.asarray(d, float))
+    k = np.arange(d.size)
+    use = (k >= skip) & (d > floor) if at is None else np.isin(k, at) & (d > 0)
+    if use.sum() < (fitted if at is None else 2):
+        return None, k[use].tolist()
+    slope, _ = np.polyfit(k[use], np.log(d[use]), 1)
+    return float(math.exp(slope)), k[use].tolist()
+
+
+def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float) -> dict:
+    """What the stride map's Jacobian predicts for the walk's measurement: from the fixed point (an aligned fork,
+    ``walker``), the walk's push (``decay``: its force and phase of phi_ref), on to the first section after the
+    push has ended; from there omega_ref's deviation after each left heel strike as J^k predicts it (before it,
+    the fork's own); fitted as the walk's (same floor, strides, skip)."""
+    if decay.get("decay_per_stride") is None:
+        return {"decay_per_stride": None, "why": "no walk decay to compare with"}
+    cond, tmpl, x_star = gait.cond, gait.tmpl, gait.x
+    iw = cond.names.index("omega_ref")
+    strides, floor, force = int(decay["strides"]), float(decay["floor_rad_s"]), float(decay["push_n"])
+    sim = walker.sim
+    snap = walker.apply(tmpl, x_star, cond)
+    walker.start(snap, cond, tmpl.t_event, tmpl.phi_ref0, tmpl.step_s)
+    walker.run_until(phase=float(decay["push_phase_rad"]))
+    t0 = sim.time
+    sim.push = (t0, t0 + duration_s, force)
+    dev, x0 = [], None
+    try:
+        while x0 is None and len(dev) < strides:
+            walker.run_until(n_events=1, leg="L")
+            x, _, _ = walker.section()
+            dev.append(float(x[iw] - x_star[iw]))
+            if sim.time > t0 + duration_s:
+                x0, k0 = x - x_star, len(dev) - 1
+    finally:
+        sim.push = (0.0, 0.0, 0.0)
+    if x0 is None:
+        return {"decay_per_stride": None, "why": "the push did not end within the strides"}
+    v = x0.copy()
+    while len(dev) < strides:
+        v = J @ v
+        dev.append(float(v[iw]))
+    rate, used = fit_decay(dev, floor, at=decay.get("fitted_at"))  # over the strides the walk's fit used
+    return {"decay_per_stride": rate, "fitted_at": used, "linear_from_stride": k0,
+            "deviation_rad_s": [abs(x) for x in dev],
+            "meaning": ("the Jacobian's prediction of walk_decay: the walk's push on the fixed point (an aligned fork) "
+                        "to the first section after it, then J^k; omega_ref's deviation fitted as the walk's")}
 
 
 def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = STRIDES,
@@ -75,30 +145,36 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
     noise = float(tiny.max()) if tiny is not None and tiny.size else 0.0  # what nothing at all grows to
     floor = max(FLOOR_QUANTA * quantum, NOISE_MARGIN * noise)
     force, d = force_n, None
-    while force <= MAX_PUSH_N:
+    while force <= MAX_PUSH_N * (1 + 1e-9):
         d = _deviations(cfg, weights, snap, force, strides)
         if d is None:
             return {"decay_per_stride": None, "why": f"the walk fell after a push of {force:g} N"}
-        k = np.arange(d.size)
-        use = (k >= SKIP) & (d > floor)
-        if use.sum() >= fitted:
-            slope, _ = np.polyfit(k[use], np.log(d[use]), 1)
-            return {"decay_per_stride": float(math.exp(slope)), "strides": int(d.size),
-                    "fitted_strides": int(use.sum()), "push_n": force, "omega_quantum_rad_s": quantum,
+        rate, at = fit_decay(d, floor, fitted)
+        if rate is not None:
+            return {"decay_per_stride": rate, "strides": int(d.size), "fitted_strides": len(at), "fitted_at": at,
+                    "push_n": force, "push_phase_rad": PUSH_PHASE_RAD,
+                    "omega_quantum_rad_s": quantum,
                     "noise_rad_s": noise, "floor_rad_s": floor, "deviation_rad_s": d.tolist(),
                     "meaning": ("|omega_ref deviation| after each left heel strike of the plain walk, pushed minus "
                                 "unpushed; the decay is exp of the slope of its log over the strides where it is "
                                 f"above {FLOOR_QUANTA:g} quanta of omega_ref (heel strikes are detected on the "
                                 "time step's grid)")}
-        force *= 2
+        force *= PUSH_STEP
     return {"decay_per_stride": None, "why": f"no push up to {MAX_PUSH_N:g} N kept omega_ref's deviation above "
             f"{floor:.3g} rad/s for {fitted} strides", "deviation_rad_s": None if d is None else d.tolist()}
 
 
-def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05) -> dict:
-    """Does the dominant multiplier match the walk's decay? (the report flags a difference above ``tolerance``)"""
+def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05, predicted: dict | None = None) -> dict:
+    """Does the stride map describe the walk's decay? With ``predicted`` (:func:`predicted_decay`): the walk's
+    fitted rate against the Jacobian's prediction of that same fit (``difference``, flagged above ``tolerance``);
+    ``max_abs_difference``: against max |lambda| itself (the same only for one real, well separated multiplier)."""
     rate = decay.get("decay_per_stride")
-    if max_abs is None or rate is None:
-        return {"difference": None, "agrees": None, "tolerance": tolerance}
-    diff = abs(max_abs - rate)
-    return {"difference": diff, "agrees": bool(diff <= tolerance), "tolerance": tolerance}
+    out = {"difference": None, "agrees": None, "tolerance": tolerance,
+           "max_abs_difference": None if max_abs is None or rate is None else abs(max_abs - rate)}
+    ref = max_abs if predicted is None else predicted.get("decay_per_stride")
+    if ref is None or rate is None:
+        return out
+    diff = abs(ref - rate)
+    out.update(difference=diff, agrees=bool(diff <= tolerance),
+               compared_with="the Jacobian's prediction of the fit" if predicted is not None else "max |lambda|")
+    return out

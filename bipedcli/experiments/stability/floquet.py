@@ -9,7 +9,7 @@ import numpy as np
 
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments.stability import numerics as fq
-from bipedcli.experiments.stability.decay import agreement, walk_decay
+from bipedcli.experiments.stability.decay import agreement, predicted_decay, walk_decay
 from bipedcli.experiments.stability.forks import (
     Payload,
     Runner,
@@ -109,14 +109,25 @@ def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, futs: list) -> l
     return Js
 
 
-def _check_against_walk(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, out: dict) -> None:
-    """The phase-resetting condition's dominant multiplier beside the decay of a small push in the plain walk
-    (``decay.walk_decay``): ``walk_decay`` and ``walk_agreement`` (the report flags a difference above 0.05)."""
+def _check_against_walk(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, out: dict, local: Walker,
+                        gait: Gait | None, J: np.ndarray | None) -> None:
+    """The phase-resetting condition's stride map against the decay of a small push in the plain walk
+    (``decay.walk_decay``): ``walk_decay``, the Jacobian's prediction of that measurement (``walk_decay_predicted``,
+    ``decay.predicted_decay``) and ``walk_agreement`` (the report flags a difference above 0.05)."""
     c = out.get("phase_reset")
     if not c or not c.get("walking") or cfg.cpg.anneal or not cfg.cpg.adaptation:
         return
     c["walk_decay"] = walk_decay(cfg, weights, acfg.prc_default_force_n)
-    c["walk_agreement"] = agreement(c.get("max_abs"), c["walk_decay"])
+    pred = None
+    if gait is not None and J is not None and c.get("max_abs") is not None:
+        try:
+            pred = predicted_decay(local, gait, J, c["walk_decay"], cfg.sweep.push_duration_s)
+        except Fell as exc:
+            pred = {"decay_per_stride": None, "why": str(exc)}
+        c["walk_decay_predicted"] = pred
+        if pred.get("decay_per_stride") is None:
+            pred = None
+    c["walk_agreement"] = agreement(c.get("max_abs"), c["walk_decay"], predicted=pred)
 
 
 def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None = None, executor=None,
@@ -143,7 +154,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
             dx = acfg.selfcheck_size * g.scale * rng.standard_normal(g.x.size)
             checks[name] = (dx, runner.submit(task_strides, g.tmpl.__dict__, g.cond, list(map(float, g.x + dx)),
                                               acfg.selfcheck_strides))
-        out = {}
+        out, used = {}, {}  # used: each condition's gait and Jacobian
         for name, why in failed.items():
             out[name] = _no_result(cfg, name, why, walking=False)
         for name, g in gaits.items():
@@ -174,6 +185,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
                 out[name]["selfcheck_rel_error"] = err
                 continue
             numbers, ptp = gait_numbers(local, g)
+            used[name] = (g, Js[0])
             out[name] = _condition_result(g, Js[0], Js[1], check, ptp)
             out[name]["gait"] = numbers
             out[name]["walking"] = True
@@ -182,7 +194,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
         out = {k: out[k] for k in CONDITIONS if k in out}
         if all(c.get("max_abs") is None for c in out.values()):
             raise BipedError("no condition gave multipliers: " + "; ".join(f"{k}: {c['error']}" for k, c in out.items()))
-        _check_against_walk(cfg, weights, acfg, out)
+        _check_against_walk(cfg, weights, acfg, out, local, *used.get("phase_reset", (None, None)))
         timing["jacobians_and_checks_s"] = time.perf_counter() - t1
     timing["total_s"] = time.perf_counter() - t0
     return {
