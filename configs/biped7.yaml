@@ -14,6 +14,7 @@ robot:
   boom:
     mass_x_kg: 2.069998857894021          # the boom's effective masses (searched, as the 5-link's)
     mass_z_kg: 0.5063545509737598
+    bearing_friction_nm: 0.0215245        # the 5-link's defaults when this was searched (kept: same 7-link)
   torso:
     com_x_m: 0.0009869687164734842     # the torso's centre of mass: at the hip axis, slightly below it (searched)
     com_z_m: -0.04216258334833694
@@ -25,6 +26,7 @@ pd:                          # low-gain PD (searched): stiffer hips and knees th
   kp_ankle: 0.772553075679431         # a compliant ankle: the sole settles flat, the DMP only biases it
   kd_ankle: 0.0956860136916156
 cpg:
+  coupling_gain: 1.54163     # the 5-link's default when this was searched (kept: same 7-link)
   hip_offset_rad: -0.25307199169713335
   ankle_offset_rad: 0.1697547460616211 # dorsiflexed against the demonstration's mean (-0.075 rad): searched
 first_step:                  # the ankles: each sole flat (front/rear_ankle_rad null)
@@ -38,3 +40,4 @@ first_step:                  # the ankles: each sole flat (front/rear_ankle_rad 
   shift_s: 0.1856320911070341
   swing_s: 0.19037209230768729
   swing_knee_rad: 0.410420175545373
+  settle_s: 0.124893         # the 5-link's default when this was searched (kept: same 7-link)

@@ -76,7 +76,7 @@ robot:
     pitch: free
     pitch_stiffness: 10.0
     pitch_damping: 0.5
-    bearing_friction_nm: 0.0215245
+    bearing_friction_nm: 0
     bearing_damping: 0.00819891
     mass_x_kg: 1.33064
     mass_z_kg: 0.863873
@@ -89,7 +89,7 @@ robot:
   foot_friction: 1.0
   contact_timeconst_s: 0.004
 pd:
-  kp_hip: 8.01272
+  kp_hip: 7.5
   kd_hip: 0.0929695
   kp_knee: 7.14095
   kd_knee: 0.0232415
@@ -108,7 +108,7 @@ cpg:
   knee_offset_rad: 0.375
   hip_offset_rad: -0.2
   ankle_offset_rad: null
-  coupling_gain: 1.54163
+  coupling_gain: 2.5
   reference_gain: 11.4346
 heel_strike:
   on_threshold_n: 1.81823
@@ -117,17 +117,17 @@ heel_strike:
   refractory_s: 0.15205
   must_lead: true
 first_step:
-  front_hip_rad: 0.219257
-  front_knee_rad: 0.0981613
-  rear_hip_rad: -0.0352753
-  rear_knee_rad: 0.0225056
-  settle_s: 0.124893
-  shift_front_hip_rad: -0.300153
-  shift_rear_hip_rad: -0.136046
-  shift_rear_knee_rad: 0.286039
-  shift_s: 0.208524
-  swing_s: 0.104225
-  swing_knee_rad: 0.540559
+  front_hip_rad: 0.347651
+  front_knee_rad: 0.0930189
+  rear_hip_rad: -0.011367
+  rear_knee_rad: 0.0190723
+  settle_s: 0.122431
+  shift_front_hip_rad: -0.296497
+  shift_rear_hip_rad: -0.142444
+  shift_rear_knee_rad: 0.260126
+  shift_s: 0.163803
+  swing_s: 0.105053
+  swing_knee_rad: 0.655572
   front_ankle_rad: null
   rear_ankle_rad: null
   timeout_s: 1.0

@@ -207,7 +207,7 @@ class CPGConfig(_Strict):
                                            "positive; a robot with ankles only); null = the demo's mean",
         json_schema_extra={"assumption": "the paper's robot has no ankles: a robot with ankles takes the demonstration's "
                            "mean ankle angle as its offset unless given"})
-    coupling_gain: Float = Field(1.54163, le=1000, ge=0, description="kappa of eq 10; paper: not given",
+    coupling_gain: Float = Field(2.5, le=1000, ge=0, description="kappa of eq 10; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the coupling gain kappa of eq 10"})
     reference_gain: Float = Field(11.4346, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",
         json_schema_extra={"assumption": "the paper does not say how (or how strongly) the limb oscillators follow phi_ref"})
@@ -237,27 +237,27 @@ class HeelStrikeConfig(_Strict):
 class FirstStepConfig(_Strict):
     """The hand-designed first step from standing (paper, Section 5; its shape is not given)."""
 
-    front_hip_rad: Float = Field(0.219257, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
+    front_hip_rad: Float = Field(0.347651, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
         json_schema_extra={"assumption": "the paper's first step is hand-designed and not given: the front hip of the initial posture"})
-    front_knee_rad: Float = Field(0.0981613, ge=0, le=1.0, description="initial front knee",
+    front_knee_rad: Float = Field(0.0930189, ge=0, le=1.0, description="initial front knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the front knee of the initial posture"})
-    rear_hip_rad: Float = Field(-0.0352753, ge=-0.8, le=0.8, description="initial rear (right) hip",
+    rear_hip_rad: Float = Field(-0.011367, ge=-0.8, le=0.8, description="initial rear (right) hip",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip of the initial posture"})
-    rear_knee_rad: Float = Field(0.0225056, ge=0, le=1.0, description="initial rear knee",
+    rear_knee_rad: Float = Field(0.0190723, ge=0, le=1.0, description="initial rear knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee of the initial posture"})
-    settle_s: Float = Field(0.124893, le=10, ge=0, description="hold the initial posture",
+    settle_s: Float = Field(0.122431, le=10, ge=0, description="hold the initial posture",
         json_schema_extra={"assumption": "the paper's first step is not given: how long the initial posture is held"})
-    shift_front_hip_rad: Float = Field(-0.300153, ge=-0.8, le=0.8, description="front hip at the end of the shift",
+    shift_front_hip_rad: Float = Field(-0.296497, ge=-0.8, le=0.8, description="front hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the front hip after the weight shift"})
-    shift_rear_hip_rad: Float = Field(-0.136046, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
+    shift_rear_hip_rad: Float = Field(-0.142444, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip after the weight shift"})
-    shift_rear_knee_rad: Float = Field(0.286039, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
+    shift_rear_knee_rad: Float = Field(0.260126, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee's flexion during the weight shift"})
-    shift_s: Float = Field(0.208524, le=10, ge=0.01, description="roll the body forward over the front foot while the rear foot lifts",
+    shift_s: Float = Field(0.163803, le=10, ge=0.01, description="roll the body forward over the front foot while the rear foot lifts",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the weight shift"})
-    swing_s: Float = Field(0.104225, le=10, ge=0.01, description="swing the rear leg forward into the CPG's hand-over posture",
+    swing_s: Float = Field(0.105053, le=10, ge=0.01, description="swing the rear leg forward into the CPG's hand-over posture",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the rear leg's swing"})
-    swing_knee_rad: Float = Field(0.540559, ge=0, le=2.0, description="peak knee flexion of the swing leg",
+    swing_knee_rad: Float = Field(0.655572, ge=0, le=2.0, description="peak knee flexion of the swing leg",
         json_schema_extra={"assumption": "the paper's first step is not given: the swing knee's peak flexion"})
     front_ankle_rad: Float | None = Field(None, ge=-1.0, le=1.0, description="a robot with ankles: the front ankle, "
                                           "held through the settle and the shift; null = the sole flat (initial and shifted posture)",

@@ -27,8 +27,8 @@ class BoomConfig(_Strict):
     pitch_damping: Float = Field(
         0.5, le=1e3, ge=0, description="pitch damper to the world (Nms/rad), used only with pitch = spring",
         json_schema_extra={"assumption": "not the paper's mechanism: the spring variant's torso-pitch damper"})
-    bearing_friction_nm: Float = Field(0.0215245, le=1, ge=0, description="dry friction of the boom's pitch bearing (Nm; MuJoCo frictionloss on rooty)",
-        json_schema_extra={"assumption": "the paper gives no boom bearing: a small dry friction of its pitch bearing (0.02 Nm, searched: configs/studies/free_pitch.yaml)"})
+    bearing_friction_nm: Float = Field(0.0, le=1, ge=0, description="dry friction of the boom's pitch bearing (Nm; MuJoCo frictionloss on rooty)",
+        json_schema_extra={"assumption": "the paper gives no boom bearing: no dry friction (0 Nm; 0.02 Nm also walks, but its stick-slip makes the walk rougher than its linearisation: issue 17 research)"})
     bearing_damping: Float = Field(0.00819891, le=0.1, ge=0, description="viscous friction of the boom's pitch bearing (Nms/rad), small by its bound",
         json_schema_extra={"assumption": "the paper gives no boom bearing: a small viscous friction of its pitch bearing (searched with the gait)"})
     mass_x_kg: Float = Field(1.33064, le=10, ge=0, description="the boom's effective mass for the hip's horizontal motion (kg; armature on rootx: "
@@ -78,7 +78,7 @@ class RobotConfig(_Strict):
 class PDConfig(_Strict):
     """Low-gain PD tracking of the DMP outputs (paper: 'low-gain PD', gains not given)."""
 
-    kp_hip: Float = Field(8.01272, le=1e4, ge=0, description="Nm/rad",
+    kp_hip: Float = Field(7.5, le=1e4, ge=0, description="Nm/rad",
         json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip stiffness tuned by us"})
     kd_hip: Float = Field(0.0929695, le=1e3, ge=0, description="Nms/rad",
         json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip damping tuned by us"})

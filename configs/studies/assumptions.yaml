@@ -21,5 +21,5 @@ design:
     robot.contact_timeconst_s: [0.002, 0.008]        # default 0.004 s
     robot.foot_friction: [0.6, 1.5]                  # default 1.0
     cpg.reset_offset_rad: [0.1, 0.25, 0.8]           # default 0 (eq 17; paper's experiment: 0.8)
-    pd.kp_hip: [7.0, 9.0]                            # default 8.0 Nm/rad
+    pd.kp_hip: [7.0, 9.0]                            # default 7.5 Nm/rad
     pd.kp_knee: [6.0, 8.5]                           # default 7.1 Nm/rad
