@@ -90,6 +90,11 @@ def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
     return [s for s in STAGES if (not only or s in only) and s not in (skip or [])]
 
 
+def warm_up() -> None:
+    """A pool task that does nothing but import what the stages' tasks need (this module does): started before
+    learning, the workers import while this process learns."""
+
+
 class _NotComputed(Exception):
     """A sweep or stability analysis that could not be computed (its one-line reason)."""
 
@@ -273,6 +278,9 @@ def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str
     chain = _Chain(cfg, out, workers, list(stages or STAGES), echo, analyze or AnalyzeConfig())
     ok = False
     try:
+        if set(chain.stages) & {"walk", "sweep", "floquet", "prc", "gsn"}:
+            for _ in range(workers):
+                chain.pool.submit(warm_up)
         weights, inputs = chain.learn()
         chain.middle(weights, inputs)
         ok = True
