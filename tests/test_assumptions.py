@@ -71,14 +71,14 @@ def test_summary_holds_each_assumption_with_the_value_used():
     assert set(s) == {m.key for m in marked("assumption")}
     assert "cpg.amplitude_r0" not in s  # the paper's
     walk = walk_assumptions(cfg)  # summary.json of a walk: no sweep section
-    assert set(walk) == {k for k in s if not k.startswith("sweep.")} and walk["pd.kp_hip"]["value"] == 8.01272
+    assert set(walk) == {k for k in s if not k.startswith("sweep.")} and walk["pd.kp_hip"]["value"] == cfg.pd.kp_hip
 
 
 def test_report_rows_show_each_stages_value():
     a = values(Config().model_dump(mode="json"), ["pd", "sweep"])
     b = dict(a, **{"pd.kp_hip": 9.0})
     by_key = {r.key: r for r in rows({"learn": {}, "walk_K0.5": b, "sweep": a})}
-    assert by_key["pd.kp_hip"].value == "9 (walk_K0.5); 8.01272 (sweep)" and not by_key["pd.kp_hip"].uniform
+    assert by_key["pd.kp_hip"].value == f"9 (walk_K0.5); {Config().pd.kp_hip:g} (sweep)" and not by_key["pd.kp_hip"].uniform
     assert by_key["pd.kp_hip"].to_json()["value"] is None
     assert by_key["pd.kd_hip"].value == "0.0929695" and by_key["pd.kd_hip"].to_json()["value"] == 0.0929695
     assert "dmp.n_kernels" not in by_key  # no stage gave a value
