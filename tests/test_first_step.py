@@ -21,8 +21,8 @@ def weights():
     return bundled_weights(cfg)
 
 
-# the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): the first step's design (a level stance at rest, every seed starting) works there; on
-# the free-boom defaults of issue 17 it does not yet (seed 6 falls in the first step, the stance is not at rest; the issue's closing note)
+# the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): the first step's design (a level stance at rest, every seed starting)
+# is tested there; on the free-boom defaults of issue 17 the stance is not at rest, but seeds 1..10 start and walk 60 s (below)
 SPRING = "spring_boom.yaml"
 
 
@@ -100,10 +100,10 @@ def test_default_stance_stays_at_rest_when_held(weights):
 
 
 # --------------------------------------------------------------------------- it starts walking from every seed
-def _falls(weights, seeds, duration, *sets):
+def _falls(weights, seeds, duration, *sets, config=SPRING):
     out = []
     for seed in seeds:
-        sim = WalkSimulation(load_config(SPRING, [f"seed={seed}", *sets]), weights)
+        sim = WalkSimulation(load_config(config, [f"seed={seed}", *sets]), weights)
         sim.run(duration)
         if sim.fell or sim.t_cpg is None or sim.forward_speed() < 0.2:
             out.append((seed, sim.fall_time, sim.fall_reason, sim.t_cpg))
@@ -114,6 +114,14 @@ def _falls(weights, seeds, duration, *sets):
 def test_seeds_1_to_20_at_the_default_noise_walk_30_s(weights):
     """`biped walk --seed N --duration 30`, N = 1..20, on the defaults: none falls (issue 9, item 12)."""
     assert _falls(weights, range(1, 21), 30.0) == []
+
+
+@pytest.mark.slow
+def test_the_free_boom_defaults_walk_60_s_from_seeds_1_to_10(weights):
+    """Issue 17's acceptance: no pitch spring, eq 17 with alpha = 0, and every seed 1..10 walks 60 s."""
+    cfg = load_config()
+    assert cfg.robot.boom.pitch == "free" and cfg.cpg.reset_offset_rad == 0.0
+    assert _falls(weights, range(1, 11), 60.0, config=None) == []
 
 
 @pytest.mark.slow
