@@ -147,14 +147,14 @@ def test_floquet_command_on_the_defaults(tmp_path):
     assert r["conditions"]["phase_reset"]["eigenvectors"][0]["dominant"][0]["name"] == "omega_ref"
     assert r["unaligned_touchdowns"] == 0
     # checked against the walk itself (issue 17): a push's omega_ref deviation decays as the Jacobian predicts for
-    # that same measurement (the dominant pair 0.689 +- 0.033i is nearly a Jordan block: the fitted rate over the
-    # first dozen strides is 0.81, not |lambda|, in the walk and in J^k alike)
+    # that same measurement (two real modes, 0.731 and 0.593, both move omega_ref: a rate fitted over the first
+    # strides reads a little above |lambda| in the walk and in J^k alike)
     c = r["conditions"]["phase_reset"]
     d, a, p = c["walk_decay"], c["walk_agreement"], c["walk_decay_predicted"]
     assert d["strides"] >= 15 and d["fitted_strides"] >= 6 and 0 < d["decay_per_stride"] < 1
     assert a["difference"] == pytest.approx(abs(p["decay_per_stride"] - d["decay_per_stride"]))
     assert a["max_abs_difference"] == pytest.approx(abs(c["max_abs"] - d["decay_per_stride"]))
-    # measured: walk 0.856, predicted 0.812, max |lambda| 0.690
+    # measured on the defaults: walk 0.781, predicted 0.798, max |lambda| 0.731
     assert a["agrees"] and a["difference"] < a["max_abs_difference"]
     assert (out / "floquet.png").read_bytes()[:4] == b"\x89PNG" and (out / "config.yaml").is_file()
     html, figs = stability_html(tmp_path)

@@ -28,6 +28,7 @@ from bipedcli.settings.variants import NAMES, VARIANTS
 
 #: --quick: the sweep of ``biped reproduce --quick`` (a 0.5 rad grid searched to 0.25 N) and 20 s walks
 QUICK = ["sim.duration_s=20", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25"]
+FULL = ["sim.duration_s=60"]  # issue 17's test: 60 s from every seed (the sweep: the config's own grid)
 FILES = ["variant.json", "config.yaml"]
 
 
@@ -61,7 +62,7 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
     out = check_out(out)
     plans = []
     for name, config, sets, parts in chosen:
-        cfg = load_config(CONFIGS / config, list(sets) + (QUICK if quick else []))  # the bundled file
+        cfg = load_config(CONFIGS / config, list(sets) + (QUICK if quick else FULL))  # the bundled file
         check_out(out / name, expect=FILES)
         plans.append((name, config, sets, parts, cfg))
     pool, ok, results, walks = process_pool(workers), False, {}, {}
