@@ -166,7 +166,13 @@ def test_the_walks_decay_and_the_agreement_rule():
     within 0.05 (issue 17, 6). The end-to-end value on the defaults is in tests/test_analyze.py."""
     from bipedcli.experiments.stability.decay import agreement
 
-    assert agreement(0.886, {"decay_per_stride": 0.887}) == {"difference": pytest.approx(0.001), "agrees": True,
-                                                              "tolerance": 0.05}
+    assert agreement(0.886, {"decay_per_stride": 0.887}) == {
+        "difference": pytest.approx(0.001), "agrees": True, "tolerance": 0.05, "compared_with": "max |lambda|",
+        "max_abs_difference": pytest.approx(0.001)}
     assert agreement(0.76, {"decay_per_stride": 0.84})["agrees"] is False
+    # with the Jacobian's prediction of the same fit: compared with that, max |lambda|'s difference kept beside
+    a = agreement(0.731, {"decay_per_stride": 0.781}, predicted={"decay_per_stride": 0.798})
+    assert a["difference"] == pytest.approx(0.017) and a["agrees"] and a["max_abs_difference"] == pytest.approx(0.05)
+    assert a["compared_with"] == "the Jacobian's prediction of the fit"
+    assert agreement(0.731, {"decay_per_stride": 0.90}, predicted={"decay_per_stride": 0.798})["agrees"] is False
     assert agreement(None, {"decay_per_stride": 0.8})["agrees"] is None

@@ -109,6 +109,18 @@ def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, futs: list) -> l
     return Js
 
 
+def _failed_check(g: Gait, err, acfg: AnalyzeConfig) -> str:
+    """Why a condition whose self-check failed claims no multipliers (and whether Newton converged)."""
+    why = (f"the self-check failed (relative error {err:.3g}, more than analyze.selfcheck_max_error = "
+           f"{acfg.selfcheck_max_error:g}): the Jacobian at eps = {acfg.eps:g} does not predict the stride map; no "
+           "multipliers are claimed (try another --eps)")
+    if not g.newton.get("converged", True):
+        why += (f"; and the fixed point did not converge (Newton's residual {g.newton['residual']:.2g}, "
+                f"analyze.newton_tol = {acfg.newton_tol:g}): the stride map is not smooth at this eps, or the gait "
+                "not period-one")
+    return why
+
+
 def _check_against_walk(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, out: dict, local: Walker,
                         gait: Gait | None, J: np.ndarray | None) -> None:
     """The phase-resetting condition's stride map against the decay of a small push in the plain walk
@@ -174,14 +186,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
                      "pred_norm": float(np.linalg.norm(pred / g.scale))}
             err = check["rel_error"]
             if err is None or not math.isfinite(err) or err > acfg.selfcheck_max_error:
-                why = (f"the self-check failed (relative error {err:.3g}, more than analyze.selfcheck_max_error = "
-                       f"{acfg.selfcheck_max_error:g}): the Jacobian at eps = {acfg.eps:g} does not predict the stride "
-                       "map; no multipliers are claimed (try another --eps)")
-                if not g.newton.get("converged", True):
-                    why += (f"; and the fixed point did not converge (Newton's residual {g.newton['residual']:.2g}, "
-                            f"analyze.newton_tol = {acfg.newton_tol:g}): the stride map is not smooth at this eps, or "
-                            "the gait not period-one")
-                out[name] = _no_result(cfg, name, why, walking=True)
+                out[name] = _no_result(cfg, name, _failed_check(g, err, acfg), walking=True)
                 out[name]["selfcheck_rel_error"] = err
                 continue
             numbers, ptp = gait_numbers(local, g)
