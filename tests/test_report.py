@@ -218,8 +218,8 @@ def test_an_extra_section_is_one_function(results, monkeypatch):
     monkeypatch.setattr(report, "SECTIONS", report.SECTIONS[:after] + [extra, placed, lambda data: None]
                         + report.SECTIONS[after:])
     data = report.collect(rdata.discover(results))
-    figs = report.figures(data)
-    doc = report.render(data, figs)
+    figs, page = report.figures(data)
+    doc = report.render(data, page)
     assert doc.index(">3. Push test<") < doc.index(">Terrain (Section 6)<") < doc.index(">Assumptions where")
     assert '<table id="terrain">' in doc and "<td>stepping period on the real robot (s)</td>" in doc
     assert data.to_json()["tables"]["terrain"][0]["run"] == "t"
