@@ -9,12 +9,13 @@ import numpy as np
 
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments.stability import numerics as fq
-from bipedcli.experiments.stability.decay import agreement, predicted_decay, walk_decay
+from bipedcli.experiments.stability.decay import agreement, predicted_decay
 from bipedcli.experiments.stability.forks import (
     Payload,
     Runner,
     task_points,
     task_strides,
+    task_walk_decay,
 )
 from bipedcli.experiments.stability.gaits import Gait, converged_gaits, gait_numbers
 from bipedcli.experiments.stability.options import (
@@ -121,15 +122,15 @@ def _failed_check(g: Gait, err, acfg: AnalyzeConfig) -> str:
     return why
 
 
-def _check_against_walk(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, out: dict, local: Walker,
-                        gait: Gait | None, J: np.ndarray | None) -> None:
+def _check_against_walk(cfg: Config, decay, out: dict, local: Walker, gait: Gait | None,
+                        J: np.ndarray | None) -> None:
     """The phase-resetting condition's stride map against the decay of a small push in the plain walk
     (``decay.walk_decay``): ``walk_decay``, the Jacobian's prediction of that measurement (``walk_decay_predicted``,
     ``decay.predicted_decay``) and ``walk_agreement`` (the report flags a difference above 0.05)."""
     c = out.get("phase_reset")
     if not c or not c.get("walking") or cfg.cpg.anneal or not cfg.cpg.adaptation:
         return
-    c["walk_decay"] = walk_decay(cfg, weights, acfg.prc_default_force_n)
+    c["walk_decay"] = decay.result()  # decay.walk_decay, run on the pool beside the fixed points
     pred = None
     if gait is not None and J is not None and c.get("max_abs") is not None:
         try:
@@ -152,6 +153,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
     timing = {}
     local = Walker(cfg, weights, acfg)
     with Runner(Payload.of(cfg, weights, acfg), executor, workers) as runner:
+        decay = runner.submit(task_walk_decay, acfg.prc_default_force_n)  # the walk check: independent of the map
         gaits = converged_gaits(cfg, weights, acfg, runner, local)
         timing["fixed_points_s"] = time.perf_counter() - t0
         say(f"fixed    points in {timing['fixed_points_s']:.1f} s")
@@ -199,7 +201,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
         out = {k: out[k] for k in CONDITIONS if k in out}
         if all(c.get("max_abs") is None for c in out.values()):
             raise BipedError("no condition gave multipliers: " + "; ".join(f"{k}: {c['error']}" for k, c in out.items()))
-        _check_against_walk(cfg, weights, acfg, out, local, *used.get("phase_reset", (None, None)))
+        _check_against_walk(cfg, decay, out, local, *used.get("phase_reset", (None, None)))
         timing["jacobians_and_checks_s"] = time.perf_counter() - t1
     timing["total_s"] = time.perf_counter() - t0
     return {

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bipedcli.core.weights import WeightFile
+from bipedcli.experiments.stability.decay import walk_decay
 from bipedcli.experiments.stability.options import AnalyzeConfig, Condition, _cond
 from bipedcli.experiments.stability.walker import Fell, Template, Walker
 from bipedcli.infra.pool import process_pool, stop_pool
@@ -66,6 +67,11 @@ def task_strides(p: Payload, tmpl: dict, cond: str, x, n: int) -> list:
     """Executor task: the sections of one continuous fork of ``n`` strides from x."""
     w = _walker(p)
     return w.strides(_template(tmpl), np.asarray(x, float), _cond(cond), n)
+
+
+def task_walk_decay(p: Payload, force_n: float) -> dict:
+    """Executor task: ``decay.walk_decay`` (the plain walk's decay after a push), beside the forks."""
+    return walk_decay(Config.model_validate_json(p.cfg_json), WeightFile.model_validate_json(p.weights_json), force_n)
 
 
 class _Done:
