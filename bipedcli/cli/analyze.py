@@ -107,7 +107,8 @@ def floquet(
             say(f"{name:<15} no walking gait: {c['error']}")
             continue
         lead = c["eigenvectors"][0]
-        say(f"{name:<15} max |lambda| {c['max_abs']:.4f} (eps2 {c['max_abs_eps2']:.4f}), self-check "
+        e2 = "not checked" if c["max_abs_eps2"] is None else f"{c['max_abs_eps2']:.4f}"
+        say(f"{name:<15} max |lambda| {c['max_abs']:.4f} (eps2 {e2}), self-check "
             f"{c['selfcheck_rel_error']:.2%}; slowest mode: "
             + ", ".join(f"{d['name']} {d['weight']:.2f}" for d in lead["dominant"][:2])
             + ("" if c["stable"] else "  NOT STABLE")

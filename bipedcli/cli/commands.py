@@ -296,16 +296,29 @@ def reproduce(
     """
     import os
 
-    from bipedcli.experiments.stability.options import analyze_config
-    from bipedcli.runs.reproduce import FULL, QUICK, QUICK_ANALYZE, selected
-    from bipedcli.runs.reproduce import reproduce as run_reproduce
+    from bipedcli.infra.pool import started_pool, stop_pool
+    from bipedcli.runs import WORKER_MODULES
 
-    say = Echo(as_json, quiet)
-    stages = selected(only, skip)
-    cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
-    acfg = analyze_config(QUICK_ANALYZE if quick else {})
-    res = run_reproduce(cfg, out, workers or os.cpu_count() or 1, echo=say, stages=stages, analyze=acfg,
-                        figure_format=figure_format)
+    n = workers or os.cpu_count() or 1
+    early = not only or not set(only) <= {"learn", "report"}
+    # the pool's workers start before the heavy imports below: they import while this process does
+    pool = started_pool(n, WORKER_MODULES) if early else None
+    try:
+        from bipedcli.experiments.stability.options import analyze_config
+        from bipedcli.infra.outputs import check_out
+        from bipedcli.runs.reproduce import FULL, QUICK, QUICK_ANALYZE, selected
+        from bipedcli.runs.reproduce import reproduce as run_reproduce
+
+        say = Echo(as_json, quiet)
+        stages = selected(only, skip)
+        cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
+        acfg = analyze_config(QUICK_ANALYZE if quick else {})
+        out = check_out(out)  # before handing the pool over: reproduce shuts it down from there on
+    except BaseException:
+        if pool is not None:
+            stop_pool(pool)
+        raise
+    res = run_reproduce(cfg, out, n, echo=say, stages=stages, analyze=acfg, figure_format=figure_format, pool=pool)
     say(f"done     in {res['wall_time_s']:.1f} s: open {out / 'report' / 'report.html'}")
     say.result(res)
 

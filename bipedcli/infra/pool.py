@@ -4,6 +4,7 @@ die with the command however it ends, and how a run on an executor is ended (can
 from __future__ import annotations
 
 import ctypes
+import importlib
 import multiprocessing
 import os
 import signal
@@ -54,6 +55,20 @@ def kill_pool(ex, processes) -> None:
             p.join(2.0)
         except (OSError, ValueError, AttributeError, AssertionError):
             pass
+
+
+def warm_up(modules: tuple[str, ...]) -> None:
+    """A pool task that only imports ``modules``: submitted first, the workers import while the command does."""
+    for name in modules:
+        importlib.import_module(name)
+
+
+def started_pool(workers: int, modules: tuple[str, ...]):
+    """:func:`process_pool` with every worker started now (from this thread) and importing ``modules``."""
+    pool = process_pool(workers)
+    for _ in range(workers):
+        pool.submit(warm_up, modules)
+    return pool
 
 
 def process_pool(workers: int):

@@ -27,7 +27,8 @@ from bipedcli.experiments.sweep import fingerprint as sweep_fingerprint
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import check_out, folder_lock, sha256_file, stage_guard
-from bipedcli.infra.pool import process_pool, release
+from bipedcli.infra.pool import release, started_pool
+from bipedcli.runs import WORKER_MODULES
 from bipedcli.runs.analyses import (
     analysis_fingerprint,
     floquet_stage,
@@ -55,9 +56,12 @@ GAINS = (0.2, 0.5, 0.8)  # the paper's K of Fig. 5
 FULL = ["sim.duration_s=150"]  # K = 0.2 needs about 250 steps to converge
 #: --quick: 40 s walks, a 0.5 rad push grid searched to 0.25 N, and cheaper analyses (below)
 QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25"]
-#: the analyses' settings under --quick: the PRC on a 1 rad grid over 8 strides, Newton to 1e-8
-QUICK_ANALYZE = {"prc_phase_step_rad": 1.0, "prc_strides": 8, "newton_tol": 1e-8, "selfcheck_strides": 3}
+#: the analyses' settings under --quick: the PRC on a 1 rad grid over 8 strides, Newton to 1e-8, the Jacobian at
+#: eps only (not its check at eps2), the PRC's pushes without their half-force twins (no linearity check)
+QUICK_ANALYZE = {"prc_phase_step_rad": 1.0, "prc_strides": 8, "newton_tol": 1e-8, "selfcheck_strides": 3,
+                 "check_eps2": False, "prc_half_push": False}
 STAGES = ("learn", "walk", "sweep", "floquet", "prc", "gsn", "report")
+POOL_STAGES = ("walk", "sweep", "floquet", "prc", "gsn")  # the stages that run on the pool
 
 
 def walk_runs(cfg: Config) -> list[tuple[str, str, Config]]:
@@ -90,11 +94,6 @@ def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
     return [s for s in STAGES if (not only or s in only) and s not in (skip or [])]
 
 
-def warm_up() -> None:
-    """A pool task that does nothing but import what the stages' tasks need (this module does): started before
-    learning, the workers import while this process learns."""
-
-
 class _NotComputed(Exception):
     """A sweep or stability analysis that could not be computed (its one-line reason)."""
 
@@ -102,11 +101,12 @@ class _NotComputed(Exception):
 class _Chain:
     """One reproduce run: where it writes, what it did, the shared pool."""
 
-    def __init__(self, cfg: Config, out: Path, workers: int, stages: list[str], echo, analyze: AnalyzeConfig):
+    def __init__(self, cfg: Config, out: Path, workers: int, stages: list[str], echo, analyze: AnalyzeConfig,
+                 pool=None):
         self.cfg, self.out, self.workers, self.stages, self.echo = cfg, out, workers, stages, echo
         self.acfg = analyze
         self.done: dict[str, str] = {}
-        self._pool = None
+        self._pool = pool
         self._closed = False
 
     @property
@@ -114,7 +114,7 @@ class _Chain:
         if self._pool is None:
             if self._closed:
                 raise BipedError("stopped: another stage failed")
-            self._pool = process_pool(self.workers)
+            self._pool = started_pool(self.workers, WORKER_MODULES)
         return self._pool
 
     def close(self, ok: bool) -> None:
@@ -269,18 +269,18 @@ class _Job(threading.Thread):
 
 
 def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str] | None = None,
-              analyze: AnalyzeConfig | None = None, figure_format: str = "png") -> dict:
+              analyze: AnalyzeConfig | None = None, figure_format: str = "png", pool=None) -> dict:
     """learn -> walk with K = 0.2, 0.5, 0.8 -> push sweep -> stability analyses -> report (``stages``: a subset
     of ``STAGES``, default all), skipping stages that are up to date; returns what each stage did, the
-    report's data and the score D against the paper."""
+    report's data and the score D against the paper. ``pool``: one made by ``infra.pool.started_pool`` (the CLI
+    starts it before importing this module); it is shut down at the end like the chain's own."""
     t_all = time.perf_counter()
-    out = check_out(out)
-    chain = _Chain(cfg, out, workers, list(stages or STAGES), echo, analyze or AnalyzeConfig())
+    chain = _Chain(cfg, Path(out), workers, list(stages or STAGES), echo, analyze or AnalyzeConfig(), pool)
     ok = False
     try:
-        if set(chain.stages) & {"walk", "sweep", "floquet", "prc", "gsn"}:
-            for _ in range(workers):
-                chain.pool.submit(warm_up)
+        chain.out = out = check_out(out)  # inside: a refused OUT shuts the given pool down too
+        if set(chain.stages) & set(POOL_STAGES):
+            _ = chain.pool  # started now: the workers import while this process learns
         weights, inputs = chain.learn()
         chain.middle(weights, inputs)
         ok = True

@@ -40,10 +40,12 @@ DOMINANT_MEANING = ("the share of each coordinate in an eigenvector (dominant: t
                     "range over the gait cycle (at least 1% of max(|x_i|, 1))")
 
 
-def _condition_result(g: Gait, J1: np.ndarray, J2: np.ndarray, check: dict, ptp: np.ndarray) -> dict:
+def _condition_result(g: Gait, J1: np.ndarray, J2: np.ndarray | None, check: dict, ptp: np.ndarray) -> dict:
+    """A condition's multipliers and modes (``J2``: the Jacobian at eps2, None when not checked)."""
     w1, V1 = fq.eig_sorted(J1, g.scale)
-    w2, _ = fq.eig_sorted(J2, g.scale)
-    m1, m2 = float(np.max(np.abs(w1))), float(np.max(np.abs(w2)))
+    w2 = fq.eig_sorted(J2, g.scale)[0] if J2 is not None else np.array([])
+    m1 = float(np.max(np.abs(w1)))
+    m2 = float(np.max(np.abs(w2))) if w2.size else None
     names = g.cond.names
     cyc = np.maximum(ptp, 0.01 * g.scale)
     _, V = fq.eig_sorted(J1, cyc)
@@ -61,9 +63,9 @@ def _condition_result(g: Gait, J1: np.ndarray, J2: np.ndarray, check: dict, ptp:
         "phase_reset": g.cond.phase_reset, "adaptation": g.cond.adaptation,
         "fixed_point": [float(v) for v in g.x], "newton": g.newton,
         "multipliers_re": [float(w.real) for w in w1], "multipliers_im": [float(w.imag) for w in w1],
-        "max_abs": m1, "max_abs_eps2": m2, "eps_rel_diff": abs(m1 - m2) / max(m1, 1e-300),
+        "max_abs": m1, "max_abs_eps2": m2, "eps_rel_diff": None if m2 is None else abs(m1 - m2) / max(m1, 1e-300),
         "multipliers_abs_eps2": [float(abs(w)) for w in w2],
-        "stable": bool(m1 < 1.0 and m2 < 1.0),
+        "stable": bool(m1 < 1.0 and (m2 is None or m2 < 1.0)),
         "selfcheck_rel_error": check["rel_error"], "selfcheck": check,
         "eigenvectors": modes,
     }
@@ -77,11 +79,16 @@ def _no_result(cfg: Config, name: str, why: str, walking: bool) -> dict:
             "multipliers_im": [], "multipliers_abs_eps2": [], "eigenvectors": []}
 
 
+def _steps(acfg: AnalyzeConfig) -> tuple[float, ...]:
+    return (acfg.eps, acfg.eps_second) if acfg.check_eps2 else (acfg.eps,)
+
+
 def _submit_jacobian(runner: Runner, g: Gait, acfg: AnalyzeConfig) -> tuple[list, int, list]:
-    """Submit the central differences of both steps (eps, eps2) of one gait's stride map, in batches."""
+    """Submit the central differences of both steps (eps, eps2; eps alone without ``check_eps2``) of one gait's
+    stride map, in batches."""
 
     pts = []
-    for eps in (acfg.eps, acfg.eps_second):
+    for eps in _steps(acfg):
         h = fq.steps(g.x, eps, g.scale)
         for i in range(g.x.size):
             e = np.zeros(g.x.size)
@@ -93,7 +100,7 @@ def _submit_jacobian(runner: Runner, g: Gait, acfg: AnalyzeConfig) -> tuple[list
 
 
 def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, futs: list) -> list[np.ndarray]:
-    """The two Jacobians (eps, eps2) from the results of :func:`_submit_jacobian`."""
+    """The Jacobians (eps, and eps2 with ``check_eps2``) from the results of :func:`_submit_jacobian`."""
 
     ys: list = [None] * len(pts)
     for i, f in enumerate(futs):
@@ -101,7 +108,7 @@ def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, futs: list) -> l
             ys[i + j * n] = np.asarray(y, float)
     m = g.x.size
     Js = []
-    for k, eps in enumerate((acfg.eps, acfg.eps_second)):
+    for k, eps in enumerate(_steps(acfg)):
         h = fq.steps(g.x, eps, g.scale)
         J = np.empty((m, m))
         for i in range(m):
@@ -193,7 +200,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
                 continue
             numbers, ptp = gait_numbers(local, g)
             used[name] = (g, Js[0])
-            out[name] = _condition_result(g, Js[0], Js[1], check, ptp)
+            out[name] = _condition_result(g, Js[0], Js[1] if len(Js) > 1 else None, check, ptp)
             out[name]["gait"] = numbers
             out[name]["walking"] = True
             if g.cond.note:
@@ -209,7 +216,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
         "section": SECTION_TEXT,
         "map": ("forks of one WalkSimulation (bit-exact snapshots); every touchdown met half a step before a grid "
                 "point (the step before it shortened), so that the map is smooth"),
-        "eps": acfg.eps, "eps2": acfg.eps_second,
+        "eps": acfg.eps, "eps2": acfg.eps_second if acfg.check_eps2 else None,
         "eps_meaning": "central differences with step eps * max(|x_i|, 1) per coordinate",
         "eigenvector_meaning": DOMINANT_MEANING,
         "selfcheck_meaning": (f"|sim - J^{acfg.selfcheck_strides} dx| / |sim| for a random dx of size "
@@ -251,13 +258,14 @@ def floquet_figure(result: dict) -> bytes:
         k = np.arange(1, m1.size + 1)
         a.semilogy(k, np.maximum(m1, 1e-12), color=style[name]["color"], marker=style[name]["marker"],
                    mfc="none", ls="-", lw=0.8, label=f"{name.replace('_', ' ')}, eps = {result['eps']:g}")
-        a.semilogy(k, np.maximum(m2, 1e-12), color=style[name]["color"], marker=".", ls=":", lw=0.8,
-                   label=f"{name.replace('_', ' ')}, eps = {result['eps2']:g}")
+        if m2.size:  # the check at eps2 (not made in reproduce --quick)
+            a.semilogy(k, np.maximum(m2, 1e-12), color=style[name]["color"], marker=".", ls=":", lw=0.8,
+                       label=f"{name.replace('_', ' ')}, eps = {result['eps2']:g}")
     a.axhline(1.0, color="k", lw=0.8)
     a.set_ylim(1e-8, 2)
     a.set_xlabel("multiplier, by decreasing |lambda|")
     a.set_ylabel("|lambda|")
-    a.set_title("|lambda| for both finite-difference steps")
+    a.set_title("|lambda| for both finite-difference steps" if result.get("eps2") else "|lambda| (eps2 not checked)")
     outside_legend(a)
     fig.tight_layout()
     return to_png(fig)

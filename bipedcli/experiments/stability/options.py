@@ -11,7 +11,7 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.robot.description import default_description
 from bipedcli.robot.model import describe_config
 from bipedcli.settings.config import Config, parse_override
-from bipedcli.settings.base import Float, Int
+from bipedcli.settings.base import Bool, Float, Int
 
 TWO_PI = 2.0 * math.pi
 CONDITIONS = ("phase_reset", "no_phase_reset")
@@ -25,6 +25,8 @@ class AnalyzeConfig(BaseModel):
 
     eps: Float = Field(1e-6, ge=1e-9, le=1e-2, description="finite-difference step, relative to max(|x_i|, 1)")
     eps2: Float | None = Field(None, ge=1e-10, le=1e-2, description="the second step for the check; null = eps / 10")
+    check_eps2: Bool = Field(True, description="also the Jacobian at eps2 (a check of the finite-difference step; "
+                             "off in reproduce --quick: half the Jacobian's strides)")
     section_delay_s: Float = Field(0.05, ge=0.005, le=0.2, description="the section: this long after a left heel "
                                    "strike (after the impact)")
     newton_tol: Float = Field(1e-10, ge=1e-14, le=1e-3, description="fixed point: max |P(x) - x| / max(|x|, 1)")
@@ -36,6 +38,8 @@ class AnalyzeConfig(BaseModel):
     seed: Int = Field(0, ge=0, description="seed of the self-check's perturbation")
     prc_strides: Int = Field(20, ge=4, le=500, description="PRC and GSN: strides simulated from the fork's start "
                              "(the asymptotic phase shift is extrapolated from the last ones)")
+    prc_half_push: Bool = Field(True, description="PRC and GSN: also the push of half the force (their linearity "
+                                "check; off in reproduce --quick: half the forks)")
     prc_force_fraction: Float = Field(0.1, ge=1e-3, le=1, description="PRC push: this fraction of the smallest "
                                       "tolerated push of a sweep (--sweep)")
     prc_default_force_n: Float = Field(0.5, ge=0.01, le=100, description="PRC push without a sweep result (N)")

@@ -65,6 +65,10 @@ def push_force(acfg: AnalyzeConfig, sweep_dir: Path | None = None) -> tuple[floa
     return acfg.prc_default_force_n, "analyze.prc_default_force_n (no sweep given)"
 
 
+#: the half push's response where it is not simulated (``analyze.prc_half_push`` off): no linearity check
+NOT_PUSHED = {"phase_shift": math.nan, "next": math.nan, "gsn": math.nan, "extrapolated": 0.0}
+
+
 def task_push(p: Payload, tmpl: dict, cond: str, phase: float, forces: list, duration: float, n_strides: int) -> list:
     """Executor task: one push fork per force; each as (events [(leg, t, x)], push start)."""
     w, t, c = _walker(p), _template(tmpl), _cond(cond)
@@ -135,9 +139,9 @@ def push_responses(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None 
             ref = runner.submit(task_push, g.tmpl.__dict__, g.cond, 0.0, [0.0], duration, n)
             for direction, sign in (("forward", 1.0), ("backward", -1.0)):
                 for ph in grid:
+                    forces = [sign * force, 0.5 * sign * force] if acfg.prc_half_push else [sign * force]
                     jobs.append((name, direction, ph, sign * force,
-                                 runner.submit(task_push, g.tmpl.__dict__, g.cond, ph, [sign * force, 0.5 * sign * force],
-                                               duration, n)))
+                                 runner.submit(task_push, g.tmpl.__dict__, g.cond, ph, forces, duration, n)))
             gaits[name].newton["reference"] = ref
         refs = {}
         for name, g in gaits.items():
@@ -147,13 +151,13 @@ def push_responses(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None 
             refs[name] = (ev, TWO_PI / stride)
         for name, direction, ph, f, fut in jobs:
             try:
-                (ev1, ta), (ev2, _) = fut.result()
+                forks = fut.result()
             except Fell:
-                ev1 = ev2 = [("fell", math.nan, math.nan)]
-                ta = math.nan
+                forks = [([("fell", math.nan, math.nan)], math.nan)] * (2 if acfg.prc_half_push else 1)
             ref, omega = refs[name]
+            ev1, ta = forks[0]
             r1 = response(ref, ev1, ta, abs(f) * duration, omega)
-            r2 = response(ref, ev2, ta, 0.5 * abs(f) * duration, omega)
+            r2 = response(ref, forks[1][0], ta, 0.5 * abs(f) * duration, omega) if len(forks) > 1 else NOT_PUSHED
             extrap[name] = max(extrap.get(name, 0.0), abs(r1["extrapolated"]))
             rows.append({"phase_rad": ph, "direction": direction, "phase_reset": name == "phase_reset", "force_n": f,
                          "phase_shift_rad": r1["phase_shift"], "phase_shift_half_rad": r2["phase_shift"],
@@ -164,6 +168,7 @@ def push_responses(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None 
     df = df.sort_values(["phase_reset", "direction", "phase_rad"], ascending=[False, False, True]).reset_index(drop=True)
     meta = {"force_n": force, "force_source": source, "duration_s": duration, "impulse_ns": force * duration,
             "strides": n, "phases": len(grid), "phase_step_rad": grid_cfg.sweep.phase_step_rad,
+            "half_push": acfg.prc_half_push,  # without it: no linearity check (n/a)
             "extrapolation_rad": extrap, "unaligned_touchdowns": local.unaligned,
             "fixed_points": {k: g.newton for k, g in gaits.items()}, "not_walking": failed,
             "fixed_points_s": t_fixed, "wall_time_s": time.perf_counter() - t0,
