@@ -451,8 +451,11 @@ def table(rows: list[dict]):
     return df.reset_index(drop=True)
 
 
-def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None):
+def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None,
+              in_flight: int | None = None):
     """Run (or resume) the sweep into ``out``; returns (summary, table). ``executor``: any concurrent.futures.Executor.
+    ``in_flight``: at most this many series queued at once (an executor shared with other work, as in ``biped
+    reproduce``, then keeps serving the others; the table is the same); None: every ready series at once.
 
     Holds the folder's lock throughout (a second sweep of another config is refused, one of the same
     waits). On any exit other than success, SIGTERM and SIGHUP included, the own pool's workers are
@@ -461,10 +464,11 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
 
     fp = fingerprint(cfg, weights)
     with stage_guard(out, fp):
-        return _run_sweep(cfg, weights, out, fp, executor, workers, progress)
+        return _run_sweep(cfg, weights, out, fp, executor, workers, progress, in_flight)
 
 
-def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers: int, progress):
+def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers: int, progress,
+               in_flight: int | None = None):
     t0 = time.perf_counter()
     trial_wall = 0.0
     store = Store(out)
@@ -490,8 +494,17 @@ def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers
         finished = False
         try:
             plan = SeriesPlan(cfg, done)
-            pending = {ex.submit(run_series, cfg_json, weights_json, snap, s, h) for s, h in plan.ready()}
-            futures = list(pending)
+            backlog = list(plan.ready())
+            pending: set = set()
+
+            def submit_ready() -> None:  # from the backlog, up to in_flight queued
+                while backlog and (in_flight is None or len(pending) < in_flight):
+                    s, h = backlog.pop(0)
+                    nf = ex.submit(run_series, cfg_json, weights_json, snap, s, h)
+                    pending.add(nf)
+                    futures.append(nf)
+
+            submit_ready()
             last_table = 0.0
             while pending:
                 finished_now, pending = wait(pending, return_when=FIRST_COMPLETED)
@@ -500,10 +513,8 @@ def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers
                     store.commit(row)  # the store: every finished series, at once
                     done[row["key"]] = row
                     trials_run += row["n_trials"]
-                    for s, h in plan.finished(row):  # the series that start from this one's result
-                        nf = ex.submit(run_series, cfg_json, weights_json, snap, s, h)
-                        pending.add(nf)
-                        futures.append(nf)
+                    backlog.extend(plan.finished(row))  # the series that start from this one's result
+                    submit_ready()
                     if time.perf_counter() - last_table > TABLE_EVERY_S:  # the readable table, at most once a second
                         write_atomic(store.out / "sweep.parquet", table_parquet(table(list(done.values()))))
                         last_table = time.perf_counter()

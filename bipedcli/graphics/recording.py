@@ -44,15 +44,17 @@ fraction of a second).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 import pandas as pd
-import rerun as rr
-import rerun.blueprint as rrb
 
 from bipedcli.robot.description import joint_labels
 from bipedcli.robot.model import skeleton_links
+
+if TYPE_CHECKING:
+    import rerun.blueprint as rrb
 
 TIMELINE = "time"
 
@@ -182,6 +184,8 @@ def floor_height(model) -> float:
 def blueprint(labels) -> rrb.Blueprint:
     """The robot in 3D beside desired vs actual joint angles (a row per joint kind, a view per leg), torques,
     and the CPG (cf. the paper's Fig. 2-3); ``labels``: the joints' labels."""
+    import rerun.blueprint as rrb  # here, not at import: rerun takes 0.4 s to import
+
     JOINTS = list(labels)
     window = rrb.VisibleTimeRange(TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-4.0),
                                   end=rrb.TimeRangeBoundary.cursor_relative(seconds=0.5))
@@ -232,6 +236,8 @@ starts: the scripted first step).
 
 def _log_links(rec, idx, local: np.ndarray, model) -> None:
     """The links as capsules (the model's ``skeleton_links``), in the robot frame, at every time step."""
+    import rerun as rr  # here, not at import: rerun takes 0.4 s to import
+
     n = local.shape[0]
     links = skeleton_links(model) if model is not None else LINKS
     start, quat, length = capsules(local, links)
@@ -250,6 +256,8 @@ def write_rrd(path: Path, ts: pd.DataFrame, points: np.ndarray, steps: pd.DataFr
               app_id: str = "bipedcli_walk") -> None:
     """Write the walk to ``path``: ``ts`` (timeseries.parquet's rows), ``points`` (n, 6, 3) from
     ``robot.skeleton``, ``steps`` (steps.parquet's rows); ``model`` (MjModel) gives the link radii and colors."""
+    import rerun as rr  # here, not at import: rerun takes 0.4 s to import
+
     labels = joint_labels(ts.columns)
     legs = list(_legs(labels))
     rec = rr.RecordingStream(app_id)

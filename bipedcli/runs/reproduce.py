@@ -195,7 +195,8 @@ class _Chain:
         if "sweep" in self.stages:
             self.optional("sweep", sweep_dir, sweep_fingerprint(cfg, weights), SWEEP_FILES,
                      lambda fp: sweep_stage(cfg, weights, inputs, sweep_dir, executor=self.pool,
-                                            label=f"{self.workers} worker process(es)", stage_fp=fp))
+                                            label=f"{self.workers} worker process(es)", stage_fp=fp,
+                                            in_flight=2 * self.workers))  # the Floquet analysis's batches interleave
         return sweep_dir
 
     def floquet(self, weights: WeightFile) -> None:

@@ -146,10 +146,12 @@ SWEEP_KNOWN = SWEEP_FILES + list(SWEEP_STORE) + [STAGE_FILE]
 
 
 def sweep_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, executor=None, workers: int = 1,
-                progress=None, label: str | None = None, stage_fp: str | None = None) -> dict:
+                progress=None, label: str | None = None, stage_fp: str | None = None,
+                in_flight: int | None = None) -> dict:
 
     with stage_guard(out, stage_fp or fingerprint(cfg, weights), expect=SWEEP_FILES, allowed=SWEEP_KNOWN):
-        summary, df = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress)
+        summary, df = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress,
+                                in_flight=in_flight)
         summary["workers"] = label or workers
         summary["provenance"] = provenance(inputs)
         write_set(out, with_record({"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
