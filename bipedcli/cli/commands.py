@@ -298,20 +298,19 @@ def reproduce(
     import os
 
     from bipedcli.infra.pool import started_pool, stop_pool
-    from bipedcli.runs import WORKER_MODULES
+    from bipedcli.runs.plan import WORKER_MODULES, selected, uses_pool
 
     n = workers or os.cpu_count() or 1
-    early = not only or not set(only) <= {"learn", "report"}
+    stages = selected(only, skip)
     # the pool's workers start before the heavy imports below: they import while this process does
-    pool = started_pool(n, WORKER_MODULES) if early else None
+    pool = started_pool(n, WORKER_MODULES) if uses_pool(stages) else None
     try:
         from bipedcli.experiments.stability.options import analyze_config
         from bipedcli.infra.outputs import check_out
-        from bipedcli.runs.reproduce import FULL, QUICK, QUICK_ANALYZE, selected
+        from bipedcli.runs.reproduce import FULL, QUICK, QUICK_ANALYZE
         from bipedcli.runs.reproduce import reproduce as run_reproduce
 
         say = Echo(as_json, quiet)
-        stages = selected(only, skip)
         cfg = load_config(config, (QUICK if quick else FULL) + list(set_ or []))
         acfg = analyze_config(QUICK_ANALYZE if quick else {})
         out = check_out(out)  # before handing the pool over: reproduce shuts it down from there on

@@ -28,13 +28,13 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import check_out, folder_lock, sha256_file, stage_guard
 from bipedcli.infra.pool import release, started_pool
-from bipedcli.runs import WORKER_MODULES
 from bipedcli.runs.analyses import (
     analysis_fingerprint,
     floquet_stage,
     gsn_stage,
     prc_stage,
 )
+from bipedcli.runs.plan import STAGES, WORKER_MODULES, uses_pool
 from bipedcli.runs.records import is_current
 from bipedcli.runs.stages import (
     LEARN_FILES,
@@ -60,8 +60,6 @@ QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.
 #: eps only (not its check at eps2), the PRC's pushes without their half-force twins (no linearity check)
 QUICK_ANALYZE = {"prc_phase_step_rad": 1.0, "prc_strides": 8, "newton_tol": 1e-8, "selfcheck_strides": 3,
                  "check_eps2": False, "prc_half_push": False}
-STAGES = ("learn", "walk", "sweep", "floquet", "prc", "gsn", "report")
-POOL_STAGES = ("walk", "sweep", "floquet", "prc", "gsn")  # the stages that run on the pool
 
 
 def walk_runs(cfg: Config) -> list[tuple[str, str, Config]]:
@@ -84,14 +82,6 @@ def _learn_warnings(learn_dir: Path) -> list[str]:
     except (OSError, ValueError):
         return []
     return [str(w) for w in s.get("warnings") or []] if isinstance(s, dict) else []
-
-
-def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
-    """The stages to run, in chain order; an unknown name is one line naming the choices."""
-    for name in (only or []) + (skip or []):
-        if name not in STAGES:
-            raise BipedError(f"unknown stage {name!r}; the stages are {', '.join(STAGES)}")
-    return [s for s in STAGES if (not only or s in only) and s not in (skip or [])]
 
 
 class _NotComputed(Exception):
@@ -280,7 +270,7 @@ def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str
     ok = False
     try:
         chain.out = out = check_out(out)  # inside: a refused OUT shuts the given pool down too
-        if set(chain.stages) & set(POOL_STAGES):
+        if uses_pool(chain.stages):
             _ = chain.pool  # started now: the workers import while this process learns
         weights, inputs = chain.learn()
         chain.middle(weights, inputs)

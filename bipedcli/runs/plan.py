@@ -1,0 +1,24 @@
+"""The stages of ``biped reproduce`` and which of them run on the process pool: light to import, so that the
+CLI checks ``--only``/``--skip`` and starts the pool's workers before it imports the stages themselves."""
+
+from __future__ import annotations
+
+from bipedcli.infra.errors import BipedError
+
+STAGES = ("learn", "walk", "sweep", "floquet", "prc", "gsn", "report")
+POOL_STAGES = ("walk", "sweep", "floquet", "prc", "gsn")  # the stages that run on the pool
+#: what the stages' tasks import in a pool worker (``infra.pool.started_pool``: started first, the workers import
+#: while the command does)
+WORKER_MODULES = ("bipedcli.runs.stages", "bipedcli.experiments.stability.forks")
+
+
+def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
+    """The stages to run, in chain order; an unknown name is one line naming the choices."""
+    for name in (only or []) + (skip or []):
+        if name not in STAGES:
+            raise BipedError(f"unknown stage {name!r}; the stages are {', '.join(STAGES)}")
+    return [s for s in STAGES if (not only or s in only) and s not in (skip or [])]
+
+
+def uses_pool(stages: list[str]) -> bool:
+    return bool(set(stages) & set(POOL_STAGES))
