@@ -23,7 +23,7 @@ from bipedcli.infra.outputs import check_out, to_json, write_set
 from bipedcli.infra.paths import CONFIGS
 from bipedcli.infra.pool import process_pool, release
 from bipedcli.runs.stages import SWEEP_FILES, sweep_stage, walk_task, weights_and_inputs
-from bipedcli.settings.config import Config, config_to_yaml, load_config
+from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml, load_config
 from bipedcli.settings.variants import NAMES, VARIANTS
 
 #: --quick: the sweep of ``biped reproduce --quick`` (a 0.5 rad grid searched to 0.25 N) and 20 s walks
@@ -67,14 +67,16 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
         plans.append((name, config, sets, parts, cfg))
     pool, ok, results, walks = process_pool(workers), False, {}, {}
     try:
-        learned = {}
+        learned, learned_by = {}, {}  # variants whose learning sections agree share one learning
         for name, _, _, _, cfg in plans:  # every variant's walks queued first: the pool stays busy
-            weights, inputs = learned.setdefault(cfg.model_dump_json(include={"demo", "period", "dmp", "lwr"}),
-                                                 weights_and_inputs(None, cfg))
+            key = cfg.model_dump_json(include=set(LEARN_SECTIONS))
+            if key not in learned:
+                learned[key] = weights_and_inputs(None, cfg)
+            learned_by[name] = weights, _ = learned[key]
             walks[name] = _walks(pool, cfg, weights.model_dump_json(), seeds)
         for name, config, sets, parts, cfg in plans:
             t0 = time.perf_counter()
-            weights, inputs = learned[cfg.model_dump_json(include={"demo", "period", "dmp", "lwr"})]
+            weights, inputs = learned_by[name]
             gait = _gait([f.result()[1] | {"seed": s} for f, s in zip(walks[name], seeds)])
             echo(f"{name:<8} walks from {gait['walked']} of {gait['of']} seeds")
             sweep_dir, sweep = out / name / "sweep", None
