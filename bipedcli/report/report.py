@@ -100,8 +100,9 @@ def figures(data: ReportData, fmt: str = "png") -> tuple[dict[str, bytes], dict[
                 raise ValueError(f"report figure {fig.name} is not in REPORT_FILES")
             with figure_format(fmt):
                 made = fig.make()
-            files[f"{fig.name.rsplit('.', 1)[0]}.{image_format(made)}"] = made
-            page[fig.name] = fig.make() if image_format(made) == "pdf" else made
+            kind = image_format(made)  # a figure copied from a stage's folder stays PNG
+            files[f"{fig.name.rsplit('.', 1)[0]}.{kind}"] = made
+            page[fig.name] = fig.make() if kind == "pdf" else made
     return files, page
 
 

@@ -20,7 +20,7 @@ not the mode (on K = 0.8: 0.93 per stride against a multiplier of 0.84). So only
 given force) until at least ``FITTED`` strides stay above that floor.
 
 That fitted rate is the dominant multiplier only when the slowest mode is one real multiplier well apart from
-the rest. On the free boom it is a complex pair nearly at one point (0.689 +- 0.033i: its eigenvectors nearly
+the rest. On the former free-boom defaults it was a complex pair nearly at one point (0.689 +- 0.033i: its eigenvectors nearly
 parallel, almost a Jordan block), and a deviation there goes as |lambda|^k (A cos k theta + B sin k theta) with
 theta = 0.05, i.e. nearly k |lambda|^k over the first dozen strides: a log-line over strides 2-12 gives 0.78-0.81
 for |lambda| = 0.69, in the plain walk and in the stride map's own forks and in J^k alike. So the walk is compared
