@@ -162,7 +162,8 @@ def test_csv_with_and_without_an_ankle_column(tmp_path, column):
     assert load_demonstration(path, DemoConfig(csv={**cfg.csv.model_dump(), "ankle_column": None})).ankle is None
 
 
-def test_an_ankle_with_a_long_gap_is_dropped_with_a_note(tmp_path):
+def _csv_with_an_ankle_gap(tmp_path):
+    """A gait CSV whose ankle column lacks 100 samples (1 s) in a row."""
     t, hip, knee = gait_signals(1.1, 8.0)
     ank = ankle_signal(t, 1.1)
     ank[100:200] = np.nan
@@ -170,6 +171,11 @@ def test_an_ankle_with_a_long_gap_is_dropped_with_a_note(tmp_path):
     rows = ["time_s,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg"]
     rows += [f"{a:.5f},{b:.5f},{c:.5f},{d:.5f}" for a, b, c, d in zip(t, hip, knee, ank)]
     path.write_text("\n".join(rows).replace("nan", "") + "\n")
+    return path
+
+
+def test_an_ankle_with_a_long_gap_is_dropped_with_a_note(tmp_path):
+    path = _csv_with_an_ankle_gap(tmp_path)
     demo = load_demonstration(path, DemoConfig())
     assert demo.ankle is None and any("ankle_dorsiflexion_deg not used" in n for n in demo.notes)
 
@@ -224,13 +230,7 @@ def test_learn_cli_mentions_the_ankles_fit(tmp_path):
 
 @pytest.mark.slow
 def test_learn_says_when_the_ankle_is_dropped(tmp_path):
-    t, hip, knee = gait_signals(1.1, 8.0)
-    ank = ankle_signal(t, 1.1)
-    ank[100:200] = np.nan
-    path = tmp_path / "gap.csv"
-    rows = ["time_s,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg"]
-    rows += [f"{a:.5f},{b:.5f},{c:.5f},{d:.5f}" for a, b, c, d in zip(t, hip, knee, ank)]
-    path.write_text("\n".join(rows).replace("nan", "") + "\n")
+    path = _csv_with_an_ankle_gap(tmp_path)
     res = runner.invoke(app, ["learn", "--demo", str(path), "--out", str(tmp_path / "l")])
     assert res.exit_code == 0, res.output
     assert "note     ankle_dorsiflexion_deg not used" in res.output and ", ankle" not in res.output
