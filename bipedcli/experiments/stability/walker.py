@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -59,10 +60,24 @@ class Walker:
     touchdown falls exactly half a step before a grid point, the simulation's mean phase. Then
     every fork meets the impact the same way, detection comes one step later, the reset and
     the measured period move continuously with the state, and the map is smooth.
+
+    That is enough for a point foot (a sphere: one contact point, its touchdown the heel strike).
+    A foot with a sole (a capsule, a box: ``many_points``) makes and breaks contact at several
+    points during the stance: the heel strikes, the forefoot slaps down a few ms later, and at
+    push-off the toe rests on the floor with nearly no force, leaves it and touches it again
+    (a soft contact holds most of its load at zero penetration, so a resting point chatters).
+    Each of those is a jump of the contact force met at a grid point, a staircase in the map
+    like the heel strike's. The walker therefore follows every contact point of the feet (those
+    MuJoCo's collision with the ground finds on a copy of the model with a margin) and steps
+    one by one through the whole stride: when a step makes a point cross its onset distance,
+    either way, the step is taken back and shortened so that the crossing (interpolated in the
+    step) falls half a step before a grid point, as the heel strike's. ``unaligned_contacts``
+    counts the crossings that could not be met so (two within one step).
     """
 
     FINE_WINDOW_S = 0.012  # step one by one from this long before an expected heel strike
     LATE_S = 0.6  # no heel strike this long after the expected time: the gait has stopped
+    POINT_MARGIN_M = 0.02  # a sole's contact points are followed from this high above the ground
 
     def __init__(self, cfg: Config, weights: WeightFile, acfg: AnalyzeConfig):
         self.cfg, self.acfg = cfg, acfg
@@ -81,6 +96,20 @@ class Walker:
                        and (m.geom_contype[g] & m.geom_conaffinity[f] or m.geom_conaffinity[g] & m.geom_contype[f])]
         self._fromto = np.zeros(6)
         self.sites = list(bot.foot_site)
+        # a foot with a sole: its contact points, from collisions on a copy of the model whose feet have a margin
+        self.many_points = bool(self.ground) and any(int(m.geom_type[g]) != int(mujoco.mjtGeom.mjGEOM_SPHERE)
+                                                      for g in self.feet)
+        self._pm = copy.copy(m)
+        for g in self.feet:
+            self._pm.geom_margin[g] += self.POINT_MARGIN_M
+        self._pd = mujoco.MjData(self._pm)
+        # a contact acts below the pair's margin - gap (each the larger of the two geoms', as MuJoCo's)
+        self._onset = {(f, g): float(max(m.geom_margin[f], m.geom_margin[g]) - max(m.geom_gap[f], m.geom_gap[g]))
+                       for f in self.feet for g in self.ground}
+        self._pts: dict | None = None  # the contact points of the current state
+        self._next_id = 0
+        self.pending: set = set()  # points whose crossing was aligned and has not happened yet
+        self.unaligned_contacts = 0
         # the state vector's physics: the boom's z and pitch and the joints (not x), all velocities
         self.q_idx = [bot.qpos_z, bot.qpos_pitch, *bot.joint_qpos]
         self.v_idx = [bot.qvel_x, bot.qvel_z, bot.qvel_pitch, *bot.joint_qvel]
@@ -155,6 +184,7 @@ class Walker:
         self.events = []
         self.hist = []
         self.aligned = [False, False]
+        self._pts, self._next_id, self.pending = None, 0, set()
         if ref0 is None and not cond.phase_reset:
             ref0 = sim.ctrl.phi_ref % TWO_PI  # phi_ref as a coordinate: near this, in [ref0 - pi, ref0 + pi)
         self.ref0 = ref0
@@ -205,8 +235,86 @@ class Walker:
             return True
         return False
 
+    def _points(self, before: dict | None) -> dict:
+        """The feet's contact points now: {id: (leg, ground geom, position along the foot geom's x axis,
+        distance above the onset)}; a point keeps the id of the nearest one of ``before`` (its foot and
+        ground, the points' order kept), a new point takes a new id."""
+        s = self._pd
+        s.qpos[:] = self.d.qpos
+        mujoco.mj_kinematics(self._pm, s)
+        mujoco.mj_collision(self._pm, s)
+        found: dict = {}
+        for c in s.contact[:s.ncon]:
+            g1, g2 = int(c.geom1), int(c.geom2)
+            f, g = (g1, g2) if (g1, g2) in self._onset else (g2, g1)
+            if (f, g) in self._onset:
+                local = float(s.geom_xmat[f].reshape(3, 3)[:, 0] @ (c.pos - s.geom_xpos[f]))
+                found.setdefault((self.feet.index(f), g), []).append((local, float(c.dist) - self._onset[(f, g)]))
+        out = {}
+        for (leg, g), pts in found.items():
+            pts.sort()
+            old = sorted((v[2], k) for k, v in (before or {}).items() if v[0] == leg and v[1] == g)
+            tol = 0.5 * min(b[0] - a[0] for a, b in zip(old, old[1:])) if len(old) > 1 else math.inf
+            taken: set = set()
+            for local, dist in pts:  # the nearest point of before within half their spacing, else a new one
+                free = [(abs(lo - local), k) for lo, k in old if k not in taken]
+                near = min(free) if free else None
+                if near is not None and near[0] <= tol:
+                    k = near[1]
+                else:
+                    k, self._next_id = self._next_id, self._next_id + 1
+                taken.add(k)
+                out[k] = (leg, g, local, dist)
+        return out
+
+    def _touchdown(self, before: dict, k) -> None:
+        """Point ``k`` (of ``before``) is met aligned: if it is its foot's first contact, the foot's touchdown is."""
+        leg, _, _, dist = before[k]
+        if dist > 0.0 and all(v[3] > 0.0 for v in before.values() if v[0] == leg):
+            self.aligned[leg] = True
+
+    def _point_step(self) -> Event | None:
+        """One step of a fork with soles: taken back and shortened when it makes a contact point cross its
+        onset (the crossing then half a step before the grid point: see the class)."""
+        sim, dt = self.sim, self.dt
+        before = self._pts if self._pts is not None else self._points(None)
+        snap = sim.snapshot()
+        n0 = len(sim.strikes)
+        sim.run(dt)
+        if sim.fell:
+            raise Fell(f"the robot fell at t = {sim.fall_time:.3f} s ({sim.fall_reason})")
+        after = self._points(before)
+        cross = sorted((b[3] / (b[3] - a[3]), k) for k, a in after.items()
+                       if (b := before.get(k)) is not None and (b[3] > 0.0) != (a[3] > 0.0))
+        if cross:
+            if any(k in self.pending for _, k in cross):  # the crossing aligned before: as planned
+                self.unaligned_contacts += sum(k not in self.pending for _, k in cross)
+                self.pending -= {k for _, k in cross}
+            else:
+                frac_c, k = cross[0]
+                target = (frac_c + DETECTION_LAG_STEPS - 1.0) * dt  # the grid point half a step after it
+                frac = target - dt if target > dt else target
+                self._touchdown(before, k)
+                if 1e-6 * dt < frac < (1.0 - 1e-6) * dt:  # else the step met it half a step before its end
+                    sim.restore(snap)
+                    sim.partial_step(frac)
+                    self._pts = part = self._points(before)
+                    passed = [j for j, a in part.items() if (b := before.get(j)) is not None
+                              and (b[3] > 0.0) != (a[3] > 0.0)]
+                    self.unaligned_contacts += sum(j != k for j in passed)
+                    if k not in passed:
+                        self.pending.add(k)
+                    return None
+                self.unaligned_contacts += len(cross) - 1
+        self._pts = after
+        if len(sim.strikes) > n0:
+            return self._on_strike(sim.strikes[-1])
+        return None
+
     def _fine_step(self) -> Event | None:
         sim = self.sim
+        if self.many_points:
+            return self._point_step()
         self.hist.append(self._feet())
         if len(self.hist) > 16:
             del self.hist[:8]
@@ -262,7 +370,7 @@ class Walker:
             t_exp = sim.time if self.t_event is None else self.t_event + period
             if sim.time > t_exp + self.LATE_S:
                 raise Fell(f"no heel strike from t = {self.t_event:.3f} s to {sim.time:.3f} s: the gait stopped")
-            limit = t_exp - self.FINE_WINDOW_S
+            limit = sim.time if self.many_points else t_exp - self.FINE_WINDOW_S
             if t_end is not None:
                 limit = min(limit, t_end)
             n = int(round((limit - sim.time) / dt))
@@ -289,7 +397,17 @@ class Walker:
         ev = self.events[-1]
         if ev.leg != "L":
             raise ValueError("section() follows a left heel strike")
-        self.run_until(t_end=ev.detected_s + (self.n_delay - 1) * self.dt)
+        t_sec = ev.detected_s + (self.n_delay - 1) * self.dt
+        if not self.many_points:
+            self.run_until(t_end=t_sec)
+        else:  # steps shortened since the detection (contact points met): the last one ends at the section
+            sim, dt = self.sim, self.dt
+            while t_sec - sim.time > dt - 1e-12:
+                self.run_until(t_end=sim.time + dt)
+            rest = t_sec - sim.time
+            if rest > 1e-12:
+                sim.partial_step(rest)
+                self._pts = self._points(self._pts)
         return self.vector(), self.sim.snapshot(), ev
 
     # ---------------------------------------------------------------- pushes
