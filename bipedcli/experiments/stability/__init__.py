@@ -34,6 +34,18 @@ before a grid point (the plain simulation's mean phase): every fork meets the im
 way, the detection follows one step later, and the map is smooth (``unaligned_touchdowns``
 counts any touchdown met otherwise). The two eps and the self-check test that.
 
+**Soles.** A foot that is not a sphere (the 7-link's capsule sole) makes and breaks contact at
+several points in each stance: heel strike, forefoot slap, heel lift, toe-off. Each is such a
+jump met at a grid point, so the forks with soles step one by one and align every contact
+point's crossing, either way (``Walker.many_points``; ``unaligned_contacts`` counts the
+crossings that could not be). That makes the map smooth only where the contacts are: with
+MuJoCo's default impedance (``solimp`` 0.9 at zero penetration: a resting point holds most of
+its load at the surface) the 7-link's trailing toe chatters at push-off (3-4 contacts made and
+broken at nearly no force), the number of chatters changes with a perturbation of 1e-7, the
+map has jumps of 1e-3 at every scale below that and the plain walk is not periodic itself
+(omega_ref wanders by 0.03 rad/s from stride to stride): no fixed point converges and the
+self-check fails, as it should (issue 19).
+
 **Conditions.** As in the sweep: "phase_reset" has phase resetting and frequency adaptation
 on, "no_phase_reset" both off, from the same converged gait (the phase-resetting fixed
 point, with omega_ref frozen at its value). With an annealed gain (``cpg.anneal``) omega_ref

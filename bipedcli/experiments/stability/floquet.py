@@ -222,6 +222,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
         "selfcheck_meaning": (f"|sim - J^{acfg.selfcheck_strides} dx| / |sim| for a random dx of size "
                               f"{acfg.selfcheck_size:g} * max(|x_i|, 1), simulated in one fork"),
         "unaligned_touchdowns": local.unaligned,
+        "unaligned_contacts": local.unaligned_contacts,
         "settings": acfg.model_dump(),
         "timestep_s": cfg.sim.timestep_s,
         "wall_time_s": timing["total_s"], "timing": timing,
