@@ -203,3 +203,29 @@ def test_reproduce_of_a_robot_that_falls_ends_with_a_report_that_says_so(tmp_pat
     assert "sweep      not computed: the robot fell" in res.output and "Traceback" not in res.output
     html = (out / "report" / "report.html").read_text()
     assert "(the robot fell)" in html and "missing" in html
+
+
+def test_the_stride_map_meets_every_contact_point_of_the_soles_aligned(weights):
+    """Issue 19: a sole makes and breaks contact at several points a stance (heel strike, forefoot slap, heel lift,
+    toe-off); the forks step one by one and meet each crossing half a step before a grid point (a step shortened),
+    as the heel strike's. Point feet (the 5-link) keep the heel-strike window only."""
+    from bipedcli.experiments.stability.options import AnalyzeConfig, Condition
+    from bipedcli.experiments.stability.walker import Walker, first_template
+    from bipedcli.experiments.sweep import make_snapshot
+
+    assert not Walker(load_config(), weights, AnalyzeConfig()).many_points
+    cfg = seven()
+    w = Walker(cfg, weights, AnalyzeConfig())
+    assert w.many_points
+    tm = first_template(w, make_snapshot(cfg, weights))
+    shortened = []
+    step = w.sim.partial_step
+    w.sim.partial_step = lambda frac: (shortened.append(frac), step(frac))
+    u0 = w.unaligned_contacts
+    xs = w.strides(tm, tm.x, Condition.of("phase_reset", cfg), 2)
+    assert len(xs) == 2 and all(np.all(np.isfinite(x)) for x in xs)
+    assert w.unaligned == 0 and all(e.aligned for e in w.events)  # the heel strikes
+    # per stride at least both heel strikes, both forefoot slaps, heel lifts and toe-offs, each within a step
+    assert len(shortened) >= 2 * 8 and all(0 < f < w.dt for f in shortened)
+    assert w.unaligned_contacts - u0 <= 2
+    assert abs(w.sim.time - (w.events[-1].detected_s + (w.n_delay - 1) * w.dt)) < 1e-9  # the section, exactly
