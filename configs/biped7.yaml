@@ -7,10 +7,25 @@
 # ten, step period 0.30 s, about 0.5 m/s; the values are the search's to the last digit: rounded to 6
 # significant digits, seed 8 falls in the first step at 2.9 s, the start is that sensitive). The keys not
 # listed are the defaults (configs/default.yaml):
-# the free boom pitch, eq 17 without offset, r0, kappa, the reference coupling, the heel-strike detector.
+# the free boom pitch, eq 17 without offset, r0, the heel-strike detector.
 #   biped walk --config biped7.yaml --duration 60 --set seed=N
+# Two keys were set afterwards from the stride map's Floquet multipliers (biped analyze floquet; the study
+# configs/studies/biped7_stability.yaml reruns it), both ours (the paper has neither this robot nor
+# either value):
+# - robot.contact_dmin 0.01: with MuJoCo's default impedance (0.9 at zero penetration) the trailing toe
+#   chattered at push-off, 3-4 contacts made and broken at almost no force, their number changing with
+#   a perturbation of 1e-7: the stride map had jumps at every scale, no fixed point converged and no
+#   multipliers could be claimed. A contact soft at first touch (0.01, rising to 0.95 over 1 mm: a foot
+#   pad's compliance) lifts and lands each sole point once per step; the walk and its start are the same
+#   (seeds 1-10 walk 60 s, step period 0.30 s).
+# - cpg.reference_gain 5 (the 5-link's 11.43): with it the 7-link's period-one gait is a saddle, max
+#   |lambda| 1.21 (the limbs' common phase lag behind phi_ref: the heel strike that the lag moves resets
+#   phi_ref, which moves the lag further), and the walk wanders around it without settling (the map
+#   iterated from the warm-up moves 0.02-0.09 per stride after 80 strides); 8: 1.09; 5: 0.786, the walk's
+#   own decay after a push 0.787 (the Jacobian predicts 0.791); 25 falls in 3 s.
 robot:
   model: biped7.xml          # the bundled model, found by name from any folder
+  contact_dmin: 0.01         # soft at first touch, so that no toe chatters (see above)
   boom:
     mass_x_kg: 2.069998857894021          # the boom's effective masses (searched, as the 5-link's)
     mass_z_kg: 0.5063545509737598
@@ -27,6 +42,7 @@ pd:                          # low-gain PD (searched): stiffer hips and knees th
   kd_ankle: 0.0956860136916156
 cpg:
   coupling_gain: 1.54163     # the 5-link's default when this was searched (kept: same 7-link)
+  reference_gain: 5.0        # stable period-one gait (see above; the 5-link's 11.43 is a saddle here)
   hip_offset_rad: -0.25307199169713335
   ankle_offset_rad: 0.1697547460616211 # dorsiflexed against the demonstration's mean (-0.075 rad): searched
 first_step:                  # the ankles: each sole flat (front/rear_ankle_rad null)

@@ -229,3 +229,62 @@ def test_the_stride_map_meets_every_contact_point_of_the_soles_aligned(weights):
     assert len(shortened) >= 2 * 8 and all(0 < f < w.dt for f in shortened)
     assert w.unaligned_contacts - u0 <= 2
     assert abs(w.sim.time - (w.events[-1].detected_s + (w.n_delay - 1) * w.dt)) < 1e-9  # the section, exactly
+
+
+@pytest.mark.slow
+def test_the_seven_links_stride_map_is_smooth_on_its_defaults_not_with_a_chattering_toe(weights):
+    """Multipliers need a smooth stride map: along torso height, pitch and a hip angle, P's second difference at
+    eps = 1e-6 is small against its first on the defaults (robot.contact_dmin 0.01); with MuJoCo's default
+    impedance (0.9) the trailing toe chatters and the map jumps by more than its slope (issue 19)."""
+    from bipedcli.experiments.stability.options import AnalyzeConfig, Condition
+    from bipedcli.experiments.stability.walker import Walker, first_template
+    from bipedcli.experiments.sweep import make_snapshot
+
+    def roughness(cfg):
+        walker, cond = Walker(cfg, weights, AnalyzeConfig()), Condition.of("phase_reset", cfg)
+        tm = first_template(walker, make_snapshot(cfg, weights), cond)
+        scale = np.maximum(np.abs(tm.x), 1.0)
+        out = {}
+        for name in ("torso_z", "torso_pitch", "q_L_HIP"):
+            e = np.zeros_like(tm.x)
+            j = cond.names.index(name)
+            e[j] = 1e-6 * scale[j]
+            up, down, mid = (walker.stride(tm, tm.x + s * e, cond) for s in (1.0, -1.0, 0.0))
+            out[name] = np.linalg.norm((up + down - 2 * mid) / scale) / np.linalg.norm((up - down) / scale)
+        return out
+
+    smooth = roughness(seven())
+    assert seven().robot.contact_dmin == 0.01 and max(smooth.values()) < 0.05, smooth
+    chatter = roughness(seven("robot.contact_dmin=0.9"))
+    assert chatter["torso_z"] > 0.1, chatter
+
+
+def test_the_contact_impedance_reaches_feet_floor_and_terrain_or_is_left_as_the_model_has_it():
+    """robot.contact_dmin sets solimp's dmin of the feet, the floor and every terrain geom; null leaves the
+    model's own (the 5-link's defaults: MuJoCo's 0.9)."""
+    cfg = seven("terrain.kind=step", "terrain.step_height_m=0.01")
+    m = build_model(cfg.robot, terrain=cfg.terrain)
+    ground = [i for i in range(m.ngeom) if m.geom_contype[i] or m.geom_conaffinity[i]]
+    assert len(ground) > 3 and all(m.geom_solimp[i][0] == 0.01 for i in ground)
+    base = build_model(load_config().robot)
+    assert load_config().robot.contact_dmin is None
+    assert all(base.geom_solimp[i][0] == 0.9 for i in range(base.ngeom) if base.geom_contype[i])
+
+
+@pytest.mark.slow
+def test_the_seven_link_walks_60_s_from_seeds_1_to_10_with_phase_resetting(weights):
+    """Issue 19's acceptance on configs/biped7.yaml: every seed 1..10 walks 60 s, resetting and adapting."""
+    from bipedcli.sim.loop import WalkSimulation
+
+    falls, periods = [], []
+    for seed in range(1, 11):
+        cfg = seven(f"seed={seed}")
+        assert cfg.cpg.phase_reset and cfg.cpg.adaptation
+        sim = WalkSimulation(cfg, weights)
+        sim.run(60.0)
+        if sim.fell or sim.t_cpg is None or sim.forward_speed() < 0.2:
+            falls.append((seed, sim.fall_time, sim.fall_reason))
+        times = [s.time_s for s in sim.strikes]
+        periods.append(float(np.median(np.diff(times[-20:]))))
+    assert falls == []
+    assert all(0.25 < p < 0.35 for p in periods), periods

@@ -278,10 +278,11 @@ def reproduce(
                                         "eps2 and half-push checks) instead of 150 s walks, the paper's 0.1 rad "
                                         "grid and the full analyses.")] = False,
     only: Annotated[Optional[list[str]], typer.Option("--only", metavar="STAGE", help="Run only these stages "
-                                                      "(repeatable): learn, walk, sweep, floquet, prc, gsn, report; "
+                                                      "(repeatable or a comma list): learn, walk, sweep, floquet, prc, "
+                                                      "gsn, report; "
                                                       "the others' folders are used as they are.")] = None,
     skip: Annotated[Optional[list[str]], typer.Option("--skip", metavar="STAGE", help="Leave these stages out "
-                                                      "(repeatable), e.g. --skip prc --skip gsn.")] = None,
+                                                      "(repeatable or a comma list), e.g. --skip prc,gsn.")] = None,
     workers: Annotated[Optional[int], typer.Option(min=1, help="Worker processes (default: one per core).")] = None,
     out: Annotated[Path, typer.Option(help="Output folder: one subfolder per stage.")] = Path("results/reproduce"),
     figure_format: FigureFormatOpt = "png",

@@ -113,6 +113,7 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
         if g.name in desc.feet or g.name == "floor":
             g.friction[0] = cfg.foot_friction
             g.solref[:] = (cfg.contact_timeconst_s, 1.0)
+            set_contact_dmin(g, cfg)
     if terrain is not None and (terrain.kind != "flat" or terrain.surface != "default"):
         from bipedcli.robot import terrain as ground
 
@@ -129,6 +130,12 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
     if missing:
         raise BipedError(f"robot model {path} lacks what the controller needs: {', '.join(missing)}")
     return model
+
+
+def set_contact_dmin(geom, cfg: RobotConfig) -> None:
+    """robot.contact_dmin into a contact geom's solimp (dmin, at zero penetration); null keeps the model's."""
+    if cfg.contact_dmin is not None:
+        geom.solimp[0] = cfg.contact_dmin
 
 
 def _apply_boom(spec: mujoco.MjSpec, cfg: RobotConfig, desc) -> None:

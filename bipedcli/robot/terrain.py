@@ -193,6 +193,8 @@ def build(spec, t: TerrainConfig, robot: RobotConfig) -> None:
     for g in ground:
         g.friction[0] = friction
         g.solref[:] = (timeconst, 1.0)
+        if robot.contact_dmin is not None:  # the feet's and the floor's impedance at first touch (robot.contact_dmin)
+            g.solimp[0] = robot.contact_dmin
 
 
 # --------------------------------------------------------------------------- results

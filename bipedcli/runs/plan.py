@@ -13,11 +13,14 @@ WORKER_MODULES = ("bipedcli.runs.stages", "bipedcli.experiments.stability.forks"
 
 
 def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
-    """The stages to run, in chain order; an unknown name is one line naming the choices."""
-    for name in (only or []) + (skip or []):
+    """The stages to run, in chain order (each option repeated or a comma list: ``--only learn,floquet``); an
+    unknown name is one line naming the choices."""
+    only = [n.strip() for v in only or [] for n in v.split(",") if n.strip()] or None
+    skip = [n.strip() for v in skip or [] for n in v.split(",") if n.strip()]
+    for name in (only or []) + skip:
         if name not in STAGES:
             raise BipedError(f"unknown stage {name!r}; the stages are {', '.join(STAGES)}")
-    return [s for s in STAGES if (not only or s in only) and s not in (skip or [])]
+    return [s for s in STAGES if (not only or s in only) and s not in skip]
 
 
 def uses_pool(stages: list[str]) -> bool:

@@ -73,6 +73,11 @@ class RobotConfig(_Strict):
     contact_timeconst_s: Float = Field(0.004, ge=0.0005, le=0.1, description="MuJoCo contact stiffness as a time constant "
                                        "(paper: linear spring-damper, constants not given)",
         json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants; MuJoCo's soft contact stands in"})
+    contact_dmin: Float | None = Field(None, ge=0.0001, le=0.9999, description="MuJoCo contact impedance at zero "
+                                       "penetration (solimp's dmin) of the feet and the ground; it rises to 0.95 over "
+                                       "1 mm; null = the model's own (MuJoCo's default 0.9)",
+        json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants: "
+                           "a contact that is soft at first touch (a low dmin) is a foot pad's compliance, ours"})
 
 
 class PDConfig(_Strict):

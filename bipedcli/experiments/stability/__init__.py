@@ -38,27 +38,21 @@ counts any touchdown met otherwise). The two eps and the self-check test that.
 several points in each stance: heel strike, forefoot slap, heel lift, toe-off. Each is such a
 jump met at a grid point, so the forks with soles step one by one and align every contact
 point's crossing, either way (``Walker.many_points``; ``unaligned_contacts`` counts the
-crossings that could not be). That makes the map smooth only where the contacts are: with
+crossings that could not be). That makes the map smooth only where the contacts are clean: with
 MuJoCo's default impedance (``solimp`` 0.9 at zero penetration: a resting point holds most of
 its load at the surface) the 7-link's trailing toe chatters at push-off (3-4 contacts made and
-broken at nearly no force), the number of chatters changes with a perturbation of 1e-7, the
-map has jumps of 1e-3 at every scale below that and the plain walk is not periodic itself
-(omega_ref wanders by 0.03 rad/s from stride to stride): no fixed point converges and the
-self-check fails, as it should (issue 19).
+broken at nearly no force), the number of chatters changes with a perturbation of 1e-7 and the
+map has jumps of 1e-3 below that scale: no fixed point converges and the self-check fails, as it
+should. ``configs/biped7.yaml`` therefore sets ``robot.contact_dmin`` 0.01 (soft at first touch:
+each sole point lands and lifts once a step), and its reference coupling 5, with which its
+period-one gait is stable (with the 5-link's 11.43 it is a saddle, max |lambda| 1.21, and the walk
+wanders around it): ``configs/studies/biped7_stability.yaml`` (issue 19).
 
 **Conditions.** As in the sweep: "phase_reset" has phase resetting and frequency adaptation
 on, "no_phase_reset" both off, from the same converged gait (the phase-resetting fixed
 point, with omega_ref frozen at its value). With an annealed gain (``cpg.anneal``) omega_ref
 is frozen in "phase_reset" too; a config that walks without phase resetting gives
 "no_phase_reset" its own gait (:func:`converged_gaits`).
-
-**Soles.** The forks align the heel strike (the one contact event of a round foot) with the step grid. A foot
-with a sole (the 7-link's) makes and breaks contact at several points in each stance, and with MuJoCo's
-default contact impedance (``solimp`` 0.9 at zero penetration) the 7-link's trailing toe chatters at push-off
-(3-4 contacts made and broken at almost no force); the number of chatters changes with a perturbation of
-1e-7, the map has jumps of 1e-3 below that scale and the plain walk is not periodic itself (omega_ref wanders
-by 0.03 rad/s from stride to stride): no fixed point converges and the self-check fails, as it should, so
-no multipliers are claimed for it (issue 19).
 
 Outputs: ``floquet.json`` / ``floquet.png`` (:func:`floquet_stage`), ``prc.parquet`` /
 ``prc.png`` (:func:`prc_stage`), ``gsn.json`` (:func:`gsn_stage`); :func:`stability_section`

@@ -244,12 +244,12 @@ class Walker:
         mujoco.mj_kinematics(self._pm, s)
         mujoco.mj_collision(self._pm, s)
         found: dict = {}
-        for c in s.contact[:s.ncon]:
-            g1, g2 = int(c.geom1), int(c.geom2)
+        con = s.contact  # the contacts' fields as arrays (iterating the contacts one by one costs 0.3 ms a call)
+        for g1, g2, pos, dist in zip(con.geom1.tolist(), con.geom2.tolist(), con.pos, con.dist.tolist()):
             f, g = (g1, g2) if (g1, g2) in self._onset else (g2, g1)
             if (f, g) in self._onset:
-                local = float(s.geom_xmat[f].reshape(3, 3)[:, 0] @ (c.pos - s.geom_xpos[f]))
-                found.setdefault((self.feet.index(f), g), []).append((local, float(c.dist) - self._onset[(f, g)]))
+                local = float(s.geom_xmat[f].reshape(3, 3)[:, 0] @ (pos - s.geom_xpos[f]))
+                found.setdefault((self.feet.index(f), g), []).append((local, dist - self._onset[(f, g)]))
         out = {}
         for (leg, g), pts in found.items():
             pts.sort()
