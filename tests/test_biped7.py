@@ -288,3 +288,37 @@ def test_the_seven_link_walks_60_s_from_seeds_1_to_10_with_phase_resetting(weigh
         periods.append(float(np.median(np.diff(times[-20:]))))
     assert falls == []
     assert all(0.25 < p < 0.35 for p in periods), periods
+
+
+def test_a_model_edited_in_place_is_not_taken_for_its_former_self(tmp_path, weights):
+    """The model file's sha256 is in the walk's and the sweep's fingerprints (and so the analyses') and in the
+    provenance: a cached result of the former file is not reused for the edited one."""
+    from bipedcli.experiments.sweep import fingerprint
+    from bipedcli.robot.model import robot_inputs
+    from bipedcli.runs.stages import walk_fp
+
+    path = tmp_path / "mine.xml"
+    path.write_text(DEFAULT_MODEL.read_text())
+    cfg = load_config(None, [f"robot.model={path}"])
+    before = fingerprint(cfg, weights), walk_fp(cfg, {"weights_sha256": "w"}), robot_inputs(cfg)
+    path.write_text(DEFAULT_MODEL.read_text().replace("</mujoco>", "<!-- edited -->\n</mujoco>"))
+    after = fingerprint(cfg, weights), walk_fp(cfg, {"weights_sha256": "w"}), robot_inputs(cfg)
+    assert before[0] != after[0] and before[1] != after[1]
+    assert before[2]["robot_model"] == after[2]["robot_model"] == str(path)
+    assert before[2]["robot_model_sha256"] != after[2]["robot_model_sha256"]
+
+
+def test_the_report_names_each_robot_and_its_model_files_hash(tmp_path):
+    from bipedcli.report.data import ReportData, Stage
+    from bipedcli.report.report import _robot_line
+
+    def stage(name, model, sha):
+        got = {"summary": {"provenance": {"inputs": {"robot_model": model, "robot_model_sha256": sha}}}}
+        return Stage(name, "walk", tmp_path / name, got, None, "n/a")
+
+    data = ReportData(tmp_path, None, [stage("a", "/x/biped7.xml", "ab" * 32), stage("b", "/y/biped7.xml", "ab" * 32),
+                                       stage("c", "/z/mine.xml", "cd" * 32)], [])
+    assert data.robots == [("biped7.xml", "ab" * 32), ("mine.xml", "cd" * 32)]
+    line = _robot_line(data)
+    assert "biped7.xml" in line and "ab" * 8 in line and "mine.xml" in line
+    assert _robot_line(ReportData(tmp_path, None, [], [])) == ""

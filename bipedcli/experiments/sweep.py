@@ -45,6 +45,7 @@ from bipedcli.infra.outputs import (
     write_atomic,
 )
 from bipedcli.infra.pool import process_pool, release
+from bipedcli.robot.model import dump_with_model
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 
@@ -374,7 +375,7 @@ COLUMNS = ["phase_rad", "direction", "phase_reset", "max_force_n", "monotonic", 
 
 def fingerprint(cfg: Config, weights: WeightFile) -> str:
     """What the results depend on: the config (less run-length and logging keys) and the weights' numbers."""
-    c = cfg.model_dump(mode="json")
+    c = dump_with_model(cfg)
     c["sim"].pop("duration_s", None)
     c["sim"].pop("log_every", None)
     w = weights.model_dump(mode="json")

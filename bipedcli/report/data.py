@@ -289,9 +289,23 @@ class ReportData:
     def paper_rows(self) -> list[PaperRow]:
         return [r for s in self.sections for r in s.paper_rows]
 
+    @property
+    def robots(self) -> list[tuple[str, str]]:
+        """The robot models (file name, sha256) the stages' provenance names, each once, in stage order."""
+        out = []
+        for st in self.stages:
+            got = st.got.get("summary") if isinstance(st.got, dict) else None
+            inputs = ((got or {}).get("provenance") or {}).get("inputs") or {}
+            if isinstance(inputs, dict) and inputs.get("robot_model"):
+                robot = (Path(str(inputs["robot_model"])).name, str(inputs.get("robot_model_sha256") or "n/a"))
+                if robot not in out:
+                    out.append(robot)
+        return out
+
     def to_json(self) -> dict:
         """report.json."""
         return {"paper_vs_ours": [asdict(r) for r in self.paper_rows], "missing": self.results.missing,
+                "robots": [{"model": name, "sha256": sha} for name, sha in self.robots],
                 "skipped": [{"folder": n, "reason": w} for n, w in self.results.skipped],
                 "assumptions": {r.key: r.to_json() for r in self.assumptions},
                 "tables": {t.id: [asdict(r) for r in t.rows] for s in self.sections for t in s.tables}}

@@ -116,10 +116,18 @@ def render(data: ReportData, figs: dict[str, bytes]) -> str:
 <h1>Learning from demonstration and adaptation of biped locomotion: reproduction report</h1>
 <p>Nakanishi, Morimoto, Endo, Cheng, Schaal, Kawato (2004), Robotics and Autonomous Systems 47, 79-91,
 reproduced by bipedcli {__version__} from the results in <code>{esc(data.root)}</code>.</p>
-{banner}<h2>The paper's Section 5 beside ours</h2>
+{_robot_line(data)}{banner}<h2>The paper's Section 5 beside ours</h2>
 {table_html(Table("paper-vs-ours", data.paper_rows, PaperRow))}{''.join(section_html(s, figs) for s in data.sections)}
 </body></html>
 """
+
+
+def _robot_line(data: ReportData) -> str:
+    """Which robot the results are of: its model file and that file's sha256 (from the stages' provenance)."""
+    if not data.robots:
+        return ""
+    names = "; ".join(f"<code>{esc(name)}</code> (sha256 <code>{esc(sha[:16])}</code>)" for name, sha in data.robots)
+    return f"<p class='robot'>Robot: {names}.</p>\n"
 
 
 def build(root: Path, fmt: str = "png") -> tuple[str, dict[str, bytes], dict]:

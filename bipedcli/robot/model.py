@@ -17,6 +17,7 @@ import numpy as np
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input
+from bipedcli.infra.outputs import sha256_file
 from bipedcli.infra.paths import MODELS
 from bipedcli.robot.description import (
     LEGS_TEXT,
@@ -25,7 +26,7 @@ from bipedcli.robot.description import (
     missing_parts,
 )
 from bipedcli.settings.robot_section import PDConfig, RobotConfig
-from bipedcli.settings.config import TerrainConfig
+from bipedcli.settings.config import Config, TerrainConfig
 
 DEFAULT_MODEL = MODELS / "biped5.xml"
 
@@ -54,6 +55,24 @@ def model_path(model: str | None) -> Path:
             if (MODELS / name).is_file():
                 return MODELS / name
     return p
+
+
+def model_sha256(cfg: RobotConfig) -> str | None:
+    """The sha256 of the robot's MJCF file (None if it cannot be read): in every stage's fingerprint and
+    provenance, so that a model edited in place is not taken for its former self."""
+    return sha256_file(model_path(cfg.model))
+
+
+def robot_inputs(cfg: Config) -> dict:
+    """The robot's MJCF and its sha256, for a result's provenance (``inputs``)."""
+    return {"robot_model": str(model_path(cfg.robot.model)), "robot_model_sha256": model_sha256(cfg.robot)}
+
+
+def dump_with_model(cfg: Config) -> dict:
+    """``cfg.model_dump(mode="json")`` with ``robot.model_sha256`` added: what a result's fingerprint hashes."""
+    dump = cfg.model_dump(mode="json")
+    dump["robot"]["model_sha256"] = model_sha256(cfg.robot)
+    return dump
 
 
 def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:

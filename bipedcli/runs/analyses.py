@@ -34,6 +34,7 @@ from bipedcli.infra.outputs import (
     to_json,
     write_set,
 )
+from bipedcli.robot.model import robot_inputs
 from bipedcli.runs.records import STAGE_FILE, with_record
 from bipedcli.settings.config import Config, config_to_yaml
 
@@ -59,7 +60,7 @@ def floquet_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, ac
     with stage_guard(out, fp, expect=FLOQUET_FILES, allowed=FLOQUET_FILES + [STAGE_FILE]):
         res = floquet_analysis(cfg, weights, acfg, executor, workers, echo)
         res["fingerprint"] = fp
-        res["provenance"] = provenance()
+        res["provenance"] = provenance(robot_inputs(cfg))
         _write(out, {"floquet.json": to_json(res), "floquet.png": floquet_figure(res),
                      "config.yaml": config_to_yaml(cfg)}, FLOQUET_FILES, stage_fp)
     return res
@@ -78,7 +79,7 @@ def prc_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, acfg: 
         df, meta = push_responses(cfg, weights, acfg, executor, workers, sweep_dir, echo)
         summary = prc_summary(df, meta)
         summary["fingerprint"] = fp
-        summary["provenance"] = provenance()
+        summary["provenance"] = provenance(robot_inputs(cfg))
         summary["gsn"] = gsn_summary(df, meta)
         _write(out, {"prc.parquet": table_parquet(df), "prc.png": prc_figure(df, summary),
                      "prc.json": to_json(summary), "config.yaml": config_to_yaml(cfg)}, PRC_FILES, stage_fp)
@@ -115,6 +116,6 @@ def gsn_stage(cfg: Config, weights: WeightFile, out: Path, executor=None, acfg: 
             df, meta = push_responses(cfg, weights, acfg, executor, workers, sweep_dir, echo)
             res = gsn_summary(df, meta)
         res["fingerprint"] = fp
-        res["provenance"] = provenance()
+        res["provenance"] = provenance(robot_inputs(cfg))
         _write(out, {"gsn.json": to_json(res), "config.yaml": config_to_yaml(cfg)}, GSN_FILES, stage_fp)
     return res

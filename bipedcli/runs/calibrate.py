@@ -67,6 +67,7 @@ from bipedcli.infra.outputs import (
     write_set,
 )
 from bipedcli.infra.pool import process_pool, stop_pool
+from bipedcli.robot.model import dump_with_model
 from bipedcli.runs.records import is_current
 from bipedcli.runs.stages import (
     LEARN_FILES,
@@ -270,7 +271,7 @@ class _Evaluator:
         (out / "evals").mkdir(parents=True, exist_ok=True)
 
     def fingerprint(self, cfg: Config) -> str:
-        return hashlib.sha256(json.dumps([cfg.model_dump(mode="json"), self.wkey, self.calib.targets,
+        return hashlib.sha256(json.dumps([dump_with_model(cfg), self.wkey, self.calib.targets,
                                           self.calib.fall_penalty, self.calib.robust.model_dump()],
                                          sort_keys=True).encode()).hexdigest()[:16]
 

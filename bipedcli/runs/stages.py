@@ -39,6 +39,7 @@ from bipedcli.inputs.demonstration import file_sha256, load_demonstration
 from bipedcli.inputs.learn import learn
 from bipedcli.report.data import REPORT_FILES, check_results, is_report_file
 from bipedcli.report.report import build
+from bipedcli.robot.model import dump_with_model, robot_inputs
 from bipedcli.runs.records import STAGE_FILE, with_record
 from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml
 
@@ -54,15 +55,16 @@ def demo_path(cfg: Config) -> Path:
 def weights_and_inputs(path: Path | None, cfg: Config) -> tuple[WeightFile, dict]:
     """The weight file at ``path`` (or weights learned now from the config's demo) and the input hashes."""
 
+    robot = robot_inputs(cfg)
     if path is not None:
         w = load_weights(path)
         adopt_learn_sections(cfg, w)
         return w, {"weights": str(path), "weights_sha256": file_sha256(path),
-                   "demo_sha256": w.provenance.get("inputs", {}).get("demo")}
+                   "demo_sha256": w.provenance.get("inputs", {}).get("demo"), **robot}
 
     demo = demo_path(cfg)
     w = learn(cfg, load_demonstration(demo, cfg.demo, cfg.period.min_period_s)).weights
-    return w, {"weights": f"learned from {demo}", "demo_sha256": w.provenance["inputs"]["demo"]}
+    return w, {"weights": f"learned from {demo}", "demo_sha256": w.provenance["inputs"]["demo"], **robot}
 
 
 def adopt_learn_sections(cfg: Config, weights: WeightFile) -> None:
@@ -190,7 +192,7 @@ def weights_key(weights: WeightFile) -> str:
 
 def _stage_fp(stage: str, cfg: Config, inputs: dict) -> str:
     """What a learn or walk stage depends on (the sweep's is ``sweep.fingerprint``)."""
-    dump = cfg.model_dump(mode="json")
+    dump = cfg.model_dump(mode="json") if stage == "learn" else dump_with_model(cfg)
     if stage == "learn":
         dump = {k: dump[k] for k in LEARN_SECTIONS}
     else:

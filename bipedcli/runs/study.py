@@ -75,6 +75,7 @@ from bipedcli.infra.outputs import (
 from bipedcli.infra.pool import process_pool
 from bipedcli.runs.analyses import floquet_stage, prc_stage
 from bipedcli.runs.records import STAGE_FILE, is_current, with_record
+from bipedcli.robot.model import robot_inputs
 from bipedcli.runs.stages import (
     LEARN_FILES,
     SWEEP_FILES,
@@ -323,7 +324,8 @@ class StudyRunner:
         return self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][3]
 
     def _inputs(self, cfg: Config) -> dict:
-        return self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][1]
+        # the learning is shared by points of one demo; the robot is each point's own
+        return {**self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][1], **robot_inputs(cfg)}
 
     def _submit_figure(self, ex, pending, j: _SweepJob) -> None:
         pending[ex.submit(sweep_figure_task, list(j.done.values()))] = ("figure", j)
