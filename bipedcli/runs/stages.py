@@ -192,10 +192,11 @@ def weights_key(weights: WeightFile) -> str:
 
 def _stage_fp(stage: str, cfg: Config, inputs: dict) -> str:
     """What a learn or walk stage depends on (the sweep's is ``sweep.fingerprint``)."""
-    dump = cfg.model_dump(mode="json") if stage == "learn" else dump_with_model(cfg)
     if stage == "learn":
+        dump = cfg.model_dump(mode="json")
         dump = {k: dump[k] for k in LEARN_SECTIONS}
     else:
+        dump = dump_with_model(cfg)  # the robot's model file is an input of a walk
         dump.pop("sweep", None)
     blob = json.dumps([stage, dump, inputs], sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

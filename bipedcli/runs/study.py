@@ -73,9 +73,9 @@ from bipedcli.infra.outputs import (
     write_set,
 )
 from bipedcli.infra.pool import process_pool
+from bipedcli.robot.model import robot_inputs
 from bipedcli.runs.analyses import floquet_stage, prc_stage
 from bipedcli.runs.records import STAGE_FILE, is_current, with_record
-from bipedcli.robot.model import robot_inputs
 from bipedcli.runs.stages import (
     LEARN_FILES,
     SWEEP_FILES,
