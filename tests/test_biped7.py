@@ -186,6 +186,23 @@ def test_a_model_missing_an_ankle_actuator_is_named(tmp_path):
     assert res.exit_code == 2 and "actuator 'ankle_r'" in res.output and "Traceback" not in res.output
 
 
+@pytest.mark.parametrize("model", [SEVEN, DEFAULT_MODEL])
+def test_a_model_whose_feet_have_no_ground_to_collide_with_is_named(tmp_path, model):
+    """Without a floor (or with one the feet do not collide with) the robot would fall through the world:
+    one line instead; the feet colliding with each other do not count as ground."""
+    xml = model.read_text()
+    for name, edit in (("nofloor", lambda x: re.sub(r'\s*<geom name="floor"[^>]*/>', "", x)),
+                       ("ghost", lambda x: re.sub(r'(<geom name="floor"[^>]*?)contype="1" conaffinity="1"',
+                                                  r'\1contype="0" conaffinity="0"', x))):
+        path = tmp_path / f"{name}.xml"
+        path.write_text(edit(xml))
+        assert path.read_text() != xml
+        with pytest.raises(BipedError, match="a ground geom the feet collide with") as e:
+            build_model(load_config(None, [f"robot.model={path}"]).robot)
+        assert "\n" not in str(e.value)
+    build_model(load_config(None, [f"robot.model={model}"]).robot)  # the model as it is has its ground
+
+
 def test_a_sole_that_is_not_a_sphere_stands_on_the_ground():
     bot = Biped(build_model(seven().robot))
     bot.set_posture(0.2, 0.1, 0.3, -0.1, 0.2, 0.3)  # tilted soles: the lowest point (a toe or heel) on the floor

@@ -210,7 +210,20 @@ def missing_parts(model: mujoco.MjModel, desc: RobotDescription) -> list[str]:
         i = mujoco.mj_name2id(model, obj, name)
         if i < 0 or (what == "touch sensor" and model.sensor_type[i] != mujoco.mjtSensor.mjSENS_TOUCH):
             out.append(f"{what} '{name}'")
+    feet = [mujoco.mj_name2id(model, O.mjOBJ_GEOM, n) for n in desc.feet]
+    if all(f >= 0 for f in feet) and not all(_touches_ground(model, f) for f in feet):
+        out.append("a ground geom the feet collide with (contype/conaffinity), e.g. a plane named 'floor'")
     return out
+
+
+def _touches_ground(model: mujoco.MjModel, foot: int) -> bool:
+    """Whether a geom outside the robot (not of the foot's top-level body's tree) can collide with geom ``foot``
+    (MuJoCo's contype/conaffinity test)."""
+    robot = model.body_rootid[model.geom_bodyid[foot]]
+    return any(model.body_rootid[model.geom_bodyid[g]] != robot
+               and (model.geom_contype[g] & model.geom_conaffinity[foot]
+                    or model.geom_conaffinity[g] & model.geom_contype[foot])
+               for g in range(model.ngeom))
 
 
 @functools.cache
