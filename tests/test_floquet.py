@@ -176,3 +176,20 @@ def test_the_walks_decay_and_the_agreement_rule():
     assert a["compared_with"] == "the Jacobian's prediction of the fit"
     assert agreement(0.731, {"decay_per_stride": 0.90}, predicted={"decay_per_stride": 0.798})["agrees"] is False
     assert agreement(None, {"decay_per_stride": 0.8})["agrees"] is None
+
+
+def test_the_figure_draws_a_result_where_one_condition_has_no_multipliers():
+    """A condition whose self-check failed has max_abs None: the figure names it and draws the other
+    (it raised a TypeError in a study of the 7-link's contact impedance)."""
+    from bipedcli.experiments.stability.floquet import _no_result, floquet_figure
+    from bipedcli.settings.config import load_config
+
+    cfg = load_config()
+    good = {"multipliers_re": [0.5, -0.2], "multipliers_im": [0.1, 0.0], "max_abs": 0.51,
+            "multipliers_abs_eps2": [0.51, 0.2]}
+    result = {"eps": 1e-6, "eps2": 1e-5, "conditions": {
+        "phase_reset": good, "no_phase_reset": _no_result(cfg, "no_phase_reset", "the self-check failed", True)}}
+    png = floquet_figure(result)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    result["conditions"] = {k: _no_result(cfg, k, "fell", False) for k in ("phase_reset", "no_phase_reset")}
+    assert floquet_figure(result)[:4] == b"\x89PNG"

@@ -242,9 +242,13 @@ def floquet_figure(result: dict) -> bytes:
     a.axvline(0, color="0.8", lw=0.6)
     style = {"phase_reset": dict(marker="o", color="tab:blue", mfc="none", ms=8, ls=""),
              "no_phase_reset": dict(marker="x", color="tab:red", ms=8, ls="")}
+    # a condition without multipliers (its self-check failed, or it fell) is named in the legend, not drawn
+    claimed = {name: c for name, c in result["conditions"].items() if c.get("max_abs") is not None}
     for name, c in result["conditions"].items():
-        a.plot(c["multipliers_re"], c["multipliers_im"], label=f"{name.replace('_', ' ')}: max |lambda| = "
-               f"{c['max_abs']:.3f}", **style[name])
+        label = (f"{name.replace('_', ' ')}: max |lambda| = {c['max_abs']:.3f}" if name in claimed
+                 else f"{name.replace('_', ' ')}: no multipliers")
+        a.plot(c["multipliers_re"] if name in claimed else [], c["multipliers_im"] if name in claimed else [],
+               label=label, **style[name])
     a.set_aspect("equal")
     a.set_xlim(-1.15, 1.15)
     a.set_ylim(-1.15, 1.15)
@@ -253,7 +257,7 @@ def floquet_figure(result: dict) -> bytes:
     a.set_title("Floquet multipliers of the stride map")
     outside_legend(a)
     a = ax[1]
-    for name, c in result["conditions"].items():
+    for name, c in claimed.items():
         m1 = np.sort(np.hypot(c["multipliers_re"], c["multipliers_im"]))[::-1]
         m2 = np.sort(np.asarray(c["multipliers_abs_eps2"]))[::-1]
         k = np.arange(1, m1.size + 1)
@@ -267,6 +271,7 @@ def floquet_figure(result: dict) -> bytes:
     a.set_xlabel("multiplier, by decreasing |lambda|")
     a.set_ylabel("|lambda|")
     a.set_title("|lambda| for both finite-difference steps" if result.get("eps2") else "|lambda| (eps2 not checked)")
-    outside_legend(a)
+    if claimed:
+        outside_legend(a)
     fig.tight_layout()
     return to_png(fig)
