@@ -193,3 +193,22 @@ def test_the_figure_draws_a_result_where_one_condition_has_no_multipliers():
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     result["conditions"] = {k: _no_result(cfg, k, "fell", False) for k in ("phase_reset", "no_phase_reset")}
     assert floquet_figure(result)[:4] == b"\x89PNG"
+
+
+def test_multipliers_at_eps_and_eps2_that_disagree_are_not_claimed():
+    """The 7-link with a chattering toe passed the self-check at one eps with max |lambda| 1.28 and gave 0.74 at
+    eps2: a map rough at those scales. Beyond analyze.eps_max_rel_diff no multipliers are claimed."""
+    from bipedcli.experiments.stability.floquet import _claimed
+    from bipedcli.experiments.stability.options import AnalyzeConfig
+    from bipedcli.settings.config import load_config
+
+    cfg, acfg = load_config(), AnalyzeConfig()
+    rough = {"max_abs": 1.278, "max_abs_eps2": 0.738, "eps_rel_diff": abs(1.278 - 0.738) / 1.278,
+             "selfcheck_rel_error": 0.3, "stable": False}
+    out = _claimed(cfg, "phase_reset", rough, acfg)
+    assert out["max_abs"] is None and "disagree" in out["error"] and "analyze.eps_max_rel_diff" in out["error"]
+    assert out["rejected_max_abs"] == 1.278 and out["rejected_max_abs_eps2"] == 0.738 and not out["stable"]
+    smooth = dict(rough, max_abs=0.7863, max_abs_eps2=0.7863, eps_rel_diff=2e-5)
+    assert _claimed(cfg, "phase_reset", smooth, acfg) is smooth
+    quick = dict(rough, max_abs_eps2=None, eps_rel_diff=None)  # reproduce --quick: no eps2, nothing to compare
+    assert _claimed(cfg, "phase_reset", quick, acfg) is quick

@@ -129,6 +129,35 @@ def _failed_check(g: Gait, err, acfg: AnalyzeConfig) -> str:
     return why
 
 
+def _selfcheck(g: Gait, J: np.ndarray, dx: np.ndarray, fut, acfg: AnalyzeConfig) -> dict:
+    """The self-check: the strides simulated from x* + dx (``fut``) against J's prediction."""
+    try:
+        sim = np.asarray(fut.result()[-1], float) - g.x
+    except Fell:
+        sim = np.full(g.x.size, np.nan)
+    pred = fq.predict(J, dx, acfg.selfcheck_strides)
+    return {"strides": acfg.selfcheck_strides, "size": acfg.selfcheck_size, "seed": acfg.seed,
+            "rel_error": fq.relative_error(sim, pred, g.scale),
+            "dx_norm": float(np.linalg.norm(dx / g.scale)), "sim_norm": float(np.linalg.norm(sim / g.scale)),
+            "pred_norm": float(np.linalg.norm(pred / g.scale))}
+
+
+def _claimed(cfg: Config, name: str, res: dict, acfg: AnalyzeConfig) -> dict:
+    """A condition's multipliers, or none claimed when those at eps and eps2 disagree (a map rough at those
+    scales can pass the self-check at one eps by chance: the 7-link with a chattering toe did)."""
+    d = res.get("eps_rel_diff")
+    if d is None or d <= acfg.eps_max_rel_diff:
+        return res
+    why = (f"the multipliers at eps = {acfg.eps:g} and eps2 = {acfg.eps_second:g} disagree (max |lambda| "
+           f"{res['max_abs']:.3g} against {res['max_abs_eps2']:.3g}: {d:.0%} apart, more than "
+           f"analyze.eps_max_rel_diff = {acfg.eps_max_rel_diff:g}): the stride map is not smooth at these scales; "
+           "no multipliers are claimed")
+    out = _no_result(cfg, name, why, walking=True)
+    out.update(selfcheck_rel_error=res["selfcheck_rel_error"], rejected_max_abs=res["max_abs"],
+               rejected_max_abs_eps2=res["max_abs_eps2"])
+    return out
+
+
 def _check_against_walk(cfg: Config, decay, out: dict, local: Walker, gait: Gait | None,
                         J: np.ndarray | None) -> None:
     """The phase-resetting condition's stride map against the decay of a small push in the plain walk
@@ -183,24 +212,18 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
             if not all(np.all(np.isfinite(J)) for J in Js):
                 raise BipedError(f"{name}: a stride from the perturbed fixed point fell (eps = {acfg.eps:g}, "
                                  f"{acfg.eps_second:g}): no Jacobian; try a smaller --eps")
-            dx, fut = checks[name]
-            try:
-                sim = np.asarray(fut.result()[-1], float) - g.x
-            except Fell:
-                sim = np.full(g.x.size, np.nan)
-            pred = fq.predict(Js[0], dx, acfg.selfcheck_strides)
-            check = {"strides": acfg.selfcheck_strides, "size": acfg.selfcheck_size, "seed": acfg.seed,
-                     "rel_error": fq.relative_error(sim, pred, g.scale),
-                     "dx_norm": float(np.linalg.norm(dx / g.scale)), "sim_norm": float(np.linalg.norm(sim / g.scale)),
-                     "pred_norm": float(np.linalg.norm(pred / g.scale))}
+            check = _selfcheck(g, Js[0], *checks[name], acfg)
             err = check["rel_error"]
             if err is None or not math.isfinite(err) or err > acfg.selfcheck_max_error:
                 out[name] = _no_result(cfg, name, _failed_check(g, err, acfg), walking=True)
                 out[name]["selfcheck_rel_error"] = err
                 continue
             numbers, ptp = gait_numbers(local, g)
+            out[name] = _claimed(cfg, name, _condition_result(g, Js[0], Js[1] if len(Js) > 1 else None, check, ptp),
+                                 acfg)
+            if out[name]["max_abs"] is None:
+                continue
             used[name] = (g, Js[0])
-            out[name] = _condition_result(g, Js[0], Js[1] if len(Js) > 1 else None, check, ptp)
             out[name]["gait"] = numbers
             out[name]["walking"] = True
             if g.cond.note:

@@ -34,6 +34,9 @@ class AnalyzeConfig(BaseModel):
     selfcheck_strides: Int = Field(5, ge=1, le=50, description="strides of the linear-prediction check")
     selfcheck_max_error: Float = Field(0.5, ge=0.01, le=10, description="the self-check fails the analysis "
                                        "above this relative error: the Jacobian does not predict the map")
+    eps_max_rel_diff: Float = Field(0.05, ge=0.0, le=10, description="no multipliers are claimed when max |lambda| "
+                                    "at eps and at eps2 differ by more than this (relative): the map is not smooth "
+                                    "at those scales")
     selfcheck_size: Float = Field(1e-5, ge=1e-9, le=1e-2, description="size of its random perturbation (relative)")
     seed: Int = Field(0, ge=0, description="seed of the self-check's perturbation")
     prc_strides: Int = Field(20, ge=4, le=500, description="PRC and GSN: strides simulated from the fork's start "
