@@ -2,6 +2,7 @@
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -30,6 +31,26 @@ def sweep(out, *extra):
     return json.loads((out / "summary.json").read_text()), pd.read_parquet(out / "sweep.parquet")
 
 
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """One fresh sweep of SMALL on two workers: (its folder, summary, table), computed once for the module. A test
+    that needs a finished sweep of that config works on a copy of the folder (``copy_of``); a test that needs the
+    table of that config compares with this one."""
+    out = tmp_path_factory.mktemp("finished") / "sweep"
+    s, df = sweep(out)
+    return out, s, df
+
+
+def copy_of(finished, dest: Path) -> Path:
+    """A copy of the finished sweep's folder (its files, series/ and store.json) at ``dest``."""
+    return shutil.copytree(finished[0], dest)
+
+
+@pytest.fixture(scope="module")
+def reference(finished):
+    return finished[2]
+
+
 def test_phase_grid_is_the_papers():
     p = phases(load_config())
     assert len(p) == 63 and p[0] == 0.0 and p[-1] == pytest.approx(6.2)
@@ -48,9 +69,9 @@ def test_force_search_finds_threshold_and_flags_non_monotonic():
 
 
 @pytest.mark.slow
-def test_small_sweep_outputs_resume_and_determinism(tmp_path):
-    a = tmp_path / "a"
-    s, df = sweep(a)
+def test_small_sweep_outputs_resume_and_determinism(tmp_path, finished):
+    _, s, df = finished  # a fresh sweep
+    a = copy_of(finished, tmp_path / "a")
     assert len(df) == 4 * 2 * 2 and list(df.columns)[:6] == ["phase_rad", "direction", "phase_reset",
                                                              "max_force_n", "monotonic", "n_trials"]
     assert (df.loc[df["direction"] == "forward", "max_force_n"] >= 0).all()
@@ -75,9 +96,8 @@ def test_small_sweep_outputs_resume_and_determinism(tmp_path):
 
 
 @pytest.mark.slow
-def test_sigkill_then_resume_gives_the_same_table(tmp_path):
-    ref = tmp_path / "ref"
-    _, df_ref = sweep(ref)
+def test_sigkill_then_resume_gives_the_same_table(tmp_path, reference):
+    df_ref = reference
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "bipedcli", "perturb", "sweep", *SMALL, "--workers", "1", "--out", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
@@ -100,9 +120,9 @@ def test_sigkill_then_resume_gives_the_same_table(tmp_path):
 
 
 @pytest.mark.slow
-def test_dask_cluster_gives_the_process_pool_table(tmp_path):
+def test_dask_cluster_gives_the_process_pool_table(tmp_path, reference):
     distributed = pytest.importorskip("distributed")
-    _, df_pool = sweep(tmp_path / "pool")
+    df_pool = reference  # the process pool's table
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--scheduler", cluster.scheduler_address,
@@ -123,8 +143,11 @@ def test_a_store_without_finished_series_takes_a_new_config(tmp_path):
 
 
 @pytest.mark.slow
-def test_unreachable_scheduler_is_a_clear_error(tmp_path):
+def test_unreachable_scheduler_is_a_clear_error(tmp_path, monkeypatch):
     pytest.importorskip("distributed")
+    from bipedcli.cli import common as cli
+
+    monkeypatch.setattr(cli, "CONNECT_TIMEOUT_S", 2.0)  # nothing listens there: Dask retries until the limit
     res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--scheduler", "tcp://127.0.0.1:9", "--out",
                               str(tmp_path / "o")])
     assert res.exit_code == 2 and "Dask scheduler" in res.output
@@ -176,11 +199,6 @@ def assert_consistent(out):
     assert not [p for p in out.parent.iterdir() if ".tmp-" in p.name or ".old-" in p.name]
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    return sweep(tmp_path_factory.mktemp("ref") / "sweep")[1]
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL], ids=lambda s: s.name)
 def test_a_signal_to_the_sweep_ends_its_workers_too(tmp_path, reference, sig):
@@ -230,10 +248,9 @@ def test_a_second_sweep_of_another_config_is_refused_while_one_runs(tmp_path, re
 
 
 @pytest.mark.slow
-def test_a_mixed_store_is_refused_on_resume(tmp_path):
+def test_a_mixed_store_is_refused_on_resume(tmp_path, finished):
     """Issue 1: a series of another config in the store is never taken into the table."""
-    out = tmp_path / "s"
-    sweep(out)
+    out = copy_of(finished, tmp_path / "s")
     p = sorted((out / "series").glob("[0-9]*.json"))[0]
     row = json.loads(p.read_text())
     row["fingerprint"] = "0123456789abcdef"
@@ -243,10 +260,9 @@ def test_a_mixed_store_is_refused_on_resume(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_final_files_are_a_set_and_the_store_stays(tmp_path):
+def test_the_final_files_are_a_set_and_the_store_stays(tmp_path, finished):
     """Re-running a finished sweep swaps its files in whole; series/ and store.json carry over; debris goes."""
-    out = tmp_path / "s"
-    sweep(out)
+    out = copy_of(finished, tmp_path / "s")
     store = {p.name: p.read_bytes() for p in (out / "series").iterdir()}
     (out / ".sweep.parquet.999999-deadbeef.tmp").write_text("debris of a killed run")
     s, _ = sweep(out)
@@ -292,10 +308,9 @@ def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_full_disk_at_the_end_keeps_the_finished_sweep(tmp_path, monkeypatch):
+def test_a_full_disk_at_the_end_keeps_the_finished_sweep(tmp_path, monkeypatch, finished):
     """ENOSPC while the final files are written: one line, exit 2, the previous files and the store intact."""
-    out = tmp_path / "s"
-    sweep(out)
+    out = copy_of(finished, tmp_path / "s")
     before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     disk_full(monkeypatch)
     res = runner.invoke(app, ["perturb", "sweep", *SMALL, "--workers", "2", "--out", str(out)])
@@ -343,8 +358,8 @@ def test_the_warm_up_walks_until_omega_has_converged_or_says_why_not():
 
 
 @pytest.mark.slow
-def test_the_table_gives_the_phase_from_the_reset_point_too(tmp_path):
-    s, df = sweep(tmp_path / "s")
+def test_the_table_gives_the_phase_from_the_reset_point_too(finished):
+    _, s, df = finished
     alpha = load_config().cpg.reset_offset_rad
     assert ((df["phase_from_reset_rad"] - (df["phase_rad"] - alpha) % (2 * 3.141592653589793)).abs() < 1e-9).all()
     assert s["warmup"]["converged"] and s["trials_per_series"] > 0 and s["bracket"] == load_config().sweep.bracket == "scan"
