@@ -1,4 +1,4 @@
-"""`biped report` and `biped reproduce`: sections, figures and the paper-vs-ours table; missing inputs."""
+"""`biped report`: sections, figures and the paper-vs-ours table; missing inputs (`biped reproduce` in test_reproduce.py)."""
 
 import json
 import re
@@ -125,25 +125,6 @@ def test_missing_inputs_name_what_to_run_first(tmp_path):
     assert res.exit_code == 2 and "biped reproduce" in res.output and "Traceback" not in res.output
     res = runner.invoke(app, ["report", "--results", str(tmp_path / "nope")])
     assert res.exit_code == 2 and "results folder not found" in res.output
-
-
-@pytest.mark.slow
-def test_reproduce_skips_unchanged_stages(tmp_path):
-    """The chain (learn, 3 walks, sweep, floquet, prc, gsn) runs once, then only the report is rebuilt; a changed
-    walk key re-runs the walks only."""
-    out = tmp_path / "rep"
-    fast = ["--set", "sim.duration_s=6", *TINY_SWEEP]
-    res = ok("reproduce", "--quick", *fast, "--workers", "2", "--out", out)
-    assert res.output.count("computed") == 8
-    assert (out / "report" / "report.html").is_file()
-    assert "Stability (the paper&#x27;s future work)" in (out / "report" / "report.html").read_text() or \
-        "Stability (the paper's future work)" in (out / "report" / "report.html").read_text()
-    res = ok("reproduce", "--quick", *fast, "--workers", "2", "--out", out)
-    assert res.output.count("up to date") == 8
-    res = ok("reproduce", "--quick", *fast, "--set", "sim.duration_s=5", "--workers", "2", "--out", out)
-    assert "learn      up to date" in res.output and res.output.count("walk K=") == 3
-    for stage in ("sweep", "floquet", "prc", "gsn"):
-        assert f"{stage:<10} up to date" in res.output
 
 
 # --------------------------------------------------------------------------- stale and damaged inputs (issue 9)

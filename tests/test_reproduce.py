@@ -1,4 +1,5 @@
-"""`biped reproduce`: a cached stage is verified by the sha256 of its files; a damaged one is recomputed."""
+"""`biped reproduce`: unchanged stages are skipped; a cached stage is verified by the sha256 of its files; a damaged
+one is recomputed."""
 
 import json
 import shutil
@@ -41,6 +42,19 @@ def done(tmp_path_factory):
 @pytest.fixture
 def copy(done, tmp_path):
     return shutil.copytree(done, tmp_path / "out", symlinks=True)
+
+
+def test_reproduce_skips_unchanged_stages(done, copy):
+    """The chain (learn, 3 walks, sweep, floquet, prc, gsn) runs once (``done``: every stage computed), then only
+    the report is rebuilt; a changed walk key re-runs the walks only."""
+    page = (done / "report" / "report.html").read_text()
+    assert "Stability (the paper&#x27;s future work)" in page or "Stability (the paper's future work)" in page
+    assert reproduce(copy).count("up to date") == len(STAGES)
+    res = runner.invoke(app, ["reproduce", *FAST, "--set", "sim.duration_s=5", "--out", str(copy)])
+    assert res.exit_code == 0, res.output
+    assert "learn      up to date" in res.output and res.output.count("walk K=") == 3
+    for stage in ("sweep", "floquet", "prc", "gsn"):
+        assert f"{stage:<10} up to date" in res.output
 
 
 def test_each_stage_records_the_sha256_of_its_files(done):
