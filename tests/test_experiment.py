@@ -14,8 +14,10 @@ runner = CliRunner()
 @pytest.mark.slow
 def test_reproduce_with_the_hardware_settings(tmp_path):
     out = tmp_path / "exp"
+    # the stability analyses are left out: nothing below reads them (the walk, the report's Section 6 and its rows)
     res = runner.invoke(app, ["reproduce", "--quick", "--config", "experiment.yaml", "--set", "sim.duration_s=30",
-                              "--set", "sweep.phase_step_rad=1.5", "--out", str(out), "-q"])
+                              "--set", "sweep.phase_step_rad=1.5", "--skip", "floquet", "--skip", "prc", "--skip", "gsn",
+                              "--out", str(out), "-q"])
     assert res.exit_code == 0, res.output
     assert [p.name for p in out.glob("walk_*")] == ["walk_anneal"]  # one walk: K = K0/n has no K to vary
     s = json.loads((out / "walk_anneal" / "summary.json").read_text())

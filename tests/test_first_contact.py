@@ -119,8 +119,12 @@ def test_a_partial_d_is_warned_with_what_it_lacks():
 @pytest.mark.slow
 def test_report_after_reproduce_needs_no_arguments_and_shows_the_clis_d(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    # a small push grid (3 phases, searched to 1 N): the score and the report read the same table either way
+    tiny_sweep = ["sweep.phase_step_rad=3.0", "sweep.warmup_s=8", "sweep.judge_s=1.5", "sweep.progress_window_s=1.0",
+                  "sweep.min_progress_m=0.2", "sweep.force_max_n=9", "sweep.coarse_step_n=3", "sweep.resolution_n=1"]
     res = runner.invoke(app, ["reproduce", "--quick", "--skip", "prc", "--skip", "gsn", "--skip", "floquet",
-                              "--set", "sim.duration_s=20", "--json", "-q"])
+                              "--set", "sim.duration_s=20", *[a for s in tiny_sweep for a in ("--set", s)],
+                              "--json", "-q"])
     assert res.exit_code == 0, res.output
     d_cli = json.loads(res.stdout)["score"]["D"]
     res = runner.invoke(app, ["report", "-q"])
