@@ -22,10 +22,13 @@ pytestmark = pytest.mark.slow  # end-to-end studies/reproduce runs: the full sui
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parent.parent
-TINY = ["sweep.phase_step_rad=2.0", "sweep.warmup_s=8", "sim.duration_s=6", "sweep.judge_s=1.5",
-        "sweep.progress_window_s=1.0", "sweep.min_progress_m=0.2", "sweep.force_max_n=12", "sweep.coarse_step_n=3",
-        "sweep.resolution_n=0.5", "sim.log_every=20"]
+# a push grid of 3 phases searched to 1 N: these tests are about the study's bookkeeping, not the numbers
+TINY = ["sweep.phase_step_rad=3.0", "sweep.warmup_s=8", "sim.duration_s=6", "sweep.judge_s=1.5",
+        "sweep.progress_window_s=1.0", "sweep.min_progress_m=0.2", "sweep.force_max_n=9", "sweep.coarse_step_n=3",
+        "sweep.resolution_n=1", "sim.log_every=20"]
 GRID = ["--set", "robot.boom.mass_x_kg=1.3,1.4", "--set", "cpg.adaptation_gain=0.5,0.8"]
+# the grid's walks keep their summaries only (no recording, timeseries or figures: nothing here reads them)
+SUMMARY = ["--walk-files", "summary"]
 
 
 def tiny_sets():
@@ -33,8 +36,8 @@ def tiny_sets():
 
 
 def study(out, *extra, workers=2):
-    res = runner.invoke(app, ["study", "--stages", "walk,sweep", *GRID, *tiny_sets(), *extra, "--workers",
-                              str(workers), "--out", str(out), "--json", "-q"])
+    res = runner.invoke(app, ["study", "--stages", "walk,sweep", *GRID, *tiny_sets(), *SUMMARY, *extra,
+                              "--workers", str(workers), "--out", str(out), "--json", "-q"])
     assert res.exit_code == 0, res.output
     return json.loads(res.stdout), pd.read_parquet(out / "study.parquet")
 
@@ -63,6 +66,8 @@ def test_a_grid_over_two_keys_has_one_row_per_point_with_the_metrics(reference):
     # every point's stages are ordinary stage folders
     for fp in df["walk_fp"]:
         assert (out / "walks" / fp / "stage.json").is_file()
+        assert sorted(p.name for p in (out / "walks" / fp).iterdir()) == ["config.yaml", "stage.json",
+                                                                         "steps.parquet", "summary.json"]
     for fp in df["sweep_fp"]:
         assert json.loads((out / "sweeps" / fp / "summary.json").read_text())["score"]["D"] is not None
 
@@ -75,7 +80,7 @@ def test_a_rerun_computes_nothing_and_a_changed_study_is_refused(reference, tmp_
     assert c["walks_reused"] == 4 and c["sweeps_reused"] == 4
     pd.testing.assert_frame_equal(df, df2)
     res = runner.invoke(app, ["study", "--stages", "walk,sweep", "--set", "robot.boom.mass_x_kg=1.3,1.5",
-                              "--set", "cpg.adaptation_gain=0.5,0.8", *tiny_sets(), "--out", str(out)])
+                              "--set", "cpg.adaptation_gain=0.5,0.8", *tiny_sets(), *SUMMARY, "--out", str(out)])
     assert res.exit_code == 2 and "holds another study" in res.output
 
 
@@ -135,9 +140,9 @@ def test_the_bundled_studies_load(name):
 
 def _finished(out):
     from bipedcli.runs.records import is_current
-    from bipedcli.runs.stages import SWEEP_FILES, WALK_FILES
+    from bipedcli.runs.stages import SWEEP_FILES, WALK_SUMMARY_FILES
 
-    walks = [p.name for p in (out / "walks").iterdir() if is_current(p, p.name, WALK_FILES)] \
+    walks = [p.name for p in (out / "walks").iterdir() if is_current(p, p.name, WALK_SUMMARY_FILES)] \
         if (out / "walks").is_dir() else []
     sweeps = [p.name for p in (out / "sweeps").iterdir() if is_current(p, p.name, SWEEP_FILES)] \
         if (out / "sweeps").is_dir() else []
@@ -147,7 +152,7 @@ def _finished(out):
 def test_killed_at_random_moments_then_rerun_gives_the_same_table(reference, tmp_path):
     _, _, df_ref = reference
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "bipedcli", "study", "--stages", "walk,sweep", *GRID, *tiny_sets(),
+    cmd = [sys.executable, "-m", "bipedcli", "study", "--stages", "walk,sweep", *GRID, *tiny_sets(), *SUMMARY,
            "--workers", "2", "--out", str(out), "-q"]
     rng = random.Random(11)
     for delay in (rng.uniform(1.5, 3.0), rng.uniform(0.5, 4.0), rng.uniform(0.5, 4.0)):
@@ -206,7 +211,7 @@ def test_one_at_a_time_and_the_report_section(tmp_path):
     study = tmp_path / "oat.yaml"
     study.write_text("name: oat\ndescription: survival criterion\nbase: {" +
                      ", ".join(f"{k}: {v}" for k, v in (s.split("=") for s in TINY)) +
-                     "}\nstages: [walk, sweep]\ndesign:\n  kind: one_at_a_time\n  keys:\n"
+                     "}\nstages: [walk, sweep]\nwalk_files: summary\ndesign:\n  kind: one_at_a_time\n  keys:\n"
                      "    sweep.min_progress_m: [0.1, 0.3]\n")
     out = tmp_path / "results" / "oat"
     res = runner.invoke(app, ["study", str(study), "--workers", "2", "--out", str(out), "--json", "-q"])
