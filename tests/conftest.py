@@ -34,10 +34,15 @@ def write_csv(path: Path, t, hip, knee, header=("time_s", "hip_flexion_deg", "kn
     return path
 
 
+def write_synthetic_csv(path: Path) -> Path:
+    """The synthetic demonstration of ``synthetic_csv``: a period of 1.1 s, 8 s, noise 0.3 deg."""
+    t, hip, knee = gait_signals(1.1, 8.0, noise=0.3)
+    return write_csv(path, t, hip, knee)
+
+
 @pytest.fixture
 def synthetic_csv(tmp_path):
-    t, hip, knee = gait_signals(1.1, 8.0, noise=0.3)
-    return write_csv(tmp_path / "demo.csv", t, hip, knee)
+    return write_synthetic_csv(tmp_path / "demo.csv")
 
 
 def shared(path: str) -> Path:

@@ -1,11 +1,12 @@
 """`biped learn` end to end: outputs, the bundled demo's period, shared recordings, bad input."""
 
 import json
+import shutil
 
 import numpy as np
 import pytest
 import yaml
-from conftest import BUNDLED_DEMO, gait_signals, shared, write_csv
+from conftest import BUNDLED_DEMO, gait_signals, shared, write_csv, write_synthetic_csv
 from typer.testing import CliRunner
 
 from bipedcli.cli.app import app
@@ -16,6 +17,25 @@ OUTPUTS = ("weights.json", "summary.json", "config.yaml", "learn.png")
 
 def run(*args):
     return runner.invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def learned(tmp_path_factory):
+    """`biped learn` of the bundled demo on the defaults, once for the module (its folder; no test writes in it)."""
+    out = tmp_path_factory.mktemp("learned") / "learn"
+    res = run("learn", "--out", out)
+    assert res.exit_code == 0, res.output
+    return out
+
+
+@pytest.fixture(scope="module")
+def synthetic_learned(tmp_path_factory):
+    """`biped learn` of conftest's synthetic demo (the one of ``synthetic_csv``), once for the module: its folder."""
+    folder = tmp_path_factory.mktemp("synthetic")
+    out = folder / "o"
+    res = run("learn", "--demo", write_synthetic_csv(folder / "demo.csv"), "--out", out)
+    assert res.exit_code == 0, res.output
+    return out
 
 
 @pytest.mark.slow
@@ -41,22 +61,19 @@ def test_learn_bundled_demo_writes_everything(tmp_path):
 
 
 @pytest.mark.slow
-def test_same_config_same_numbers(tmp_path):
-    a, b = tmp_path / "a", tmp_path / "b"
-    assert run("learn", "--out", a).exit_code == 0
+def test_same_config_same_numbers(tmp_path, learned):
+    a, b = learned, tmp_path / "b"  # two runs of learn
     assert run("learn", "--out", b).exit_code == 0
     wa, wb = (json.loads((d / "weights.json").read_text()) for d in (a, b))
     assert wa["joints"] == wb["joints"] and wa["period_s"] == wb["period_s"]
 
 
 @pytest.mark.slow
-def test_weights_regenerate_the_demo_cycle(tmp_path):
+def test_weights_regenerate_the_demo_cycle(learned):
     """The weight file alone regenerates the trajectory (DMP module, eq 1-7)."""
     from bipedcli.core.weights import load_weights
 
-    out = tmp_path / "w"
-    assert run("learn", "--out", out).exit_code == 0
-    w = load_weights(out / "weights.json")
+    w = load_weights(learned / "weights.json")
     grid = np.array(w.cycle_phase)
     for joint in ("hip", "knee"):
         y = w.primitive(joint).steady_cycle(grid, w.omega_rad_s)
@@ -65,11 +82,8 @@ def test_weights_regenerate_the_demo_cycle(tmp_path):
 
 
 @pytest.mark.slow
-def test_synthetic_csv_kinematic_phase_zero(tmp_path, synthetic_csv):
-    out = tmp_path / "o"
-    res = run("learn", "--demo", synthetic_csv, "--out", out)
-    assert res.exit_code == 0, res.output
-    s = json.loads((out / "summary.json").read_text())
+def test_synthetic_csv_kinematic_phase_zero(synthetic_learned):
+    s = json.loads((synthetic_learned / "summary.json").read_text())
     assert s["heel_strike_source"] == "kinematic"
     assert abs(s["period_s"] - 1.1) / 1.1 < 0.005
 
@@ -106,15 +120,15 @@ def test_opensim_recordings_period():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["mot", "csv"])
-def test_another_recording_is_learned_in_its_own_format_and_period(other_recordings, kind):
+def test_another_recording_is_learned_in_its_own_format_and_period(other_recordings, kind, learned):
     """A second recording (made from the bundled one, 12% faster, as OpenSim .mot and as CSV): its period is
     found to 1%, the fit is as good, and the knee of the .mot (flexion negative) comes out flexion positive."""
     from bipedcli.inputs.demonstration import load_demonstration
     from bipedcli.inputs.learn import learn
     from bipedcli.settings.config import Config
 
-    cfg = Config()
-    base = learn(cfg, load_demonstration(BUNDLED_DEMO, cfg.demo)).summary["period_s"]
+    cfg = Config()  # the defaults (test_bundled_default_config_is_the_models_defaults), as `learned` was learned
+    base = json.loads((learned / "summary.json").read_text())["period_s"]  # the bundled recording's
     res = learn(cfg, load_demonstration(other_recordings[kind], cfg.demo))
     assert abs(res.summary["period_s"] - base / 1.12) / (base / 1.12) < 0.01
     assert res.summary["fit_nrmse"]["hip"] <= 0.03 and res.summary["fit_nrmse"]["knee"] <= 0.03
@@ -220,9 +234,8 @@ def test_bad_config_file_contents(tmp_path):
 
 
 @pytest.mark.slow
-def test_failed_run_keeps_previous_outputs(tmp_path, synthetic_csv):
-    out = tmp_path / "out"
-    assert run("learn", "--demo", synthetic_csv, "--out", out).exit_code == 0
+def test_failed_run_keeps_previous_outputs(tmp_path, synthetic_learned):
+    out = shutil.copytree(synthetic_learned, tmp_path / "out")  # a finished learn's folder
     before = {n: (out / n).read_bytes() for n in OUTPUTS}
     res = run("learn", "--demo", _bad_csv(tmp_path, "constant"), "--out", out)
     assert res.exit_code == 2
@@ -243,15 +256,13 @@ def test_bad_weight_file(tmp_path, content, message):
 
 
 @pytest.mark.slow
-def test_weight_file_with_inconsistent_lengths(tmp_path):
-    out = tmp_path / "w"
-    assert run("learn", "--out", out).exit_code == 0
-    w = json.loads((out / "weights.json").read_text())
+def test_weight_file_with_inconsistent_lengths(tmp_path, learned):
+    w = json.loads((learned / "weights.json").read_text())
     w["joints"]["hip"]["weights"] = w["joints"]["hip"]["weights"][:-1]
-    (out / "bad.json").write_text(json.dumps(w))
-    res = run("inspect", out / "bad.json")
+    (tmp_path / "bad.json").write_text(json.dumps(w))
+    res = run("inspect", tmp_path / "bad.json")
     assert res.exit_code == 2 and "weight pairs" in res.output
-    assert run("inspect", out / "weights.json").exit_code == 0
+    assert run("inspect", learned / "weights.json").exit_code == 0
 
 
 @pytest.mark.slow
