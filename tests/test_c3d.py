@@ -57,18 +57,25 @@ def bundled_as_c3d(path, analog_rate=1000.0, force_label="Fz2"):
 
 
 # --------------------------------------------------------------------------- the acceptance case
-@pytest.mark.slow
-@pytest.mark.parametrize("analog_rate", [1000.0, 200.0])
-def test_bundled_recording_as_c3d_learns_the_same_period(tmp_path, analog_rate):
-    path, n_invalid = bundled_as_c3d(tmp_path / "moore.c3d", analog_rate)
-    assert n_invalid > 0  # the recording's NaN samples are invalid points in the C3D file
-    a, b = tmp_path / "txt", tmp_path / "c3d"
+@pytest.fixture(scope="module")
+def bundled_txt_summary(tmp_path_factory):
+    """summary.json of `biped learn` on the bundled text recording, once for the module."""
+    a = tmp_path_factory.mktemp("txt") / "txt"
     res = runner.invoke(app, ["learn", "--demo", str(BUNDLED_DEMO), "--out", str(a)])
     assert res.exit_code == 0, res.output
+    return json.loads((a / "summary.json").read_text())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("analog_rate", [1000.0, 200.0])
+def test_bundled_recording_as_c3d_learns_the_same_period(tmp_path, analog_rate, bundled_txt_summary):
+    path, n_invalid = bundled_as_c3d(tmp_path / "moore.c3d", analog_rate)
+    assert n_invalid > 0  # the recording's NaN samples are invalid points in the C3D file
+    b = tmp_path / "c3d"
     res = runner.invoke(app, ["learn", "--demo", str(path), "--out", str(b), "--set", "demo.c3d.forward_axis=-y",
                               "--set", "demo.c3d.vertical_force=Fz2"])
     assert res.exit_code == 0, res.output
-    s_txt, s_c3d = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    s_txt, s_c3d = bundled_txt_summary, json.loads((b / "summary.json").read_text())
     assert s_c3d["demo"]["format"] == "c3d"
     assert abs(s_c3d["period_s"] - s_txt["period_s"]) / s_txt["period_s"] < 0.005
     # the same heel strikes, from the (sign-normalised, resampled) force channel

@@ -3,6 +3,7 @@
 import errno
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -58,6 +59,15 @@ def weights(tmp_path_factory):
     res = runner.invoke(app, ["learn", "--out", str(out)])
     assert res.exit_code == 0, res.output
     return out / "weights.json"
+
+
+@pytest.fixture(scope="module")
+def walked(weights, tmp_path_factory):
+    """A finished `biped walk --duration 3` on ``weights``, once for the module: the tests write over copies."""
+    out = tmp_path_factory.mktemp("walked") / "walk"
+    ok = runner.invoke(app, ["walk", "--weights", str(weights), "--duration", "3", "--out", str(out)])
+    assert ok.exit_code == 0, ok.output
+    return out
 
 
 @pytest.fixture
@@ -219,11 +229,9 @@ def test_walk_onto_an_existing_file_refuses_before_simulating(tmp_path, weights,
 
 
 @pytest.mark.slow
-def test_walk_over_an_older_run_disk_full_and_a_blocked_path(tmp_path, weights, monkeypatch):
+def test_walk_over_an_older_run_disk_full_and_a_blocked_path(tmp_path, weights, walked, monkeypatch):
     """Issue 3: a new walk replaces the old one whole; a full disk or a folder in the way keeps it."""
-    out = tmp_path / "walk"
-    ok = runner.invoke(app, ["walk", "--weights", str(weights), "--duration", "3", "--out", str(out)])
-    assert ok.exit_code == 0, ok.output
+    out = shutil.copytree(walked, tmp_path / "walk")  # the older run
     debris = f".summary.json.{dead_pid()}-0badf00d.tmp"
     (out / debris).write_text("debris of an older killed run")
     before = entries(out)
@@ -252,11 +260,9 @@ def test_walk_over_an_older_run_disk_full_and_a_blocked_path(tmp_path, weights, 
 
 
 @pytest.mark.slow
-def test_walk_killed_while_writing_over_an_older_run(tmp_path, weights):
+def test_walk_killed_while_writing_over_an_older_run(tmp_path, weights, walked):
     """Issue 3 end to end: SIGKILL in the write phase of `biped walk`; the old run is whole, then cleaned."""
-    out = tmp_path / "walk"
-    ok = runner.invoke(app, ["walk", "--weights", str(weights), "--duration", "3", "--out", str(out)])
-    assert ok.exit_code == 0, ok.output
+    out = shutil.copytree(walked, tmp_path / "walk")  # the older run
     before = entries(out)
     proc = python(f"""
         import os, signal
