@@ -339,3 +339,17 @@ def test_the_report_names_each_robot_and_its_model_files_hash(tmp_path):
     line = _robot_line(data)
     assert "biped7.xml" in line and "ab" * 8 in line and "mine.xml" in line
     assert _robot_line(ReportData(tmp_path, None, [], [])) == ""
+
+
+def test_a_results_provenance_names_its_own_robot_when_the_learning_is_shared(tmp_path):
+    """Studies and `biped variants` learn once per demo and hand the same inputs to every config: the robot in
+    each walk's provenance is that config's own (write_walk adds it), not the first config's."""
+    from bipedcli.runs.stages import write_walk
+
+    shared = {"weights": "learned from demo", "demo_sha256": "d" * 64}
+    for cfg, name in ((load_config(), "biped5.xml"), (seven(), "biped7.xml")):
+        summary = write_walk(cfg, shared, tmp_path / name, {}, {}, None)
+        inputs = summary["provenance"]["inputs"]
+        assert inputs["robot_model"].endswith(name) and inputs["weights"] == "learned from demo"
+        assert json.loads((tmp_path / name / "summary.json").read_text())["provenance"]["inputs"] == inputs
+    assert "robot_model" not in shared

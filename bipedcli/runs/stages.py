@@ -55,16 +55,15 @@ def demo_path(cfg: Config) -> Path:
 def weights_and_inputs(path: Path | None, cfg: Config) -> tuple[WeightFile, dict]:
     """The weight file at ``path`` (or weights learned now from the config's demo) and the input hashes."""
 
-    robot = robot_inputs(cfg)
     if path is not None:
         w = load_weights(path)
         adopt_learn_sections(cfg, w)
         return w, {"weights": str(path), "weights_sha256": file_sha256(path),
-                   "demo_sha256": w.provenance.get("inputs", {}).get("demo"), **robot}
+                   "demo_sha256": w.provenance.get("inputs", {}).get("demo")}
 
     demo = demo_path(cfg)
     w = learn(cfg, load_demonstration(demo, cfg.demo, cfg.period.min_period_s)).weights
-    return w, {"weights": f"learned from {demo}", "demo_sha256": w.provenance["inputs"]["demo"], **robot}
+    return w, {"weights": f"learned from {demo}", "demo_sha256": w.provenance["inputs"]["demo"]}
 
 
 def adopt_learn_sections(cfg: Config, weights: WeightFile) -> None:
@@ -135,7 +134,7 @@ def walk_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, progre
 
 def write_walk(cfg: Config, inputs: dict, out: Path, files: dict, summary: dict, stage_fp: str | None) -> dict:
     """A walk's files (``artefacts``) with its summary (provenance added) and config, written as one set."""
-    summary["provenance"] = provenance(inputs)
+    summary["provenance"] = provenance({**inputs, **robot_inputs(cfg)})  # the robot: each config's own
     files.update({"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg)})
     write_set(out, with_record(files, stage_fp), known=WALK_KNOWN)
     return summary
@@ -155,7 +154,7 @@ def sweep_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, execu
         summary, df = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress,
                                 in_flight=in_flight)
         summary["workers"] = label or workers
-        summary["provenance"] = provenance(inputs)
+        summary["provenance"] = provenance({**inputs, **robot_inputs(cfg)})  # the robot: each config's own
         write_set(out, with_record({"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
                                      "sweep.parquet": table_parquet(df), "sweep.png": sweep_figure(df)}, stage_fp),
                   keep=SWEEP_STORE, known=SWEEP_KNOWN)
