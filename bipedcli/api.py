@@ -7,6 +7,7 @@
     walk = api.walk(learned.weights, cfg, duration=30)   # .summary, .timeseries, .steps (pandas)
     summary, table = api.sweep(learned.weights, api.config(**{"sweep.phase_step_rad": 0.5}))
     page = api.report("results/reproduce")               # the path of report.html
+    rob = api.robustness("results/robustness", quick=True)  # the robustness set: rob["conditions"], rob["table"]
 
 Each function is the stage the command runs (``runs.stages``, ``experiments``), without writing files unless
 it is given an output folder (a sweep always keeps its resumable store in one). Bad input raises
@@ -30,6 +31,7 @@ from bipedcli.inputs.learn import LearnResult
 from bipedcli.inputs.learn import learn as _learn
 from bipedcli.runs.reproduce import FULL, QUICK, QUICK_ANALYZE
 from bipedcli.runs.reproduce import reproduce as _reproduce
+from bipedcli.runs.robustness import run_robustness
 from bipedcli.runs.stages import report_stage
 from bipedcli.settings.config import Config, load_config
 
@@ -91,3 +93,16 @@ def reproduce(out: str | Path = "results/reproduce", quick: bool = True, workers
     cfg = load_config(None, list(QUICK if quick else FULL), values)
     return _reproduce(cfg, Path(out), workers or os.cpu_count() or 1, echo=lambda line: None,
                       analyze=analyze_config(QUICK_ANALYZE if quick else {}))
+
+
+def robustness(out: str | Path = "results/robustness", config: str | Path | None = None, sets: list[str] | None = None,
+               weights: str | Path | None = None, set_file: str | Path | None = None, seeds: int | None = None,
+               duration: float | None = None, quick: bool = False, recordings: str | Path | None = "auto",
+               workers: int | None = None) -> dict:
+    """``biped robustness``: walk ``config`` (with ``sets``, ``KEY=VALUE`` strings) over the robustness set
+    (``set_file``, default the bundled ``robustness.yaml``) from seeds 1..N into ``out``; returns summary.json's
+    content plus ``table`` (one dict per condition x seed: walked, fall_time_s, check, why). ``recordings``:
+    a folder, "auto" (``../shared/data`` beside the project) or None (the bundled demo only)."""
+    return run_robustness(Path(out), config=config, sets=sets, weights=Path(weights) if weights else None,
+                          set_file=set_file, seeds=seeds, duration=duration, quick=quick, recordings=recordings,
+                          workers=workers or os.cpu_count() or 1)

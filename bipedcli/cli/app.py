@@ -15,6 +15,7 @@ from typer.exceptions import TyperException
 # isort: off
 from bipedcli.cli import commands  # noqa: F401
 from bipedcli.cli import study  # noqa: F401
+from bipedcli.cli import robustness  # noqa: F401
 from bipedcli.cli import analyze  # noqa: F401
 from bipedcli.cli import view  # noqa: F401
 # isort: on

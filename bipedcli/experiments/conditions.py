@@ -191,3 +191,22 @@ def summarise(rows: list[dict], skipped: list[dict]) -> dict:
             "fraction_passed": sum(r["check"] == "passed" for r in rows) / n if n else None,
             "worst_condition": worst if worst is not None and conds[worst]["passed"] < conds[worst]["of"] else None,
             "skipped": skipped}
+
+
+def table_lines(summary: dict, rows: list[dict]) -> list[str]:
+    """The per-condition table as text lines (what ``biped robustness`` prints): passed and walked n of N, the
+    earliest fall and the first reason a seed failed."""
+    conds = summary["conditions"]
+    width = max([len(n) for n in conds] + [9])
+    lines = [f"{'condition':<{width}}  passed  walked  earliest fall  first failure"]
+    for name, c in conds.items():
+        fall = f"{c['earliest_fall_s']:.2f} s" if c["earliest_fall_s"] is not None else "-"
+        why = next((f"seed {r['seed']}: {r['why']}" for r in rows if r["condition"] == name and r["why"]), "")
+        lines.append(f"{name:<{width}}  {c['passed']:>2}/{c['of']:<3}  {c['walked']:>2}/{c['of']:<3}  {fall:>13}  "
+                     f"{why}")
+    fw, fp = summary.get("fraction_walked"), summary.get("fraction_passed")
+    lines.append(f"overall: {fp:.0%} passed, {fw:.0%} walked of {summary['walks']} walks; worst condition: "
+                 f"{summary.get('worst_condition') or 'none (all passed)'}")
+    for s in summary.get("skipped") or []:
+        lines.append(f"skipped: {s['condition']}: {s['why']}")
+    return lines

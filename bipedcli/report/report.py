@@ -20,7 +20,7 @@ How a report is made: ``build(root)`` is ``discover`` -> ``collect`` -> ``figure
   (``report.html``). ``ReportData.to_json`` is report.json.
 
 One module per section or group of sections: ``paper_sections`` (Section 5: demonstration,
-walk, push test, Section 6's hardware settings), ``terrain``, ``stability``, ``studies``,
+walk, push test, Section 6's hardware settings), ``robustness``, ``terrain``, ``stability``, ``studies``,
 ``provenance``. To add a section:
 
 1. write ``def my_section(data: ReportData) -> Section`` in a module of its own, returning its
@@ -65,6 +65,7 @@ from bipedcli.report.paper_sections import (
     sweep_section,
     walk_section,
 )
+from bipedcli.report.robustness import robustness_section
 from bipedcli.report.provenance import assumptions_section, provenance_section
 from bipedcli.report.score import score_section
 from bipedcli.report.stability import stability_section
@@ -82,7 +83,7 @@ def collect(res: Results) -> ReportData:
     return data
 
 SECTIONS: list[Callable[[ReportData], Section | None]] = [score_section, demo_section, walk_section, sweep_section,
-                                                    variants_section,
+                                                    variants_section, robustness_section,
                                                     experiment_section, terrain_section, stability_section,
                                                     studies_section,
                                                     assumptions_section, provenance_section]

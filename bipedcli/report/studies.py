@@ -38,6 +38,8 @@ def find_results(results_dir: Path, name: str) -> list[Path]:
         rel = p.relative_to(results_dir)
         if any(part.startswith(".") for part in rel.parts):
             continue
+        if (p.parent.parent / "robustness.parquet").exists():  # a robustness run's walks: its own section
+            continue
         out.append(p.parent)
     return out
 

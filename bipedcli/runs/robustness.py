@@ -151,13 +151,14 @@ def _learnable(cfg: Config, study_out: Path) -> str | None:
     return None
 
 
-def plan(rset: RobustnessSet, config: str | Path | None, sets: list[str], seeds: int, duration: float,
-         recordings: Path | None, study_out: Path, fixed: bool) -> tuple[list[Point], dict, list[dict]]:
-    """The points (condition x seed), each point's condition by index, and the conditions skipped with why."""
+def conditions(rset: RobustnessSet, config: str | Path | None, sets: list[str], duration: float,
+               recordings: Path | None) -> tuple[list[tuple[Condition, dict, Config]], list[dict]]:
+    """Each condition to walk with its absolute overrides and its config (seed 1), and the conditions skipped
+    with why: every override checked (one line on a bad one) before anything is written."""
     base_values = {"sim.duration_s": duration}
     base = condition_config(config, sets, base_values, {}, 1, "the config under test")
     found, skipped = find_recordings(recordings)
-    points, conds, learned = [], {}, {}
+    out = []
     for c in expand(rset, found):
         values = resolve(c, base)
         stop = values.get("sim.stop_at_s")
@@ -165,7 +166,17 @@ def plan(rset: RobustnessSet, config: str | Path | None, sets: list[str], seeds:
             skipped.append({"condition": c.name, "why": f"the stop ({stop} s) is not before the walk's end "
                             f"({duration:g} s): run longer (--duration)"})
             continue
-        cfg1 = condition_config(config, sets, base_values, values, 1, f"condition {c.name!r}")
+        out.append((c, values, condition_config(config, sets, base_values, values, 1, f"condition {c.name!r}")))
+    return out, skipped
+
+
+def plan(todo: list[tuple[Condition, dict, Config]], skipped: list[dict], config: str | Path | None,
+         sets: list[str], seeds: int, duration: float, study_out: Path, fixed: bool) -> tuple[list[Point], dict]:
+    """The points (condition x seed) and each point's condition by index; a condition whose demo cannot be
+    learned (learned once per demo into the study's learn folder) is added to ``skipped``."""
+    base_values = {"sim.duration_s": duration}
+    points, conds, learned = [], {}, {}
+    for c, values, cfg1 in todo:
         if "demo.path" in values or not fixed:
             key = cfg1.model_dump_json(include={"demo", "period", "dmp", "lwr"})
             if key not in learned:
@@ -182,7 +193,7 @@ def plan(rset: RobustnessSet, config: str | Path | None, sets: list[str], seeds:
     if not points:
         raise BipedError("the robustness set has no condition to walk (all skipped: "
                          + "; ".join(f"{s['condition']}: {s['why']}" for s in skipped) + ")")
-    return points, conds, skipped
+    return points, conds
 
 
 def _set_yaml(rset: RobustnessSet, seeds: int, duration: float) -> str:
@@ -207,10 +218,9 @@ def run_robustness(out: Path, config: str | Path | None = None, sets: list[str] 
     study_out = Path(out) / STUDY
     fp0 = hashlib.sha256(json.dumps([rset.model_dump(mode="json"), str(config), sets, seeds, duration,
                                      None if fixed is None else weights_key(fixed[0])]).encode()).hexdigest()[:16]
+    todo, skipped = conditions(rset, config, sets, duration, recordings)
     with stage_guard(out, fp0, expect=FILES, allowed=KNOWN):
-        points, conds, skipped = plan(rset, config, sets, seeds, duration, recordings, study_out, fixed is not None)
-        for s in skipped:
-            say(f"skipped  {s['condition']}: {s['why']}")
+        points, conds = plan(todo, skipped, config, sets, seeds, duration, study_out, fixed is not None)
         study = StudyFile(name="robustness", description=rset.description, config=str(config) if config else None,
                           stages=["walk"], walk_files="summary")
         runner = _Runner(study, study_out, executor=executor, workers=workers, progress=progress,
