@@ -1,0 +1,166 @@
+"""`biped robustness`: the set file, relative overrides, the verdict, a real (short) run and its report section."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from bipedcli.cli.app import app, main
+from bipedcli.experiments.conditions import Condition, load_set, resolve, summarise, verdict
+from bipedcli.infra.errors import BipedError
+from bipedcli.settings import paper
+from bipedcli.settings.config import load_config
+
+runner = CliRunner()
+
+
+def test_bundled_set_parses_and_carries_the_papers_numbers():
+    s = load_set()
+    names = [c.name for c in s.conditions]
+    assert s.seeds == 10 and s.duration_s == 60
+    for k in paper.ADAPTATION_GAINS:
+        c = s.conditions[names.index(f"K {k}")]
+        assert c.overrides == {"cpg.adaptation_gain": k, "cpg.omega0_rad_s": paper.OMEGA0_RAD_S}
+        assert c.check.step_period_s == paper.STEP_PERIOD_S.value and c.check.omega_rad_s == paper.OMEGA_RAD_S.value
+        assert c.check.tolerance == 0.03
+    by = {c.name: c for c in s.conditions}
+    assert by["seesaw"].passes == "crossed" and by["stop"].passes == "stopped"
+    assert by["hardware settings"].overrides_from.endswith("experiment.yaml")
+    assert any(c.recordings for c in s.conditions)
+    assert {"torso com x +1 cm", "torso com z -1 cm", "boom masses x1.25", "knee gains x0.9", "foot friction 1.2",
+            "contact 3 ms"} <= set(names)
+
+
+def test_relative_overrides_apply_to_the_config_under_test():
+    cfg = load_config(None, ["robot.torso.com_x_m=0.02", "sim.duration_s=30"])
+    c = Condition(name="x", overrides={"robot.torso.com_x_m": {"add": 0.01}, "robot.boom.mass_x_kg": {"times": 1.25},
+                                       "sim.stop_at_s": {"times": 0.5, "of": "sim.duration_s"},
+                                       "robot.foot_friction": 0.8})
+    v = resolve(c, cfg)
+    assert v["robot.torso.com_x_m"] == pytest.approx(0.03)
+    assert v["robot.boom.mass_x_kg"] == pytest.approx(1.25 * cfg.robot.boom.mass_x_kg)
+    assert v["sim.stop_at_s"] == pytest.approx(15.0)
+    assert v["robot.foot_friction"] == 0.8
+    hw = resolve(next(c for c in load_set().conditions if c.name == "hardware settings"), cfg)
+    assert hw["cpg.reset_offset_rad"] == load_config("experiment.yaml").cpg.reset_offset_rad
+    with pytest.raises(BipedError, match="relative value"):
+        resolve(Condition(name="y", overrides={"robot.foot_friction": {"plus": 1}}), cfg)
+    with pytest.raises(BipedError, match="numbers"):
+        resolve(Condition(name="z", overrides={"terrain.kind": {"add": 1}}), cfg)
+
+
+def test_verdict_reads_the_walks_summary():
+    walk = {"fell": False, "n_steps": 150, "step_period_s": 0.388, "omega_final_rad_s": 8.10}
+    k = Condition(name="K", check={"step_period_s": 0.387, "omega_rad_s": 8.12, "tolerance": 0.03})
+    assert verdict(k, walk)["check"] == "passed"
+    off = verdict(k, {**walk, "step_period_s": 0.45})
+    assert off["check"] == "failed" and "step period" in off["why"] and off["walked"]
+    fell = verdict(Condition(name="a"), {"fell": True, "fall_time_s": 2.5, "fall_reason": "torso too low"})
+    assert not fell["walked"] and fell["fall_time_s"] == 2.5 and fell["why"].startswith("fell at 2.50 s")
+    assert verdict(Condition(name="s", passes="crossed"), {**walk, "crossed_feature": False})["check"] == "failed"
+    assert verdict(Condition(name="s", passes="crossed"), {**walk, "crossed_feature": True})["check"] == "passed"
+    assert verdict(Condition(name="t", passes="stopped"), {**walk, "stopped": False})["check"] == "failed"
+    rows = [{"condition": "a", "seed": 1, **fell}, {"condition": "K", "seed": 1, **verdict(k, walk)}]
+    s = summarise(rows, [])
+    assert s["worst_condition"] == "a" and s["fraction_passed"] == 0.5 and s["conditions"]["a"]["earliest_fall_s"] == 2.5
+
+
+SET = {"name": "tiny", "seeds": 3, "duration_s": 60, "quick": {"seeds": 1, "duration_s": 3.0},
+       "conditions": [{"name": "as configured"},
+                      {"name": "torso com x +1 cm", "overrides": {"robot.torso.com_x_m": {"add": 0.01}}},
+                      {"name": "recordings", "recordings": True},
+                      {"name": "stop", "overrides": {"sim.stop_at_s": 20}, "passes": "stopped"}]}
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("rob")
+    (tmp / "set.yaml").write_text(yaml.safe_dump(SET))
+    (tmp / "recs").mkdir()
+    out = tmp / "results" / "robustness"
+    r = runner.invoke(app, ["robustness", "--set-file", str(tmp / "set.yaml"), "--quick", "--recordings",
+                            str(tmp / "recs"), "--workers", "2", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    return out, r.output
+
+
+def test_quick_run_tables_real_walks(quick_run):
+    out, output = quick_run
+    df = pd.read_parquet(out / "robustness.parquet")
+    assert list(df["condition"]) == ["as configured", "torso com x +1 cm", "recording bundled demo"]
+    assert set(df["seed"]) == {1}
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["duration_s"] == 3.0 and summary["seeds"] == [1]
+    assert any(s["condition"] == "stop" and "not before" in s["why"] for s in summary["skipped"])
+    walks = [p for p in (out / "study" / "walks").iterdir() if p.is_dir() and not p.name.startswith(".")]
+    assert len(walks) == 3
+    by_key = {}
+    for w in walks:  # each row against its own walk's summary
+        cfg = yaml.safe_load((w / "config.yaml").read_text())
+        s = json.loads((w / "summary.json").read_text())
+        assert cfg["sim"]["duration_s"] == 3.0 and s["sim_time_s"] <= 3.0 + 1e-6 and s["seed"] == 1
+        by_key[(round(cfg["robot"]["torso"]["com_x_m"], 9), cfg["demo"]["path"] is None)] = s
+    base = load_config(None).robot.torso.com_x_m
+    for name, key in (("as configured", (round(base, 9), True)), ("torso com x +1 cm", (round(base + 0.01, 9), True)),
+                      ("recording bundled demo", (round(base, 9), False))):
+        row, s = df[df["condition"] == name].iloc[0], by_key[key]
+        assert bool(row["walked"]) == (not s["fell"]) and row["steps"] == s["n_steps"]
+        if s["fell"]:
+            assert row["fall_time_s"] == pytest.approx(s["fall_time_s"]) and row["check"] == "failed"
+        else:
+            assert pd.isna(row["fall_time_s"]) and row["check"] == "passed"
+    assert "overall:" in output and "torso com x +1 cm" in output
+    assert (out / "robustness.png").read_bytes()[:4] == b"\x89PNG"
+    assert json.loads((out / "stage.json").read_text())["fingerprint"]
+    assert "provenance" in summary
+
+
+def test_rerun_reuses_the_walks(quick_run):
+    out, _ = quick_run
+    r = runner.invoke(app, ["robustness", "--set-file", str(out.parent.parent / "set.yaml"), "--quick",
+                            "--recordings", str(out.parent.parent / "recs"), "--workers", "1", "--out", str(out),
+                            "--json"])
+    assert r.exit_code == 0, r.output
+    s = json.loads(r.stdout)
+    assert s["computed_now"]["walks_computed"] == 0 and s["computed_now"]["walks_reused"] == 3
+
+
+def test_report_section_renders(quick_run, tmp_path):
+    from bipedcli.report.report import build
+
+    out, _ = quick_run
+    doc, figs, data = build(out.parent)
+    assert "How robust is the gait" in doc and "torso com x +1 cm" in doc
+    assert "robustness.png" in figs
+    assert "tiny" not in [s.get("study") for s in data.get("studies", [])]  # its walks are not a study of their own
+
+
+@pytest.mark.parametrize("text, says", [
+    ("conditions: []\n", "at least 1"),
+    ("conditions:\n  - name: a\n    passes: fly\n", "passes"),
+    ("conditions:\n  - name: a\n    overrides: {robot.torso.com_x_m: {plus: 1}}\n", "relative value"),
+    ("conditions:\n  - name: a\n    overrides: {robot.nope: 1}\n", "unknown config key"),
+    ("conditions:\n  - {name: a}\n  - {name: a}\n", "named twice"),
+    (": [\n", "not valid YAML"),
+])
+def test_bad_set_file_is_one_line_exit_2(tmp_path, capsys, text, says):
+    (tmp_path / "bad.yaml").write_text(text)
+    out = tmp_path / "out"
+    code = main(["robustness", "--set-file", str(tmp_path / "bad.yaml"), "--out", str(out), "--duration", "2"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and says in err, err
+    assert not out.exists()
+
+
+def test_refuses_an_out_holding_foreign_files(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    code = main(["robustness", "--out", str(out), "--duration", "2", "--seeds", "1"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "notes.txt" in err and len(err.splitlines()) == 1
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
