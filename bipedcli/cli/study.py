@@ -225,6 +225,12 @@ def variants(
                                         "grid.")] = False,
     only: Annotated[Optional[list[str]], typer.Option("--only", metavar="VARIANT", help="Only these variants "
                                                       "(repeatable): free, spring, locked.")] = None,
+    robustness: Annotated[bool, typer.Option("--robustness/--no-robustness", help="Also walk each variant over "
+                                             "the robustness set with its quick settings (seeds 1..2, 25 s walks: "
+                                             "minutes; `biped robustness --config` runs the full set).")] = True,
+    robustness_set: Annotated[Optional[Path], typer.Option("--robustness-set", metavar="SET.yaml", help="The "
+                                                           "robustness set (default: the bundled "
+                                                           "robustness.yaml); its quick settings are used.")] = None,
     workers: WorkersOpt = None,
     out: Annotated[Path, typer.Option(help="Output folder: one subfolder per variant. The default is where "
                                       "`biped report` (on results/reproduce) finds it.")] = Path(
@@ -237,13 +243,18 @@ def variants(
     free: the defaults (the boom keeps the sagittal plane, the torso's pitch is free, eq 17
     without offset). spring: configs/spring_boom.yaml (a pitch spring to the world and the
     reset offset alpha = 0.25 rad). locked: the defaults with a boom that holds the torso's
-    pitch. `biped report` puts them side by side (section "Which robot the paper had").
+    pitch. `biped report` puts them side by side (section "Which robot the paper had") with
+    each variant's robustness (fraction of the set's walks passed, the worst condition; the
+    table in section "How robust is the gait"): the robustness set of `biped robustness`
+    (configs/robustness.yaml) with its quick settings, seeds 1..2 and 25 s walks, into
+    OUT/<variant>/robustness.
     """
     from bipedcli.runs.variants import run_variants
 
     say = Echo(as_json, quiet)
     t0 = time.perf_counter()
     res = run_variants(out, list(range(1, seeds + 1)), quick=quick, workers=workers or os.cpu_count() or 1,
-                       echo=say, only=only)
+                       echo=say, only=only, robustness=robustness,
+                       robustness_set=robustness_set)
     say(f"done     in {time.perf_counter() - t0:.1f} s: {out}")
     say.result(res)

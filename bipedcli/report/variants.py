@@ -43,8 +43,11 @@ def _row(v: dict) -> str:
     parts = "; ".join(v.get("parts_not_in_paper") or []) or "none"
     d = "n/a" if s.get("D") is None else f"{s['D']:.3f}" + ("" if s.get("complete") else f" ({s['n_terms']} of 7)")
     why = f" ({v['sweep_not_computed']})" if v.get("sweep_not_computed") else ""
+    rob = v.get("robustness") or {}
+    passed = f"{100 * rob['fraction_passed']:.0f} % of {rob.get('walks')}" if rob.get("fraction_passed") is not None \
+        else "not run"
     cells = [v.get("variant"), parts, f"{v.get('walked')} of {v.get('of')}", fmt(v.get("step_period_s")),
-             fmt(v.get("omega_final_rad_s")), d + why]
+             fmt(v.get("omega_final_rad_s")), d + why, passed, rob.get("worst_condition") or ("none" if rob else "")]
     return "<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>"
 
 
@@ -65,9 +68,12 @@ def variants_section(data: ReportData) -> Section | None:
             f"{html.escape(str(found[0].get('seeds')))} (period and omega: the mean over the walks that did not "
             "fall) and took the push sweep from its own config" + (" (quick settings: 20 s walks, a 0.5 rad grid)"
                                                                    if quick else "") + ". "
-            "D is the distance to the paper's seven numbers (0 = equal). Made by <code>biped variants</code>.</p>"
+            "D is the distance to the paper's seven numbers (0 = equal). The robustness columns: the share of the "
+            "robustness set's walks that passed (quick settings, see \"How robust is the gait\") and the condition "
+            "with the fewest passes. Made by <code>biped variants</code>.</p>"
             "<table id='variants'><tr><th>variant</th><th>parts the paper does not have</th><th>walks (seeds)</th>"
-            "<th>period (s)</th><th>omega (rad/s)</th><th>D</th></tr>" + "".join(_row(v) for v in found) + "</table>"
+            "<th>period (s)</th><th>omega (rad/s)</th><th>D</th><th>robustness set passed</th>"
+            "<th>worst condition</th></tr>" + "".join(_row(v) for v in found) + "</table>"
             '<img src="variants.png" alt="push curves of the variants">')
     return Section("Which robot the paper had", text, figures=[Figure("variants.png", "push curves of the variants",
                                                                       lambda: variants_figure(panels))])

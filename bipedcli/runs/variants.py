@@ -18,10 +18,12 @@ from pathlib import Path
 import pandas as pd
 
 from bipedcli.experiments import score as sc
+from bipedcli.experiments.conditions import load_set
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.outputs import check_out, to_json, write_set
 from bipedcli.infra.paths import CONFIGS
 from bipedcli.infra.pool import process_pool, release
+from bipedcli.runs.robustness import run_robustness
 from bipedcli.runs.stages import SWEEP_FILES, sweep_stage, walk_task, weights_and_inputs
 from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml, load_config
 from bipedcli.settings.variants import NAMES, VARIANTS
@@ -30,6 +32,7 @@ from bipedcli.settings.variants import NAMES, VARIANTS
 QUICK = ["sim.duration_s=20", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25"]
 FULL = ["sim.duration_s=60"]  # issue 17's test: 60 s from every seed (the sweep: the config's own grid)
 FILES = ["variant.json", "config.yaml"]
+ROBUSTNESS = "robustness"  # OUT/<variant>/robustness: the robustness set's quick settings (biped robustness --quick)
 
 
 def _walks(pool, cfg: Config, weights_json: str, seeds: list[int]) -> list:
@@ -50,11 +53,23 @@ def _gait(summaries: list[dict]) -> dict:
             "step_period_s": mean("step_period_s"), "omega_final_rad_s": mean("omega_final_rad_s")}
 
 
+def _robustness(pool, workers: int, config: str, sets, folder: Path, set_file) -> dict:
+    """The variant on the robustness set with its quick settings (``biped robustness --quick``), on the pool."""
+    s = run_robustness(folder, config=CONFIGS / config, sets=list(sets), quick=True, executor=pool, workers=workers,
+                       set_file=set_file)
+    return {"folder": ROBUSTNESS, "fraction_passed": s["fraction_passed"], "fraction_walked": s["fraction_walked"],
+            "worst_condition": s["worst_condition"], "walks": s["walks"], "seeds": s["seeds"],
+            "duration_s": s["duration_s"]}
+
+
 def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int = 1, echo=print,
-                 only: list[str] | None = None) -> dict[str, dict]:
+                 only: list[str] | None = None, robustness: bool = True, robustness_set=None) -> dict[str, dict]:
     """Every variant (or those named in ``only``): its walks from ``seeds`` (summaries only), then its push sweep
-    (not computed for a gait that falls in the sweep's warm-up: the reason is recorded); returns variant.json's
-    content by variant."""
+    (not computed for a gait that falls in the sweep's warm-up: the reason is recorded) and (``robustness``) the
+    robustness set's quick settings (``robustness_set``: a set file, default the bundled one); returns
+    variant.json's content by variant."""
+    if robustness:
+        load_set(robustness_set)  # a bad set file: one line before anything runs
     for name in only or []:
         if name not in NAMES:
             raise BipedError(f"unknown variant {name!r}; the variants are {', '.join(NAMES)}")
@@ -85,16 +100,21 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
                 swept = None
             except BipedError as exc:  # a gait that falls in the warm-up: said, not the end of the run
                 swept = str(exc)
+            rob = _robustness(pool, workers, config, sets, out / name / ROBUSTNESS, robustness_set) if robustness else None
+            if rob is not None:
+                echo(f"{name:<8} robustness set (quick): {100 * rob['fraction_passed']:.0f} % passed, worst "
+                     f"{rob['worst_condition'] or 'none'}")
             df = pd.read_parquet(sweep_dir / "sweep.parquet") if sweep is not None else None
             s = sc.score(sc.numbers({"step_period_s": gait["step_period_s"],
                                      "omega_final_rad_s": gait["omega_final_rad_s"],
                                      "fell": gait["walked"] == 0}, df))
             results[name] = {"variant": name, "config": config, "overrides": list(sets), "parts_not_in_paper": parts,
                              "quick": quick, **gait, "sweep": "sweep" if sweep is not None else None,
-                             "sweep_not_computed": swept, "score": s, "wall_time_s": time.perf_counter() - t0}
-            keep = ("sweep",) if (sweep_dir / SWEEP_FILES[0]).is_file() else ()
+                             "sweep_not_computed": swept, "score": s, "robustness": rob,
+                             "wall_time_s": time.perf_counter() - t0}
+            keep = (("sweep",) if (sweep_dir / SWEEP_FILES[0]).is_file() else ()) + ((ROBUSTNESS,) if rob else ())
             write_set(out / name, {"variant.json": to_json(results[name]), "config.yaml": config_to_yaml(cfg)},
-                      keep=keep, known=FILES + ["sweep"])
+                      keep=keep, known=FILES + ["sweep", ROBUSTNESS])
             d = s["D"]
             echo(f"{name:<8} D = {'n/a' if d is None else f'{d:.3f}'} over {s['n_terms']} of 7 numbers"
                  + (f"; sweep not computed: {swept}" if swept else ""))
