@@ -29,7 +29,10 @@ def test_bundled_set_parses_and_carries_the_papers_numbers():
         assert c.check.tolerance == 0.03
     by = {c.name: c for c in s.conditions}
     assert by["seesaw"].passes == "crossed" and by["stop"].passes == "stopped"
-    assert by["hardware settings"].overrides_from.endswith("experiment.yaml")
+    assert by["experiment.yaml"].overrides_from.endswith("experiment.yaml")
+    hw = by["hardware settings"].overrides
+    assert (hw["cpg.omega0_rad_s"], hw["cpg.anneal_k0"], hw["cpg.reset_offset_rad"]) == (
+        paper.EXPERIMENT_OMEGA0_RAD_S, paper.EXPERIMENT_K0, paper.EXPERIMENT_RESET_OFFSET_RAD) and hw["cpg.anneal"]
     assert any(c.recordings for c in s.conditions)
     assert {"torso com x +1 cm", "torso com z -1 cm", "boom masses x1.25", "knee gains x0.9", "foot friction 1.2",
             "contact 3 ms"} <= set(names)
@@ -45,7 +48,7 @@ def test_relative_overrides_apply_to_the_config_under_test():
     assert v["robot.boom.mass_x_kg"] == pytest.approx(1.25 * cfg.robot.boom.mass_x_kg)
     assert v["sim.stop_at_s"] == pytest.approx(15.0)
     assert v["robot.foot_friction"] == 0.8
-    hw = resolve(next(c for c in load_set().conditions if c.name == "hardware settings"), cfg)
+    hw = resolve(next(c for c in load_set().conditions if c.name == "experiment.yaml"), cfg)
     assert hw["cpg.reset_offset_rad"] == load_config("experiment.yaml").cpg.reset_offset_rad
     with pytest.raises(BipedError, match="relative value"):
         resolve(Condition(name="y", overrides={"robot.foot_friction": {"plus": 1}}), cfg)
