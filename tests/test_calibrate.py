@@ -34,8 +34,10 @@ targets: [step_period_s, omega_rad_s, fwd_reset_max_n]
 fit_overrides: {sweep.phase_step_rad: 3.0}
 optimizer: {popsize: 2, maxiter: 1, seed: 3}
 robust: {seeds: 2, duration_s: 4}
-check: {seeds: 2, duration_s: 10}
+check: {seeds: 2, duration_s: 10, robustness_set: ROBUSTNESS_SET}
 """
+ROB = "quick: {seeds: 1, duration_s: 3}\nconditions:\n  - name: as configured\n  - name: com z +1 cm\n" \
+      "    overrides: {robot.torso.com_z_m: {add: 0.01}}\n"
 
 
 def test_calibration_files_are_strict(tmp_path):
@@ -55,11 +57,19 @@ def test_bundled_calibration_loads():
 
     c = load_calibration(Path(__file__).resolve().parent.parent / "configs" / "calibrate.yaml")
     assert set(c.targets) == {"step_period_s", "omega_rad_s", "fwd_reset_max_n", "fwd_reset_min_n"}
+    assert "cpg.reset_offset_rad" not in c.parameters and c.check.robustness  # issue 26 item 5
+    defaults = load_config(None)
+    for key in c.parameters:  # only keys the defaults use: a default inside the bounds, not switched off
+        node = defaults
+        for part in key.split("."):
+            node = getattr(node, part)
+        assert node and c.parameters[key][0] <= node <= c.parameters[key][1], key
 
 
 def test_a_tiny_calibration_writes_its_outputs_and_a_rerun_reuses_every_evaluation(tmp_path):
     calib = tmp_path / "c.yaml"
-    calib.write_text(TINY)
+    (tmp_path / "rob.yaml").write_text(ROB)
+    calib.write_text(TINY.replace("ROBUSTNESS_SET", str(tmp_path / "rob.yaml")))
     out = tmp_path / "out"
     res = runner.invoke(app, ["calibrate", str(calib), "--workers", "2", "--out", str(out), "--json"])
     assert res.exit_code == 0, res.output
@@ -74,6 +84,10 @@ def test_a_tiny_calibration_writes_its_outputs_and_a_rerun_reuses_every_evaluati
     assert sc["defaults"]["held_out"]["D"] is not None and sc["calibrated"]["fitted"]["D"] is not None
     assert (out / "convergence.png").stat().st_size > 0
     assert s["check"]["seed_walks"]["of"] == 2
+    rob = json.loads((out / "robustness" / "summary.json").read_text())  # the calibrated config on the set
+    assert s["check"]["robustness"]["fraction_passed"] == rob["fraction_passed"] and rob["walks"] == 2
+    assert yaml.safe_load((out / "robustness" / "config.yaml").read_text())["robot"]["boom"]["mass_x_kg"] == \
+        pytest.approx(s["best"]["robot.boom.mass_x_kg"])
     res = runner.invoke(app, ["calibrate", str(calib), "--workers", "2", "--out", str(out), "--json"])
     assert res.exit_code == 0, res.output
     s2 = json.loads(res.stdout)

@@ -11,6 +11,7 @@ A calibration file (YAML, strict)::
     fit_overrides: {sweep.phase_step_rad: 0.5}   # a coarser sweep while fitting
     optimizer: {popsize: 5, maxiter: 10, seed: 1}
     check: {seeds: 10, duration_s: 60}    # the calibrated config must walk this long from seeds 1..N
+    # check.robustness (default true): then the robustness set's quick settings (robustness_set: a set file)
 
 Each evaluation is a walk (``sim.duration_s``) and a push sweep of only the series the
 targets need, on the fitting grid, in one worker task; its result is cached in
@@ -27,7 +28,8 @@ and the calibrated config are run as a two-point study (``study.StudyRunner``) o
 full grid of the base config, on the same executor: D over the targets (fitted) and over
 the held-out numbers, before and after. Outputs: ``calibrated.yaml`` (a full config,
 for ``biped reproduce --config``), ``calibration.parquet`` (every evaluation),
-``convergence.png``, ``calibration.json``.
+``convergence.png``, ``calibration.json``; and (``check.robustness``) the calibrated config walked over the
+robustness set's quick settings (``runs.robustness``) in ``OUT/robustness``.
 """
 
 from __future__ import annotations
@@ -77,6 +79,8 @@ from bipedcli.runs.stages import (
     weights_and_inputs,
     weights_key,
 )
+from bipedcli.experiments.conditions import load_set
+from bipedcli.runs.robustness import run_robustness
 from bipedcli.runs.study import StudyRunner
 from bipedcli.runs.study_design import (
     Point,
@@ -86,7 +90,7 @@ from bipedcli.runs.study_design import (
     study_fingerprint,
 )
 from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml, load_config
-from bipedcli.settings.base import Float, Int, _Strict
+from bipedcli.settings.base import Bool, Float, Int, _Strict
 from bipedcli.settings.limits import CalibrationName, check_calibration_size
 from bipedcli.sim.loop import WalkSimulation
 
@@ -105,6 +109,9 @@ class OptimizerConfig(_Strict):
 class CheckConfig(_Strict):
     seeds: Int = Field(10, ge=0, le=1000, description="walk the calibrated config from seeds 1..N")
     duration_s: Float = Field(60.0, gt=0, le=3600)
+    robustness: Bool = Field(True, description="walk the calibrated config over the robustness set (its quick "
+                             "settings, biped robustness --quick) into OUT/robustness")
+    robustness_set: str | None = Field(None, description="the robustness set file (default: the bundled one)")
 
 
 class RobustConfig(_Strict):
@@ -333,12 +340,14 @@ def _placeholder_objective(x):  # pragma: no cover  (never called: the map compu
 
 
 #: what a calibration folder holds: its files, the learned weights, the evaluation cache, the check's study
-CALIB_KNOWN = CALIB_FILES + ["learn", "evals", "check"]
+CALIB_KNOWN = CALIB_FILES + ["learn", "evals", "check", "robustness"]
 
 
 def run_calibration(calib: CalibrationFile, out: Path, executor=None, workers: int = 1, echo=print) -> dict:
     out = check_out(out, expect=CALIB_FILES, allowed=CALIB_KNOWN)
     check_bounds(calib)
+    if calib.check.robustness:
+        load_set(calib.check.robustness_set)  # a bad set file: one line now, not after the fit
     fp = hashlib.sha256(json.dumps(calib.model_dump(mode="json"), sort_keys=True).encode()).hexdigest()[:16]
     with terminate_on_signals(), folder_lock(out, fp):
         prepare_dir(out)
@@ -376,6 +385,8 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
              + ", ".join(f"{k}={v:g}" for k, v in best.items()))
         # ------------------------------------------------------------- the check: defaults vs calibrated, full grid
         check = _final_check(calib, out, ex, workers, best_x, wj, echo)
+        if calib.check.robustness:
+            check["check"]["robustness"] = _robustness_check(calib, best_x, out, ex, workers, echo)
         finished = True
     finally:
         if own:
@@ -403,7 +414,7 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
                     "calibration.parquet": table_parquet(_typed(evals)),
                     "convergence.png": convergence_figure(evals, calib),
                     "calibration.json": to_json({k: v for k, v in summary.items() if k != "lines"})},
-              keep=("learn", "evals", "check"), known=CALIB_KNOWN)
+              keep=("learn", "evals", "check", "robustness"), known=CALIB_KNOWN)
     _ = np
     return summary
 
@@ -468,6 +479,18 @@ def _final_check(calib: CalibrationFile, out: Path, ex, workers: int, best_x, wj
                                      "walks": walks}}}
 
 
+def _robustness_check(calib: CalibrationFile, best_x, out: Path, ex, workers: int, echo) -> dict:
+    """The calibrated config (the calibration's base and the fitted values) over the robustness set's quick
+    settings, on the same executor; its table in OUT/robustness."""
+    values = {**calib.base, **{k: _round(v) for k, v in zip(calib.parameters, best_x)}}
+    r = run_robustness(out / "robustness", config=calib.config, sets=[f"{k}={json.dumps(v)}" for k, v in values.items()],
+                       set_file=calib.check.robustness_set, quick=True, executor=ex, workers=workers)
+    echo(f"check    calibrated config on the robustness set ({r['set']}, seeds 1..{len(r['seeds'])}, "
+         f"{r['duration_s']:g} s): {100 * r['fraction_passed']:.0f} % passed, worst {r['worst_condition'] or 'none'}")
+    return {"folder": "robustness", "set": r["set"], "fraction_passed": r["fraction_passed"],
+            "fraction_walked": r["fraction_walked"], "worst_condition": r["worst_condition"], "walks": r["walks"]}
+
+
 def summary_lines(s: dict) -> list[str]:
     sc_ = s["check"]["scores"]
     d, c = sc_["defaults"], sc_["calibrated"]
@@ -486,6 +509,10 @@ def summary_lines(s: dict) -> list[str]:
     lines.append(f"D all seven   defaults {f(d['all']['D'])}  calibrated {f(c['all']['D'])}")
     w = s["check"]["seed_walks"]
     lines.append(f"walks        calibrated config walked {w['duration_s']:g} s from {w['walked']} of {w['of']} seeds")
+    r = s["check"].get("robustness")
+    if r:
+        lines.append(f"robustness   {100 * r['fraction_passed']:.0f} % of {r['walks']} walks of the set passed, worst "
+                     f"{r['worst_condition'] or 'none'} (OUT/robustness)")
     lines.append(f"time         fit {s['fit_wall_time_s']:.1f} s, check {s['check']['wall_time_s']:.1f} s, "
                  f"total {s['wall_time_s']:.1f} s")
     return lines
