@@ -85,10 +85,10 @@ def find_recordings(folder: Path | None) -> tuple[list[tuple[str, Path]], list[d
         skipped.append({"condition": "recordings", "why": f"no recordings folder ({folder or '../shared/data'}): "
                         "only the bundled demo"})
         return found, skipped
-    for p in sorted(Path(folder).rglob("*")):
-        if not p.is_file() or p.suffix.lower() not in RECORDING_SUFFIXES:
-            continue
-        label = str(p.relative_to(folder))
+    files = [p for p in sorted(Path(folder).rglob("*")) if p.is_file() and p.suffix.lower() in RECORDING_SUFFIXES]
+    names = [p.name for p in files]
+    for p in files:  # named by the file's name, by its path under the folder where two share a name
+        label = p.name if names.count(p.name) == 1 else str(p.relative_to(folder))
         sha = sha256_file(p)
         if sha in seen:
             skipped.append({"condition": f"recording {label}", "why": f"the same file as {seen[sha]}"})
