@@ -202,3 +202,16 @@ def test_normative_curves_become_demonstrations(tmp_path):
         normative_demos(src)
     code = main(["robustness", "--normative", str(tmp_path / "nope.json"), "--out", str(tmp_path / "o")])
     assert code == 2 and not (tmp_path / "o").exists()
+
+
+def test_weights_option_walks_the_given_weights(quick_run, tmp_path):
+    out, _ = quick_run
+    weights = next((out / "study" / "learn").glob("*/weights.json"))
+    (tmp_path / "one.yaml").write_text("conditions:\n  - name: as configured\n")
+    r = runner.invoke(app, ["robustness", "--set-file", str(tmp_path / "one.yaml"), "--weights", str(weights),
+                            "--duration", "2", "--seeds", "1", "--workers", "1", "--out", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    (walk,) = [p for p in (tmp_path / "o" / "study" / "walks").iterdir() if p.is_dir()]
+    prov = json.loads((walk / "summary.json").read_text())["provenance"]["inputs"]
+    assert prov["weights"] == str(weights)
+    assert json.loads((tmp_path / "o" / "summary.json").read_text())["provenance"]["inputs"]["weights"] == str(weights)
