@@ -14,6 +14,7 @@ from typer.exceptions import TyperException
 # the order in which the modules register their commands is the order of `biped -h`
 # isort: off
 from bipedcli.cli import commands  # noqa: F401
+from bipedcli.cli import stumble  # noqa: F401
 from bipedcli.cli import study  # noqa: F401
 from bipedcli.cli import analyze  # noqa: F401
 from bipedcli.cli import view  # noqa: F401

@@ -272,14 +272,18 @@ def phase_from_reset(cfg: Config, phase: float) -> float:
     return float(round((phase - cfg.cpg.reset_offset_rad) % (2 * math.pi), 10))
 
 
-def run_series(cfg_json: str, weights_json: str, snap: dict, series: Series, hint: float | None = None) -> dict:
+def run_series(cfg_json: str, weights_json: str, snap: dict, series: Series, hint: float | None = None,
+               trial_fn=None) -> dict:
     """Executor task: one (phase, direction, condition) force search. Self-contained and picklable.
 
-    ``hint``: the neighbouring phase's tolerated force (its bracket starts there, ``sweep.bracket``)."""
+    ``hint``: the neighbouring phase's tolerated force (its bracket starts there, ``sweep.bracket``).
+    ``trial_fn``: the perturbation, a module-level function with ``trial``'s signature (None: ``trial``, the
+    push; ``experiments.stumble.stumble_trial``: the stumble)."""
     sim, snap, cfg = _worker_sim(cfg_json, weights_json, snap)
     phase = float(phases(cfg)[series.phase_index])
     sign = 1.0 if series.direction == "forward" else -1.0
-    f, monotonic, n, tried = search_force(lambda mag: trial(sim, snap, cfg, phase, sign * mag, series.condition), cfg,
+    test = trial_fn or trial
+    f, monotonic, n, tried = search_force(lambda mag: test(sim, snap, cfg, phase, sign * mag, series.condition), cfg,
                                           hint=hint)
     return {"key": series.key, "phase_rad": phase, "phase_from_reset_rad": phase_from_reset(cfg, phase),
             "direction": series.direction, "phase_reset": series.condition == "phase_reset",
@@ -378,6 +382,7 @@ def fingerprint(cfg: Config, weights: WeightFile) -> str:
     c = dump_with_model(cfg)
     c["sim"].pop("duration_s", None)
     c["sim"].pop("log_every", None)
+    c.pop("stumble", None)  # the push does not read it (a stumble sweep's fingerprint adds it: experiments.stumble)
     w = weights.model_dump(mode="json")
     w.pop("provenance", None)
     return hashlib.sha256(json.dumps([c, w], sort_keys=True).encode()).hexdigest()[:16]
@@ -453,7 +458,7 @@ def table(rows: list[dict]):
 
 
 def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None,
-              in_flight: int | None = None):
+              in_flight: int | None = None, trial_fn=None, fp: str | None = None):
     """Run (or resume) the sweep into ``out``; returns (summary, table). ``executor``: any concurrent.futures.Executor.
     ``in_flight``: at most this many series queued at once (an executor shared with other work, as in ``biped
     reproduce``, then keeps serving the others; the table is the same); None: every ready series at once.
@@ -461,15 +466,17 @@ def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int
     Holds the folder's lock throughout (a second sweep of another config is refused, one of the same
     waits). On any exit other than success, SIGTERM and SIGHUP included, the own pool's workers are
     killed and a given executor's futures cancelled.
+
+    ``trial_fn`` (see ``run_series``) and ``fp``, its results' fingerprint: another perturbation than the push.
     """
 
-    fp = fingerprint(cfg, weights)
+    fp = fp or fingerprint(cfg, weights)
     with stage_guard(out, fp):
-        return _run_sweep(cfg, weights, out, fp, executor, workers, progress, in_flight)
+        return _run_sweep(cfg, weights, out, fp, executor, workers, progress, in_flight, trial_fn)
 
 
 def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers: int, progress,
-               in_flight: int | None = None):
+               in_flight: int | None = None, trial_fn=None):
     t0 = time.perf_counter()
     trial_wall = 0.0
     store = Store(out)
@@ -501,7 +508,7 @@ def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers
             def submit_ready() -> None:  # from the backlog, up to in_flight queued
                 while backlog and (in_flight is None or len(pending) < in_flight):
                     s, h = backlog.pop(0)
-                    nf = ex.submit(run_series, cfg_json, weights_json, snap, s, h)
+                    nf = ex.submit(run_series, cfg_json, weights_json, snap, s, h, trial_fn)
                     pending.add(nf)
                     futures.append(nf)
 

@@ -197,5 +197,6 @@ def _stage_fp(stage: str, cfg: Config, inputs: dict) -> str:
     else:
         dump = dump_with_model(cfg)  # the robot's model file is an input of a walk
         dump.pop("sweep", None)
+        dump.pop("stumble", None)
     blob = json.dumps([stage, dump, inputs], sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

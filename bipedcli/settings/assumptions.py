@@ -98,10 +98,11 @@ def values(tree: dict, sections: Iterable[str] | None = None) -> dict[str, Any]:
 
 
 def sections_of(stage: str) -> list[str]:
-    """The config sections a stage runs with: learn its own, a walk all but the sweep's, others all."""
+    """The config sections a stage runs with: learn its own, a walk all but the sweep's and the stumble's, others
+    all."""
     if stage == "learn":
         return list(LEARN_SECTIONS)
-    return [s for s in Config.model_fields if stage != "walk" or s != "sweep"]
+    return [s for s in Config.model_fields if stage != "walk" or s not in ("sweep", "stumble")]
 
 
 def summary(cfg: Config, sections: Iterable[str] | None = None) -> dict[str, dict]:

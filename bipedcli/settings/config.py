@@ -29,6 +29,7 @@ from bipedcli.settings.robot_section import (
     PDConfig,
     RobotConfig,
 )
+from bipedcli.settings.stumble_section import StumbleConfig
 
 
 # --------------------------------------------------------------------------- demonstration
@@ -424,6 +425,7 @@ class Config(_Strict):
     first_step: FirstStepConfig = FirstStepConfig()
     sim: SimConfig = SimConfig()
     sweep: SweepConfig = SweepConfig()
+    stumble: StumbleConfig = StumbleConfig()
     terrain: TerrainConfig = TerrainConfig()
 
 

@@ -1,0 +1,229 @@
+"""The stumble: the swing foot caught for a moment, swept over the reference phase and size like the push.
+
+The paper's future work (Sec. 7: "robustness against perturbations such as stumbling"); it runs no stumble,
+so what is applied is ours (``settings.stumble_section``, every field marked). A trial forks from the push
+sweep's snapshot of the converged gait and walks on until phi_ref reaches the phase, as a push trial does.
+There the **swinging foot** is chosen (``swing_leg``): the one foot off the ground by the heel-strike
+detector's contact state; if both feet are down or both are up, the leg that the reference phase swings
+(after a heel strike of the left leg, phi_ref - alpha in [0, pi), the right one; else the left). On that
+foot's body (``foot_body``: the body that carries the foot's geom, biped5's shank, biped7's foot) a
+horizontal force **against the walking direction** (-x, N) acts for ``stumble.duration_s`` at the foot's
+site (a wrench on the body: the force and its moment about the body's centre of mass, refreshed every
+``REFRESH_S`` as the foot moves). Survival is the push's (``sweep.judge_s`` from the stumble's start,
+forward progress over the last ``sweep.progress_window_s``); with and without phase resetting as there.
+
+The series machinery is the push sweep's (``experiments.sweep``: ``run_sweep`` with ``trial_fn =
+stumble_trial``), on ``stumble_config(cfg)``: the push's search keys replaced by ``stumble.*`` and one
+direction, backward (the table's forces are negative: against the walk).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from bipedcli.core.phase_reset import LEFT, RIGHT
+from bipedcli.core.weights import WeightFile
+from bipedcli.experiments import sweep
+from bipedcli.robot.model import build_model
+from bipedcli.settings.config import Config, SweepConfig
+from bipedcli.sim.loop import WalkSimulation
+
+REFRESH_S = 0.01  # the wrench's moment arm (foot site - body's centre of mass) is recomputed this often
+DIRECTION = "backward"  # against the walking direction: the foot held back
+TABLE_COLUMNS = ["foot", "foot_in_air", "chosen_by", "max_force_bw"]  # beside the push table's columns
+
+
+@dataclass(frozen=True)
+class Catch:
+    """Where and how one stumble acts: the leg (0 left, 1 right), its foot, the body the force is on."""
+
+    leg: int
+    foot: str  # the foot's name in the model (geom, site, touch sensor)
+    body: int  # the MuJoCo body id the wrench is applied to
+    in_air: bool  # the foot is off the ground at the stumble's start (the detector's contact state)
+    chosen_by: str  # "contact" (the one foot off the ground) or "reference phase" (both down, or both up)
+    force_n: float  # along x (negative: against the walk)
+    t0: float
+
+
+def swing_leg(sim: WalkSimulation) -> tuple[int, bool, str]:
+    """(leg, is it in the air, chosen by "contact" or "reference phase") at the current instant."""
+    contact = list(sim.det.contact)
+    off = [leg for leg in (LEFT, RIGHT) if not contact[leg]]
+    if len(off) == 1:
+        return off[0], True, "contact"
+    from_reset = (sim.ctrl.phi_ref - sim.cfg.cpg.reset_offset_rad) % (2 * math.pi)
+    leg = RIGHT if from_reset < math.pi else LEFT  # phi_ref = alpha at a left heel strike: the right leg swings
+    return leg, not contact[leg], "reference phase"
+
+
+def foot_body(model: mujoco.MjModel, foot: str) -> int:
+    """The body carrying the foot's geom."""
+    return int(model.geom_bodyid[model.geom(foot).id])
+
+
+def wrench(sim: WalkSimulation, c: Catch) -> np.ndarray:
+    """xfrc_applied's row for the catch: the force at the foot's site, as force + moment about the body's COM."""
+    d = sim.d
+    f = np.array([c.force_n, 0.0, 0.0])
+    arm = d.site_xpos[sim.m.site(c.foot).id] - d.xipos[c.body]
+    return np.concatenate([f, np.cross(arm, f)])
+
+
+def begin(sim: WalkSimulation, force: float) -> Catch:
+    """Choose the swinging foot now and put the stumble's force on its body."""
+    leg, in_air, by = swing_leg(sim)
+    foot = sim.desc.legs[leg].foot
+    c = Catch(leg, foot, foot_body(sim.m, foot), in_air, by, float(force), sim.time)
+    sim.d.xfrc_applied[c.body] = wrench(sim, c)
+    return c
+
+
+def hold(sim: WalkSimulation, c: Catch, duration: float) -> None:
+    """Walk on ``duration`` with the force on, its moment arm refreshed every REFRESH_S; then the force off."""
+    n = int(round(duration / sim.dt))
+    chunk = max(1, int(round(REFRESH_S / sim.dt)))
+    done = 0
+    while done < n and not sim.fell:
+        k = min(chunk, n - done)
+        sim.d.xfrc_applied[c.body] = wrench(sim, c)
+        sim.run(k * sim.dt)
+        done += k
+    sim.d.xfrc_applied[c.body] = 0.0
+
+
+def _walk_to(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> None:
+    """From the snapshot to phi_ref = ``phase``, as the push trial gets there (``sweep.trial``)."""
+    sim.restore(snap)
+    on = condition == "phase_reset"
+    sim.ctrl.phase_reset = on
+    sim.ctrl.adaptation = on
+    sim.push = (0.0, 0.0, 0.0)
+    sim.run(2.0 * math.pi / max(sim.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=phase)
+
+
+def stumble_trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, force: float, condition: str) -> bool:
+    """One stumble (``sweep.trial``'s signature; ``force`` in N along x, negative: against the walk): does the
+    robot keep walking forward?"""
+    sw, dur = cfg.sweep, cfg.stumble.duration_s
+    _walk_to(sim, snap, phase, condition)
+    if sim.fell:
+        return False
+    c = begin(sim, force)
+    hold(sim, c, dur)
+    if sim.fell:
+        return False
+    sim.run(max(sw.judge_s - sw.progress_window_s - dur, 0.0))
+    if sim.fell:
+        return False
+    x1 = float(sim.d.qpos[sim.bot.qpos_x])
+    sim.run(sw.progress_window_s)
+    return (not sim.fell) and float(sim.d.qpos[sim.bot.qpos_x]) - x1 >= sw.min_progress_m
+
+
+def catch_at(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> Catch | None:
+    """The catch a stumble at ``phase`` gets (which foot, in the air or not); None if the walk falls first."""
+    _walk_to(sim, snap, phase, condition)
+    if sim.fell:
+        return None
+    leg, in_air, by = swing_leg(sim)
+    foot = sim.desc.legs[leg].foot
+    return Catch(leg, foot, foot_body(sim.m, foot), in_air, by, 0.0, sim.time)
+
+
+# --------------------------------------------------------------------------- the sweep
+def stumble_config(cfg: Config) -> Config:
+    """The config the series machinery runs: the push's search replaced by the stumble's, one direction."""
+    st = cfg.stumble
+    swept = SweepConfig.model_validate({**cfg.sweep.model_dump(), "force_max_n": st.force_max_n,
+                                        "coarse_step_n": st.coarse_step_n, "resolution_n": st.resolution_n,
+                                        "push_duration_s": st.duration_s, "directions": [DIRECTION]})
+    return cfg.model_copy(update={"sweep": swept})
+
+
+def fingerprint(cfg: Config, weights: WeightFile) -> str:
+    """What a stumble sweep's results depend on: the push's fingerprint of its config, the stumble section."""
+    blob = json.dumps(["stumble", sweep.fingerprint(stumble_config(cfg), weights),
+                       cfg.stumble.model_dump(mode="json")], sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def body_weight_n(cfg: Config) -> float:
+    """The robot's weight (N): its bodies' mass (the boom's armature has none) times |g|."""
+    m = build_model(cfg.robot, cfg.sim.timestep_s, cfg.pd, terrain=cfg.terrain)
+    return float(mujoco.mj_getTotalmass(m) * np.linalg.norm(m.opt.gravity))
+
+
+def run_stumble(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None,
+                in_flight: int | None = None):
+    """Run (or resume) the stumble sweep into ``out``: (summary, table), the table with the caught foot."""
+    scfg = stumble_config(cfg)
+    summary, df = sweep.run_sweep(scfg, weights, out, executor=executor, workers=workers, progress=progress,
+                                  in_flight=in_flight, trial_fn=stumble_trial, fp=fingerprint(cfg, weights))
+    bw = body_weight_n(cfg)
+    df = with_catches(scfg, weights, df, bw)
+    return stumble_summary(cfg, summary, df, bw), df
+
+
+def with_catches(cfg: Config, weights: WeightFile, df, bw: float):
+    """The table plus which foot each phase's stumble caught, whether it was in the air, and the force in body
+    weights (one walk to each phase per condition, from the same snapshot as the trials)."""
+    sim = WalkSimulation(cfg, weights)
+    snap = sweep.make_snapshot(cfg, weights)
+    rows = []
+    for ph, reset in zip(df["phase_rad"], df["phase_reset"]):
+        c = catch_at(sim, snap, float(ph), "phase_reset" if reset else "no_phase_reset")
+        rows.append((c.foot if c else None, c.in_air if c else None, c.chosen_by if c else None))
+    df = df.copy()
+    df["foot"] = [r[0] for r in rows]
+    df["foot_in_air"] = [r[1] for r in rows]
+    df["chosen_by"] = [r[2] for r in rows]
+    df["max_force_bw"] = df["max_force_n"] / bw
+    return df
+
+
+def comparison(df) -> dict:
+    """With against without phase resetting, phase by phase: tolerated magnitudes (N), their means, and at how
+    many phases resetting tolerates more / less / the same (within the search's resolution, from ``tried``)."""
+    w = df[df["phase_reset"]].set_index("phase_rad")["max_force_n"].abs()
+    wo = df[~df["phase_reset"]].set_index("phase_rad")["max_force_n"].abs()
+    both = w.index.intersection(wo.index)
+    if not len(both):
+        return {}
+    a, b = w.loc[both], wo.loc[both]
+    return {"n_phases": int(len(both)), "mean_with_n": float(a.mean()), "mean_without_n": float(b.mean()),
+            "min_with_n": float(a.min()), "min_without_n": float(b.min()),
+            "ratio_of_means": float(a.mean() / b.mean()) if b.mean() > 0 else None,
+            "phases_with_more": int((a > b + 1e-9).sum()), "phases_with_less": int((a < b - 1e-9).sum()),
+            "phases_equal": int((abs(a - b) <= 1e-9).sum())}
+
+
+def stumble_summary(cfg: Config, summary: dict, df, bw: float) -> dict:
+    """The sweep's summary, told as a stumble: what was applied where, magnitudes in N and body weights."""
+    st, sw = cfg.stumble, cfg.sweep
+    s = {k: v for k, v in summary.items() if k not in ("score", "push")}
+    s["kind"] = "stumble"
+    s["stumble"] = (f"horizontal force against the walk (-x) at the swinging foot's site, on its body, for "
+                    f"{st.duration_s:g} s at phi_ref = 0, {sw.phase_step_rad:g}, ... rad; the swinging foot: the one "
+                    "off the ground, else the one the reference phase swings")
+    s["search"] = f"coarse {st.coarse_step_n:g} N steps to {st.force_max_n:g} N, then bisection to {st.resolution_n:g} N"
+    s["body_weight_n"] = bw
+    s["comparison"] = comparison(df)
+    per = {}
+    for reset in (True, False):
+        sel = df[df["phase_reset"] == reset]
+        if len(sel):
+            mags = sel["max_force_n"].abs()
+            per["phase_reset" if reset else "no_phase_reset"] = {
+                "min_n": float(mags.min()), "max_n": float(mags.max()), "mean_n": float(mags.mean()),
+                "min_bw": float(mags.min() / bw), "max_bw": float(mags.max() / bw), "mean_bw": float(mags.mean() / bw),
+                "min_at_phase_rad": sel.loc[mags == mags.min(), "phase_rad"].tolist(),
+                "feet_in_air": int(sel["foot_in_air"].fillna(False).astype(bool).sum()), "n_phases": int(len(sel))}
+    s["tolerance"] = per
+    return s
