@@ -14,6 +14,7 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.infra.outputs import sha256_file
 from bipedcli.runs.records import is_current
 from bipedcli.runs.stages import LEARN_FILES, SWEEP_FILES, WALK_FILES
+from bipedcli.runs.stumble_stage import STUMBLE_FILES
 
 pytestmark = pytest.mark.slow  # end-to-end studies/reproduce runs: the full suite, not the fast tier
 
@@ -21,9 +22,11 @@ runner = CliRunner()
 FAST = ["--quick", "--set", "sim.duration_s=6", "--set", "sweep.phase_step_rad=3.0", "--set", "sweep.warmup_s=8",
         "--set", "sweep.judge_s=1.5", "--set", "sweep.progress_window_s=1.0", "--set", "sweep.min_progress_m=0.2",
         "--set", "sweep.force_max_n=9", "--set", "sweep.coarse_step_n=3", "--set", "sweep.resolution_n=1",
+        "--set", "stumble.force_max_n=9", "--set", "stumble.coarse_step_n=3", "--set", "stumble.resolution_n=1",
         "--workers", "2"]
 STAGES = {"learn": LEARN_FILES, "walk_K0.2": WALK_FILES, "walk_K0.5": WALK_FILES, "walk_K0.8": WALK_FILES,
-          "sweep": SWEEP_FILES, "floquet": FLOQUET_FILES, "prc": PRC_FILES, "gsn": GSN_FILES}
+          "sweep": SWEEP_FILES, "stumble": STUMBLE_FILES, "floquet": FLOQUET_FILES, "prc": PRC_FILES,
+          "gsn": GSN_FILES}
 
 
 def reproduce(out):
@@ -53,7 +56,7 @@ def test_reproduce_skips_unchanged_stages(done, copy):
     res = runner.invoke(app, ["reproduce", *FAST, "--set", "sim.duration_s=5", "--out", str(copy)])
     assert res.exit_code == 0, res.output
     assert "learn      up to date" in res.output and res.output.count("walk K=") == 3
-    for stage in ("sweep", "floquet", "prc", "gsn"):
+    for stage in ("sweep", "stumble", "floquet", "prc", "gsn"):
         assert f"{stage:<10} up to date" in res.output
 
 

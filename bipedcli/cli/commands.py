@@ -278,8 +278,8 @@ def reproduce(
                                         "eps2 and half-push checks) instead of 150 s walks, the paper's 0.1 rad "
                                         "grid and the full analyses.")] = False,
     only: Annotated[Optional[list[str]], typer.Option("--only", metavar="STAGE", help="Run only these stages "
-                                                      "(repeatable or a comma list): learn, walk, sweep, floquet, prc, "
-                                                      "gsn, report; "
+                                                      "(repeatable or a comma list): learn, walk, sweep, stumble, "
+                                                      "floquet, prc, gsn, report; "
                                                       "the others' folders are used as they are.")] = None,
     skip: Annotated[Optional[list[str]], typer.Option("--skip", metavar="STAGE", help="Leave these stages out "
                                                       "(repeatable or a comma list), e.g. --skip prc,gsn.")] = None,
@@ -290,7 +290,8 @@ def reproduce(
     quiet: QuietOpt = False,
 ) -> None:
     """The paper's Section 5 in one command: learn, walk with K = 0.2, 0.5, 0.8, push sweep, the stability
-    analyses (Floquet multipliers, phase response curve, gait sensitivity norm), report.
+    analyses (Floquet multipliers, phase response curve, gait sensitivity norm), report; and the stumble
+    sweep, the paper's future work (`biped perturb stumble`; leave it out with --skip stumble).
 
     Each stage writes its own folder under OUT; a stage whose config and inputs have
     not changed since its last run is not recomputed. All stages share one pool of

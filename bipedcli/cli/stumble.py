@@ -88,7 +88,8 @@ def perturb_stumble(
     c = summary.get("comparison") or {}
     if c:
         say(f"resetting mean {c['mean_with_n']:.2f} N with, {c['mean_without_n']:.2f} N without; more at "
-            f"{c['phases_with_more']}, less at {c['phases_with_less']}, equal at {c['phases_equal']} of "
+            f"{c['phases_with_more']}, less at {c['phases_with_less']}, equal (within {c['equal_within_n']:g} N) at "
+            f"{c['phases_equal']} of "
             f"{c['n_phases']} phases (body weight {bw:.2f} N)")
     say(f"wrote    {out}/stumble.parquet, summary.json, stumble.png, config.yaml (series/ is the store)")
     say.result(summary)

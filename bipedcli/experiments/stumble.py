@@ -188,20 +188,21 @@ def with_catches(cfg: Config, weights: WeightFile, df, bw: float):
     return df
 
 
-def comparison(df) -> dict:
+def comparison(df, resolution: float = 0.0) -> dict:
     """With against without phase resetting, phase by phase: tolerated magnitudes (N), their means, and at how
-    many phases resetting tolerates more / less / the same (within the search's resolution, from ``tried``)."""
+    many phases resetting tolerates more / less / the same (within ``resolution``, the search's)."""
     w = df[df["phase_reset"]].set_index("phase_rad")["max_force_n"].abs()
     wo = df[~df["phase_reset"]].set_index("phase_rad")["max_force_n"].abs()
     both = w.index.intersection(wo.index)
     if not len(both):
         return {}
     a, b = w.loc[both], wo.loc[both]
+    tol = resolution + 1e-9
     return {"n_phases": int(len(both)), "mean_with_n": float(a.mean()), "mean_without_n": float(b.mean()),
             "min_with_n": float(a.min()), "min_without_n": float(b.min()),
             "ratio_of_means": float(a.mean() / b.mean()) if b.mean() > 0 else None,
-            "phases_with_more": int((a > b + 1e-9).sum()), "phases_with_less": int((a < b - 1e-9).sum()),
-            "phases_equal": int((abs(a - b) <= 1e-9).sum())}
+            "phases_with_more": int((a > b + tol).sum()), "phases_with_less": int((a < b - tol).sum()),
+            "phases_equal": int((abs(a - b) <= tol).sum()), "equal_within_n": resolution}
 
 
 def stumble_summary(cfg: Config, summary: dict, df, bw: float) -> dict:
@@ -214,7 +215,11 @@ def stumble_summary(cfg: Config, summary: dict, df, bw: float) -> dict:
                     "off the ground, else the one the reference phase swings")
     s["search"] = f"coarse {st.coarse_step_n:g} N steps to {st.force_max_n:g} N, then bisection to {st.resolution_n:g} N"
     s["body_weight_n"] = bw
-    s["comparison"] = comparison(df)
+    s["duration_s"] = st.duration_s
+    s["resolution_n"] = st.resolution_n
+    s["comparison"] = comparison(df, st.resolution_n)
+    s["survival_definition"] = (f"not fallen and >= {sw.min_progress_m:g} m forward progress in the last "
+                                f"{sw.progress_window_s:g} s of {sw.judge_s:g} s from the stumble's start")
     per = {}
     for reset in (True, False):
         sel = df[df["phase_reset"] == reset]

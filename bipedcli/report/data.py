@@ -19,11 +19,11 @@ from bipedcli.settings.assumptions import AssumptionRow
 from bipedcli.settings.config import safe_yaml
 
 REPORT_FILES = ["report.html", "report.json", "fig_demo.png", "fig2.png", "fig3.png", "fig4.png", "fig5.png",
-                "push.png", "stability_floquet.png", "stability_prc.png", "variants.png"]
+                "push.png", "stability_floquet.png", "stability_prc.png", "variants.png", "stumble.png"]
 ANALYSIS_FILES = ("floquet.json", "prc.json", "gsn.json")
 #: figures named after the study, calibration or terrain study they show (``report.studies``,
 #: ``report.terrain``)
-STUDY_FIGURE_PREFIXES = ("study_", "assumptions_", "calibration_", "terrain_")
+STUDY_FIGURE_PREFIXES = ("study_", "assumptions_", "calibration_", "terrain_", "stumble_")
 
 
 def is_report_file(name: str) -> bool:
@@ -33,7 +33,9 @@ def is_report_file(name: str) -> bool:
         return name in REPORT_FILES
     return f"{stem}.png" in REPORT_FILES or name.startswith(STUDY_FIGURE_PREFIXES)
 STAGE_MARKERS = ("weights.json", "summary.json", "steps.parquet", "timeseries.parquet", "sweep.parquet")
-STUDY_MARKERS = ("study.json", "calibration.parquet", "variant.json")  # their own sections find them
+#: their own sections find them (a stumble sweep's folder also holds the series machinery's sweep.parquet while
+#: it runs: never taken for the push sweep)
+STUDY_MARKERS = ("study.json", "calibration.parquet", "variant.json", "stumble.parquet")
 MAIN_GAIN = paper.ADAPTATION_GAINS[1]  # the walk of Fig. 2-4 (the paper shows one run; ours: K = 0.5)
 
 #: what a damaged or foreign results file raises while a section reads it (JSON of another shape, truncated)

@@ -69,6 +69,7 @@ from bipedcli.report.provenance import assumptions_section, provenance_section
 from bipedcli.report.score import score_section
 from bipedcli.report.stability import stability_section
 from bipedcli.report.studies import studies_section
+from bipedcli.report.stumble import stumble_section
 from bipedcli.report.terrain import terrain_section
 from bipedcli.report.variants import variants_section
 from bipedcli.settings import assumptions
@@ -82,7 +83,7 @@ def collect(res: Results) -> ReportData:
     return data
 
 SECTIONS: list[Callable[[ReportData], Section | None]] = [score_section, demo_section, walk_section, sweep_section,
-                                                    variants_section,
+                                                    stumble_section, variants_section,
                                                     experiment_section, terrain_section, stability_section,
                                                     studies_section,
                                                     assumptions_section, provenance_section]

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from bipedcli.infra.errors import BipedError
 
-STAGES = ("learn", "walk", "sweep", "floquet", "prc", "gsn", "report")
-POOL_STAGES = ("walk", "sweep", "floquet", "prc", "gsn")  # the stages that run on the pool
+STAGES = ("learn", "walk", "sweep", "stumble", "floquet", "prc", "gsn", "report")
+POOL_STAGES = ("walk", "sweep", "stumble", "floquet", "prc", "gsn")  # the stages that run on the pool
 #: what the stages' tasks import in a pool worker (``infra.pool.started_pool``: started first, the workers import
 #: while the command does)
-WORKER_MODULES = ("bipedcli.runs.stages", "bipedcli.experiments.stability.forks")
+WORKER_MODULES = ("bipedcli.runs.stages", "bipedcli.experiments.stability.forks", "bipedcli.experiments.stumble")
 
 
 def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:

@@ -1,7 +1,7 @@
 """``biped reproduce``: the paper's Section 5 as one chain of stages, each in its own folder under OUT.
 
-learn -> (walks with K = 0.2, 0.5, 0.8 (Fig. 5) | push sweep | Floquet multipliers) -> PRC -> GSN
--> report. A stage whose config and inputs are unchanged since it last ran (its stage record,
+learn -> (walks with K = 0.2, 0.5, 0.8 (Fig. 5) | push sweep, then the stumble sweep | Floquet multipliers)
+-> PRC -> GSN -> report. A stage whose config and inputs are unchanged since it last ran (its stage record,
 ``runs.records``) is not recomputed. The walks, the sweep and the Floquet analysis need only the
 weights and run side by side; the PRC needs the sweep's push size and reuses the Floquet
 analysis's fixed points. Everything shares ONE process pool (the walks, the sweep's series, the
@@ -23,6 +23,7 @@ from bipedcli.experiments.score import describe, results_score
 from bipedcli.experiments.stability.floquet import FLOQUET_FILES
 from bipedcli.experiments.stability.options import AnalyzeConfig
 from bipedcli.experiments.stability.prc import GSN_FILES, PRC_FILES, push_force
+from bipedcli.experiments.stumble import fingerprint as stumble_fingerprint
 from bipedcli.experiments.sweep import fingerprint as sweep_fingerprint
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
@@ -36,6 +37,7 @@ from bipedcli.runs.analyses import (
 )
 from bipedcli.runs.plan import STAGES, WORKER_MODULES, uses_pool
 from bipedcli.runs.records import is_current
+from bipedcli.runs.stumble_stage import STUMBLE_FILES, stumble_stage
 from bipedcli.runs.stages import (
     LEARN_FILES,
     SWEEP_FILES,
@@ -189,6 +191,15 @@ class _Chain:
                                             in_flight=2 * self.workers))  # the Floquet analysis's batches interleave
         return sweep_dir
 
+    def stumble(self, weights: WeightFile, inputs: dict, sweep_job: "_Job") -> None:
+        """The stumble sweep (after the push sweep's job: its curves are drawn beside the stumble's)."""
+        sweep_job.join()
+        cfg, folder = self.cfg, self.out / "stumble"
+        self.optional("stumble", folder, stumble_fingerprint(cfg, weights), STUMBLE_FILES,
+                      lambda fp: stumble_stage(cfg, weights, inputs, folder, executor=self.pool,
+                                               label=f"{self.workers} worker process(es)", stage_fp=fp,
+                                               in_flight=2 * self.workers, push_dir=self.out / "sweep"))
+
     def floquet(self, weights: WeightFile) -> None:
         """Floquet multipliers of both conditions (their fixed points are kept for the PRC)."""
         if "floquet" in self.stages:
@@ -223,6 +234,8 @@ class _Chain:
         jobs = [_Job(self.walks, weights, inputs)] if "walk" in self.stages else []
         sweep = _Job(self.sweep, weights, inputs)
         jobs += [sweep, _Job(self.floquet, weights)]
+        if "stumble" in self.stages:
+            jobs.append(_Job(self.stumble, weights, inputs, sweep))
         try:
             while True:  # short joins: Ctrl-C reaches this thread, and the first failure ends the wait
                 failed = next((j for j in jobs if not j.is_alive() and j.error is not None), None)
