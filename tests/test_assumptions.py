@@ -70,8 +70,8 @@ def test_summary_holds_each_assumption_with_the_value_used():
     assert s["cpg.hip_offset_rad"]["value"] is None
     assert set(s) == {m.key for m in marked("assumption")}
     assert "cpg.amplitude_r0" not in s  # the paper's
-    walk = walk_assumptions(cfg)  # summary.json of a walk: no sweep section
-    assert set(walk) == {k for k in s if not k.startswith("sweep.")} and walk["pd.kp_hip"]["value"] == cfg.pd.kp_hip
+    walk = walk_assumptions(cfg)  # summary.json of a walk: no sweep section, no stumble section
+    assert set(walk) == {k for k in s if not k.startswith(("sweep.", "stumble."))} and walk["pd.kp_hip"]["value"] == cfg.pd.kp_hip
 
 
 def test_report_rows_show_each_stages_value():

@@ -11,25 +11,23 @@ from pydantic import Field, model_validator
 
 from bipedcli.settings.base import Float, _Strict
 
-_WHY = "the paper names stumbling as future work and runs none"
+_WHY = "the paper runs no stumble"
 
 
 class StumbleConfig(_Strict):
     """A horizontal force against the walking direction on the swinging foot, for ``duration_s``."""
 
     duration_s: Float = Field(0.1, ge=0.005, le=1, description="how long the swing foot is held back (s)",
-        json_schema_extra={"assumption": f"{_WHY}: the foot is caught for as long as the paper's push lasts "
-                           "(0.1 s), so that stumble and push compare force for force; about a quarter of a "
-                           "step here (0.39 s)"})
+        json_schema_extra={"assumption": f"{_WHY}: the foot is held as long as the paper's push lasts (0.1 s; a "
+                           "quarter of a 0.39 s step), so that the two compare force for force"})
     force_max_n: Float = Field(30.0, ge=0.1, le=500, description="largest stumble force tried (N)",
         json_schema_extra={"assumption": f"{_WHY}: the search's largest force, above the largest tolerated on the "
-                           "default gait (20-25 N just before a heel strike; the robot weighs 19.2 N, its foot's "
-                           "body, the shank, 0.05 kg)"})
+                           "default gait (20-25 N, just before a heel strike; the robot: 19.2 N)"})
     coarse_step_n: Float = Field(1.0, ge=0.01, description="coarse scan step before bisection (N)",
         json_schema_extra={"assumption": f"{_WHY}: the coarse scan's step (the push's is 2 N of 20 N)"})
     resolution_n: Float = Field(0.05, ge=0.001, description="bisection resolution (N)",
         json_schema_extra={"assumption": f"{_WHY}: the bisection's resolution (half the push's: the foot "
-                           "tolerates less than the torso)"})
+                           "tolerates less than the torso, down to 1 N)"})
 
     @model_validator(mode="after")
     def _search(self) -> "StumbleConfig":
