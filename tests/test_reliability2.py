@@ -338,7 +338,7 @@ def test_every_positive_float_field_has_a_lower_bound_above_zero_and_the_default
     loose = []
     for model in (config.DemoConfig, config.PeriodConfig, config.DMPConfig, config.LWRConfig, config.RobotConfig,
                   config.CPGConfig, config.HeelStrikeConfig, config.FirstStepConfig, config.SimConfig,
-                  config.TerrainConfig, config.SweepConfig, config.MarkerColumns):
+                  config.TerrainConfig, config.SweepConfig, config.StumbleConfig, config.MarkerColumns):
         for name, info in model.model_fields.items():
             for m in info.metadata:
                 if isinstance(m, annotated_types.Gt) and m.gt == 0:

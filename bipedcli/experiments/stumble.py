@@ -1,7 +1,7 @@
 """The stumble: the swing foot caught for a moment, swept over the reference phase and size like the push.
 
-The paper's future work (Sec. 7: "robustness against perturbations such as stumbling"); it runs no stumble,
-so what is applied is ours (``settings.stumble_section``, every field marked). A trial forks from the push
+The paper's future work names perturbations such as stumbling (against them: phase-dependent resetting); it
+runs no stumble, so what is applied is ours (``settings.stumble_section``, every field marked). A trial forks from the push
 sweep's snapshot of the converged gait and walks on until phi_ref reaches the phase, as a push trial does.
 There the **swinging foot** is chosen (``swing_leg``): the one foot off the ground by the heel-strike
 detector's contact state; if both feet are down or both are up, the leg that the reference phase swings
@@ -36,7 +36,6 @@ from bipedcli.sim.loop import WalkSimulation
 
 REFRESH_S = 0.01  # the wrench's moment arm (foot site - body's centre of mass) is recomputed this often
 DIRECTION = "backward"  # against the walking direction: the foot held back
-TABLE_COLUMNS = ["foot", "foot_in_air", "chosen_by", "max_force_bw"]  # beside the push table's columns
 
 
 @dataclass(frozen=True)

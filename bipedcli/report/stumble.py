@@ -103,7 +103,8 @@ def stumble_section(data: ReportData) -> Section | None:
                      f"{s.get('trials_total')} stumbles.</p>" + comparison_text(c, bw))
     if not texts:
         return None
-    intro = ("<p>The paper names \"robustness against perturbations such as stumbling\" as future work and runs none: "
-             "here the swinging foot is held back for a moment (every <code>stumble.*</code> key is our assumption), "
-             "at every reference phase of the push grid, with and without phase resetting.</p>")
+    intro = ("<p>The paper names phase-dependent resetting against perturbations such as stumbling as future work "
+             "and runs no stumble: here the swinging foot is held back for a moment (every <code>stumble.*</code> "
+             "key is our assumption), at every reference phase of the push grid, with and without (the paper's, "
+             "phase-independent) phase resetting.</p>")
     return Section(TITLE, intro + _push_text(push_df) + "".join(texts), tables=tables, figures=figures)

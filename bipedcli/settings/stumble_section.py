@@ -1,5 +1,5 @@
-"""The stumble's section of the config: the swing foot caught for a moment (the paper's future work, Sec. 7:
-"robustness against perturbations such as stumbling"). The paper runs no stumble, so every field is ours.
+"""The stumble's section of the config: the swing foot caught for a moment (the paper's future work names
+perturbations such as stumbling). The paper runs no stumble, so every field is ours.
 
 The stumble sweep shares the push sweep's phase grid, survival test, warm-up and conditions (``sweep.*``); this
 section holds only what differs: the perturbation's length and the force range its search covers.
