@@ -24,6 +24,10 @@ SMALL = ["--set", "sweep.phase_step_rad=3.0", "--set", "sweep.warmup_s=8", "--se
          "--set", "stumble.force_max_n=6", "--set", "stumble.coarse_step_n=2", "--set", "stumble.resolution_n=0.5"]
 
 
+def shows_title(page: str) -> bool:
+    return TITLE in page or TITLE.replace("'", "&#x27;") in page
+
+
 @pytest.fixture(scope="module")
 def walking():
     """The default gait's snapshot and a simulation to fork trials from (the stumble's config)."""
@@ -118,7 +122,18 @@ def test_the_report_shows_the_stumble_section(stumbled):
     res = discover(stumbled)
     assert res.sweep is None and not res.skipped  # the stumble's folder is not taken for the push sweep
     page, files, data = build(stumbled)
-    assert TITLE.replace("'", "&#x27;") in page or TITLE in page
+    assert shows_title(page)
     assert "With against without phase resetting" in page and "stumble.png" in files
     rows = data["tables"]["stumble-1"]
     assert [r["condition"] for r in rows] == ["with phase resetting", "without phase resetting"]
+
+
+def test_a_damaged_stumble_table_is_skipped_with_its_reason(stumbled, tmp_path):
+    import shutil
+
+    root = shutil.copytree(stumbled, tmp_path / "res")
+    table = root / "stumble" / "stumble.parquet"
+    table.write_bytes(table.read_bytes()[:200])
+    page, files, data = build(root)
+    assert not shows_title(page) and "stumble.png" not in files
+    assert any(s["folder"] == "stumble" and "unreadable" in s["reason"] for s in data["skipped"])

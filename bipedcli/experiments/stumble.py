@@ -142,7 +142,7 @@ def stumble_config(cfg: Config) -> Config:
     st = cfg.stumble
     swept = SweepConfig.model_validate({**cfg.sweep.model_dump(), "force_max_n": st.force_max_n,
                                         "coarse_step_n": st.coarse_step_n, "resolution_n": st.resolution_n,
-                                        "push_duration_s": st.duration_s, "directions": [DIRECTION]})
+                                        "directions": [DIRECTION]})
     return cfg.model_copy(update={"sweep": swept})
 
 

@@ -22,7 +22,7 @@ class StumbleConfig(_Strict):
                            "quarter of a 0.39 s step), so that the two compare force for force"})
     force_max_n: Float = Field(30.0, ge=0.1, le=500, description="largest stumble force tried (N)",
         json_schema_extra={"assumption": f"{_WHY}: the search's largest force, above the largest tolerated on the "
-                           "default gait (20-25 N, just before a heel strike; the robot: 19.2 N)"})
+                           "default gait (21.6 N, just before a heel strike; the robot: 19.2 N)"})
     coarse_step_n: Float = Field(1.0, ge=0.01, description="coarse scan step before bisection (N)",
         json_schema_extra={"assumption": f"{_WHY}: the coarse scan's step (the push's is 2 N of 20 N)"})
     resolution_n: Float = Field(0.05, ge=0.001, description="bisection resolution (N)",
