@@ -21,6 +21,7 @@ from pathlib import Path
 
 from bipedcli.core.weights import WeightFile, load_weights
 from bipedcli.experiments.stability.options import analyze_config
+from bipedcli.experiments.stumble import run_stumble
 from bipedcli.experiments.sweep import run_sweep
 from bipedcli.experiments.walk import WalkResult, run_walk
 from bipedcli.infra.errors import BipedError
@@ -73,6 +74,20 @@ def sweep(weights: WeightFile | LearnResult, cfg: Config | None = None, out: str
         return run_sweep(cfg, w, Path(out), workers=n)
     with tempfile.TemporaryDirectory(prefix="bipedcli-sweep-") as tmp:
         return run_sweep(cfg, w, Path(tmp) / "sweep", workers=n)
+
+
+def stumble(weights: WeightFile | LearnResult, cfg: Config | None = None, out: str | Path | None = None,
+            workers: int | None = None):
+    """``biped perturb stumble``: the largest tolerated stumble (the swinging foot held back, ``stumble.*``) at
+    every reference phase, with and without phase resetting; (summary, table) as ``sweep``, the table with the
+    caught foot and the force in body weights."""
+    cfg = cfg or config()
+    n = workers or os.cpu_count() or 1
+    w = getattr(weights, "weights", weights)
+    if out is not None:
+        return run_stumble(cfg, w, Path(out), workers=n)
+    with tempfile.TemporaryDirectory(prefix="bipedcli-stumble-") as tmp:
+        return run_stumble(cfg, w, Path(tmp) / "stumble", workers=n)
 
 
 def report(results: str | Path, out: str | Path | None = None, figure_format: str = "png") -> Path:

@@ -137,3 +137,14 @@ def test_a_damaged_stumble_table_is_skipped_with_its_reason(stumbled, tmp_path):
     page, files, data = build(root)
     assert not shows_title(page) and "stumble.png" not in files
     assert any(s["folder"] == "stumble" and "unreadable" in s["reason"] for s in data["skipped"])
+
+
+def test_the_api_gives_the_clis_table(stumbled):
+    """Same config, same numbers: api.stumble on one worker, the CLI on two."""
+    from bipedcli import api
+
+    cfg = load_config(None, [a for a in SMALL if a != "--set"])
+    summary, df = api.stumble(bundled_weights(cfg), cfg, workers=1)
+    cli = pd.read_parquet(stumbled / "stumble" / "stumble.parquet")
+    pd.testing.assert_frame_equal(df.reset_index(drop=True), cli, check_dtype=False)
+    assert summary["comparison"] == json.loads((stumbled / "stumble" / "summary.json").read_text())["comparison"]
