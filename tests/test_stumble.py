@@ -97,6 +97,7 @@ def stumbled(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow  # an end-to-end sweep (the CLI's, on a coarse grid)
 def test_the_cli_writes_the_table_and_figure(stumbled):
     out = stumbled / "stumble"
     df = pd.read_parquet(out / "stumble.parquet")
@@ -118,6 +119,7 @@ def test_a_missing_push_folder_is_one_line(tmp_path):
     assert not (tmp_path / "s").exists()
 
 
+@pytest.mark.slow  # an end-to-end sweep (the CLI's, on a coarse grid)
 def test_the_report_shows_the_stumble_section(stumbled):
     res = discover(stumbled)
     assert res.sweep is None and not res.skipped  # the stumble's folder is not taken for the push sweep
@@ -128,6 +130,7 @@ def test_the_report_shows_the_stumble_section(stumbled):
     assert [r["condition"] for r in rows] == ["with phase resetting", "without phase resetting"]
 
 
+@pytest.mark.slow  # an end-to-end sweep (the CLI's, on a coarse grid)
 def test_a_damaged_stumble_table_is_skipped_with_its_reason(stumbled, tmp_path):
     import shutil
 
@@ -139,6 +142,7 @@ def test_a_damaged_stumble_table_is_skipped_with_its_reason(stumbled, tmp_path):
     assert any(s["folder"] == "stumble" and "unreadable" in s["reason"] for s in data["skipped"])
 
 
+@pytest.mark.slow  # an end-to-end sweep (the CLI's, on a coarse grid)
 def test_the_api_gives_the_clis_table(stumbled):
     """Same config, same numbers: api.stumble on one worker, the CLI on two."""
     from bipedcli import api
