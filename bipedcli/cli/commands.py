@@ -163,7 +163,7 @@ def walk(
 
 
 perturb_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, context_settings=CONTEXT,
-                          help="Perturbation experiments (the paper's push test).")
+                          help="Perturbation experiments: the paper's push test (sweep), the swing foot caught (stumble).")
 app.add_typer(perturb_app, name="perturb")
 
 
