@@ -70,7 +70,8 @@ def test_verdict_reads_the_walks_summary():
     assert verdict(Condition(name="t", passes="stopped"), {**walk, "stopped": False})["check"] == "failed"
     rows = [{"condition": "a", "seed": 1, **fell}, {"condition": "K", "seed": 1, **verdict(k, walk)}]
     s = summarise(rows, [])
-    assert s["worst_condition"] == "a" and s["fraction_passed"] == 0.5 and s["conditions"]["a"]["earliest_fall_s"] == 2.5
+    assert s["worst_condition"] == "a" and s["fraction_passed"] == 0.5
+    assert s["conditions"]["a"]["earliest_fall_s"] == 2.5
 
 
 SET = {"name": "tiny", "seeds": 3, "duration_s": 60, "quick": {"seeds": 1, "duration_s": 3.0},

@@ -73,9 +73,10 @@ def robustness(
     gains K = 0.2, 0.5, 0.8 from omega0 = 4.83 rad/s (each must end within 3 % of the
     paper's 0.387 s and 8.12 rad/s); weights learned from every recording at hand (the
     bundled demo, ../shared/data or --recordings, and with --normative normative curves
-    at five walking speeds; one that cannot be read is skipped and said); the seesaw (passes when crossed); a stop at 20 s (passes when at rest
-    standing at the end); the hardware settings (Sec. 6: omega0 5.71 rad/s, K = K0/n,
-    alpha 0.8) and, apart, every override of configs/experiment.yaml (its robot too);
+    at five walking speeds; one that cannot be read is skipped and said); the seesaw
+    (passes when crossed); a stop at 20 s (passes when at rest standing at the end);
+    the hardware settings (Sec. 6: omega0 5.71 rad/s, K = K0/n, alpha 0.8) and, apart,
+    every override of configs/experiment.yaml (its robot too);
     model margins relative to the config: torso centre of mass +-1 cm in x and z, boom
     masses x0.75 and x1.25, hip and knee servo gains (kp and kd) x0.9 and x1.1, foot
     friction 0.8 and 1.2, contact time constant 3 and 6 ms.

@@ -47,7 +47,8 @@ def _cell(c: dict | None) -> str:
     if c is None:
         return "-"
     fall = f"; falls from {c['earliest_fall_s']:.1f} s" if c.get("earliest_fall_s") is not None else ""
-    return f"{c['passed']}/{c['of']}{fall}"
+    off = c.get("walked", c["passed"]) - c["passed"]
+    return f"{c['passed']}/{c['of']}" + (f"; {off} walked but failed the check" if off > 0 else "") + fall
 
 
 def _table(runs: list[tuple[str, Path, dict]]) -> str:
@@ -56,8 +57,8 @@ def _table(runs: list[tuple[str, Path, dict]]) -> str:
                    f"</small></th>" for label, _, s in runs)
     body = "".join("<tr><td>" + esc(n) + "</td>" + "".join(f"<td>{esc(_cell(s['conditions'].get(n)))}</td>"
                                                             for _, _, s in runs) + "</tr>" for n in conds)
-    frac = "".join(f"<td><b>{100 * (s.get('fraction_passed') or 0):.0f} %</b> ({100 * (s.get('fraction_walked') or 0):.0f}"
-                   " % walked)</td>" for _, _, s in runs)
+    frac = "".join(f"<td><b>{100 * (s.get('fraction_passed') or 0):.0f} %</b> "
+                   f"({100 * (s.get('fraction_walked') or 0):.0f} % walked)</td>" for _, _, s in runs)
     worst = "".join(f"<td>{esc(s.get('worst_condition') or 'none')}</td>" for _, _, s in runs)
     return (f"<table id='robustness'><tr><th>condition</th>{head}</tr>{body}"
             f"<tr><td><b>passed</b></td>{frac}</tr><tr><td><b>worst condition</b></td>{worst}</tr></table>")
@@ -77,7 +78,8 @@ def robustness_section(data: ReportData) -> Section | None:
             "set (<code>configs/robustness.yaml</code>: Fig. 5's gains from omega0 = 4.83 rad/s, which must end "
             "within 3 % of 0.387 s and 8.12 rad/s; the recordings at hand; the seesaw, which must be crossed; a "
             "stop, at rest at the end; the hardware settings; small changes of the model) from the seeds shown; a "
-            "cell is passed/walks and the earliest fall. Made by <code>biped robustness</code> and <code>biped "
+            "cell is passed/walks (walked, not fallen, and met the condition's check) and the earliest fall. "
+            "Made by <code>biped robustness</code> and <code>biped "
             "variants</code> (the variants: a subset of seeds and shorter walks, see <code>biped variants -h</code>)."
             "</p>" + _table(runs))
     if skipped:

@@ -483,7 +483,8 @@ def _robustness_check(calib: CalibrationFile, best_x, out: Path, ex, workers: in
     """The calibrated config (the calibration's base and the fitted values) over the robustness set's quick
     settings, on the same executor; its table in OUT/robustness."""
     values = {**calib.base, **{k: _round(v) for k, v in zip(calib.parameters, best_x)}}
-    r = run_robustness(out / "robustness", config=calib.config, sets=[f"{k}={json.dumps(v)}" for k, v in values.items()],
+    sets = [f"{k}={json.dumps(v)}" for k, v in values.items()]
+    r = run_robustness(out / "robustness", config=calib.config, sets=sets,
                        set_file=calib.check.robustness_set, quick=True, executor=ex, workers=workers)
     echo(f"check    calibrated config on the robustness set ({r['set']}, seeds 1..{len(r['seeds'])}, "
          f"{r['duration_s']:g} s): {100 * r['fraction_passed']:.0f} % passed, worst {r['worst_condition'] or 'none'}")

@@ -100,7 +100,8 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
                 swept = None
             except BipedError as exc:  # a gait that falls in the warm-up: said, not the end of the run
                 swept = str(exc)
-            rob = _robustness(pool, workers, config, sets, out / name / ROBUSTNESS, robustness_set) if robustness else None
+            rob = _robustness(pool, workers, config, sets, out / name / ROBUSTNESS, robustness_set) \
+                if robustness else None
             if rob is not None:
                 echo(f"{name:<8} robustness set (quick): {100 * rob['fraction_passed']:.0f} % passed, worst "
                      f"{rob['worst_condition'] or 'none'}")
