@@ -173,7 +173,11 @@ def test_the_walks_decay_and_the_agreement_rule():
     # with the Jacobian's prediction of the same fit: compared with that, max |lambda|'s difference kept beside
     a = agreement(0.731, {"decay_per_stride": 0.781}, predicted={"decay_per_stride": 0.798})
     assert a["difference"] == pytest.approx(0.017) and a["agrees"] and a["max_abs_difference"] == pytest.approx(0.05)
-    assert a["compared_with"] == "the Jacobian's prediction of the fit"
+    assert a["compared_with"] == "the stride map's prediction of the fit"
+    # J^k's prediction beside the map's own (issue 28): its difference and whether the push is in the linear range
+    a = agreement(0.757, {"decay_per_stride": 0.837}, predicted={"decay_per_stride": 0.822,
+                                                                  "jacobian_decay_per_stride": 0.761, "linear": False})
+    assert a["agrees"] and a["jacobian_difference"] == pytest.approx(0.076) and a["linear"] is False
     assert agreement(0.731, {"decay_per_stride": 0.90}, predicted={"decay_per_stride": 0.798})["agrees"] is False
     assert agreement(None, {"decay_per_stride": 0.8})["agrees"] is None
 
@@ -212,3 +216,28 @@ def test_multipliers_at_eps_and_eps2_that_disagree_are_not_claimed():
     assert _claimed(cfg, "phase_reset", smooth, acfg) is smooth
     quick = dict(rough, max_abs_eps2=None, eps_rel_diff=None)  # reproduce --quick: no eps2, nothing to compare
     assert _claimed(cfg, "phase_reset", quick, acfg) is quick
+
+
+@pytest.mark.slow
+def test_the_map_agrees_with_the_walk_on_the_spring_boom_at_alpha_0_3(tmp_path):
+    """Issue 28 item 5: on the spring boom with cpg.reset_offset_rad 0.3 the dominant multiplier is 0.757 but the
+    walk's push decays at 0.837. The map is right (its forks' own strides after the walk's push decay at 0.82) but
+    nonlinear at that push size: J^k predicted 0.761 and the check failed. Compared with the map's own strides it
+    agrees; J^k's fit is kept beside, flagged as outside the linear range."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from bipedcli.cli.app import app
+
+    out = tmp_path / "floquet"
+    res = CliRunner().invoke(app, ["analyze", "floquet", "--config", "spring_boom.yaml", "--set",
+                                   "cpg.reset_offset_rad=0.3", "--workers", "2", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    c = json.loads((out / "floquet.json").read_text())["conditions"]["phase_reset"]
+    d, p, a = c["walk_decay"], c["walk_decay_predicted"], c["walk_agreement"]
+    assert a["agrees"], (c["max_abs"], d["decay_per_stride"], p)
+    assert a["difference"] == pytest.approx(abs(p["decay_per_stride"] - d["decay_per_stride"]))
+    # J^k reads the multiplier (one real, isolated mode) and misses the walk: the push is past the linear range
+    assert abs(p["jacobian_decay_per_stride"] - c["max_abs"]) < 0.02
+    assert p["decay_per_stride"] > p["jacobian_decay_per_stride"] + 0.04 and a["linear"] is False

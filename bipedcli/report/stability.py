@@ -90,12 +90,18 @@ def _walk_check_html(conditions: dict) -> str:
     pred = (c.get("walk_decay_predicted") or {}).get("decay_per_stride")
     text = (f"Check against the walk: after a {_num(decay.get('push_n'))} N push, omega_ref's deviation in the plain "
             f"walk shrinks by {_num(rate)} per stride (fitted over {decay.get('fitted_strides')} strides), ")
-    if pred is not None and agree.get("compared_with", "").startswith("the Jacobian"):
-        text += (f"the stride map's Jacobian predicts {_num(pred)} for the same push and fit (the dominant multiplier "
-                 f"is {_num(c.get('max_abs'))}: the rate over a finite window is |lambda| only for one real, well "
-                 f"separated multiplier): a difference of {_num(agree.get('difference'))}")
+    cw = agree.get("compared_with", "")
+    if pred is not None and cw.startswith(("the stride map", "the Jacobian")):
+        src = "the stride map's own strides predict" if cw.startswith("the stride map") else "the stride map's Jacobian predicts"
+        text += (f"{src} {_num(pred)} for the same push and fit (the dominant multiplier is {_num(c.get('max_abs'))}: "
+                 f"the rate over a finite window is |lambda| only for one real, well separated multiplier): a "
+                 f"difference of {_num(agree.get('difference'))}")
     else:
         text += f"the dominant multiplier is {_num(c.get('max_abs'))}: a difference of {_num(agree.get('difference'))}"
+    if agree.get("linear") is False:
+        jd = (c.get("walk_decay_predicted") or {}).get("jacobian_decay_per_stride")
+        text += (f" (J^k predicts {_num(jd)}: the walk's push is beyond the range where the multipliers describe the "
+                 "map, which is nonlinear at that size)")
     if agree.get("agrees") is False:
         return (f"<p class='missing'>{_esc(text)}, more than {_num(agree.get('tolerance'))}: the stride map does not "
                 "describe the walk's slowest mode here; read the multipliers with care.</p>")

@@ -24,9 +24,17 @@ the rest. On the former free-boom defaults it was a complex pair nearly at one p
 parallel, almost a Jordan block), and a deviation there goes as |lambda|^k (A cos k theta + B sin k theta) with
 theta = 0.05, i.e. nearly k |lambda|^k over the first dozen strides: a log-line over strides 2-12 gives 0.78-0.81
 for |lambda| = 0.69, in the plain walk and in the stride map's own forks and in J^k alike. So the walk is compared
-with what the Jacobian predicts for the same measurement (:func:`predicted_decay`): the same push (force, phase
-of phi_ref) on the fixed point, J^k from the first section after it, omega_ref's deviation fitted by the same
+with what the stride map predicts for the same measurement (:func:`predicted_decay`): the same push (force, phase
+of phi_ref) on the fixed point, the aligned fork's own strides after it, omega_ref's deviation fitted by the same
 rule (:func:`fit_decay`) over the same strides.
+
+Not J^k: the multipliers describe the map only near its fixed point, and the walk's push can be past that. On the
+spring boom at alpha = 0.3 (issue 28) the map's slow mode shrinks by 0.757 per stride for deviations of omega_ref
+below about 1e-3 rad/s and by 0.82-0.85 from 5e-3 to 0.3 rad/s, in the forks' strides as in the walk (0.837), while
+a deviation the walk can measure is above 4 quanta (0.056 rad/s): J^k predicted 0.761 and the check failed although
+the map, restarted from each section of a pushed fork, reproduces that fork's next section to 1e-12 (no state is
+missing from it; research/floquet_leftout.py, floquet_push_scale.py). J^k's fit is kept beside
+(``jacobian_decay_per_stride``), and ``linear`` says whether the walk's push is inside the map's linear range.
 """
 
 from __future__ import annotations
@@ -94,11 +102,15 @@ def fit_decay(d, floor: float, fitted: int = FITTED, skip: int = SKIP, at=None) 
     return float(math.exp(slope)), k[use].tolist()
 
 
-def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float) -> dict:
-    """What the stride map's Jacobian predicts for the walk's measurement: from the fixed point (an aligned fork,
-    ``walker``), the walk's push (``decay``: its force and phase of phi_ref), on to the first section after the
-    push has ended; from there omega_ref's deviation after each left heel strike as J^k predicts it (before it,
-    the fork's own); fitted as the walk's (same floor, strides, skip)."""
+def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float, tolerance: float = 0.05) -> dict:
+    """What the stride map predicts for the walk's measurement: from the fixed point (an aligned fork, ``walker``),
+    the walk's push (``decay``: its force and phase of phi_ref), then omega_ref's deviation after each left heel
+    strike, fitted as the walk's (same floor, strides, skip), twice: in the fork's own strides (the map itself,
+    ``decay_per_stride``: what the walk is compared with) and by J^k from the first section after the push
+    (``jacobian_decay_per_stride``). The two differ where the walk's push is beyond the map's linear range
+    (``linear``): on the spring boom at alpha 0.3 the map's slope along the slow mode is 0.757 for deviations of
+    omega_ref below about 1e-3 rad/s (a 1 mN push) and 0.82-0.85 at 5e-3 to 0.3 rad/s, while the walk's fit needs
+    deviations above 4 quanta (0.056 rad/s): research/floquet_push_scale.py."""
     if decay.get("decay_per_stride") is None:
         return {"decay_per_stride": None, "why": "no walk decay to compare with"}
     cond, tmpl, x_star = gait.cond, gait.tmpl, gait.x
@@ -110,27 +122,35 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float)
     walker.run_until(phase=float(decay["push_phase_rad"]))
     t0 = sim.time
     sim.push = (t0, t0 + duration_s, force)
-    dev, x0 = [], None
+    dev, x0, k0 = [], None, None
     try:
-        while x0 is None and len(dev) < strides:
+        while len(dev) < strides:
             walker.run_until(n_events=1, leg="L")
             x, _, _ = walker.section()
             dev.append(float(x[iw] - x_star[iw]))
-            if sim.time > t0 + duration_s:
+            if x0 is None and sim.time > t0 + duration_s:
                 x0, k0 = x - x_star, len(dev) - 1
+                sim.push = (0.0, 0.0, 0.0)
     finally:
         sim.push = (0.0, 0.0, 0.0)
     if x0 is None:
         return {"decay_per_stride": None, "why": "the push did not end within the strides"}
-    v = x0.copy()
-    while len(dev) < strides:
+    lin, v = dev[:k0 + 1], x0.copy()
+    while len(lin) < strides:
         v = J @ v
-        dev.append(float(v[iw]))
-    rate, used = fit_decay(dev, floor, at=decay.get("fitted_at"))  # over the strides the walk's fit used
-    return {"decay_per_stride": rate, "fitted_at": used, "linear_from_stride": k0,
-            "deviation_rad_s": [abs(x) for x in dev],
-            "meaning": ("the Jacobian's prediction of walk_decay: the walk's push on the fixed point (an aligned fork) "
-                        "to the first section after it, then J^k; omega_ref's deviation fitted as the walk's")}
+        lin.append(float(v[iw]))
+    at = decay.get("fitted_at")
+    rate, used = fit_decay(dev, floor, at=at)  # over the strides the walk's fit used
+    jrate, _ = fit_decay(lin, floor, at=at)
+    return {"decay_per_stride": rate, "fitted_at": used, "jacobian_decay_per_stride": jrate,
+            "linear": None if rate is None or jrate is None else bool(abs(rate - jrate) <= tolerance),
+            "linear_from_stride": k0, "deviation_rad_s": [abs(x) for x in dev],
+            "jacobian_deviation_rad_s": [abs(x) for x in lin],
+            "meaning": ("the stride map's prediction of walk_decay: the walk's push on the fixed point, then the aligned "
+                        "fork's own strides (decay_per_stride) and J^k from the first section after the push "
+                        "(jacobian_decay_per_stride); omega_ref's deviation fitted as the walk's. linear: the two "
+                        "within the tolerance, i.e. the walk's push is inside the range where the multipliers "
+                        "describe the map")}
 
 
 def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = STRIDES,
@@ -166,7 +186,8 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
 
 def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05, predicted: dict | None = None) -> dict:
     """Does the stride map describe the walk's decay? With ``predicted`` (:func:`predicted_decay`): the walk's
-    fitted rate against the Jacobian's prediction of that same fit (``difference``, flagged above ``tolerance``);
+    fitted rate against the stride map's prediction of that same fit (``difference``, flagged above ``tolerance``;
+    ``jacobian_difference``: against J^k's, and ``linear``: whether J^k and the map agree at the walk's push);
     ``max_abs_difference``: against max |lambda| itself (the same only for one real, well separated multiplier)."""
     rate = decay.get("decay_per_stride")
     out = {"difference": None, "agrees": None, "tolerance": tolerance,
@@ -176,5 +197,8 @@ def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05, predi
         return out
     diff = abs(ref - rate)
     out.update(difference=diff, agrees=bool(diff <= tolerance),
-               compared_with="the Jacobian's prediction of the fit" if predicted is not None else "max |lambda|")
+               compared_with="the stride map's prediction of the fit" if predicted is not None else "max |lambda|")
+    if predicted is not None and predicted.get("jacobian_decay_per_stride") is not None:
+        out.update(jacobian_difference=abs(predicted["jacobian_decay_per_stride"] - rate),
+                   linear=predicted.get("linear"))
     return out

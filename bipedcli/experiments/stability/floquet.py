@@ -161,8 +161,9 @@ def _claimed(cfg: Config, name: str, res: dict, acfg: AnalyzeConfig) -> dict:
 def _check_against_walk(cfg: Config, decay, out: dict, local: Walker, gait: Gait | None,
                         J: np.ndarray | None) -> None:
     """The phase-resetting condition's stride map against the decay of a small push in the plain walk
-    (``decay.walk_decay``): ``walk_decay``, the Jacobian's prediction of that measurement (``walk_decay_predicted``,
-    ``decay.predicted_decay``) and ``walk_agreement`` (the report flags a difference above 0.05)."""
+    (``decay.walk_decay``): ``walk_decay``, the stride map's prediction of that measurement (its forks' own strides
+    after the same push, and J^k's beside: ``walk_decay_predicted``, ``decay.predicted_decay``) and
+    ``walk_agreement`` (the report flags a difference above 0.05, and a push beyond the map's linear range)."""
     c = out.get("phase_reset")
     if not c or not c.get("walking") or cfg.cpg.anneal or not cfg.cpg.adaptation:
         return
