@@ -30,10 +30,12 @@ rule (:func:`fit_decay`) over the same strides.
 
 Not J^k: the multipliers describe the map only near its fixed point, and the walk's push can be past that. On the
 spring boom at alpha = 0.3 (issue 28) the map's slow mode shrinks by 0.757 per stride for deviations of omega_ref
-below about 1e-3 rad/s and by 0.82-0.85 from 5e-3 to 0.3 rad/s, in the forks' strides as in the walk (0.837), while
-a deviation the walk can measure is above 4 quanta (0.056 rad/s): J^k predicted 0.761 and the check failed although
-the map, restarted from each section of a pushed fork, reproduces that fork's next section to 1e-12 (no state is
-missing from it; research/floquet_leftout.py, floquet_push_scale.py). J^k's fit is kept beside
+below about 1e-3 rad/s (a touchdown moved by less than about one time step) and by 0.82-0.85 from 5e-3 to 0.3 rad/s,
+in the forks' strides as in the walk (0.837), while a deviation the walk can measure is above 4 quanta (0.056
+rad/s): J^k predicted 0.761 and the check failed. No state is missing from the map (restarted from each section of a
+pushed fork it reproduces that fork's next section to 1e-12); its local slope is the 1 ms grid's (the forks' aligned
+steps: max |lambda| 0.757, 0.805, 0.828 at 1, 0.5, 0.25 ms, while the walk stays at 0.837, 0.837, 0.822 and the
+forks' strides after its push at 0.822, 0.825, 0.827; research/floquet_*.py). J^k's fit is kept beside
 (``jacobian_decay_per_stride``), and ``linear`` says whether the walk's push is inside the map's linear range.
 """
 
@@ -108,9 +110,8 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float,
     strike, fitted as the walk's (same floor, strides, skip), twice: in the fork's own strides (the map itself,
     ``decay_per_stride``: what the walk is compared with) and by J^k from the first section after the push
     (``jacobian_decay_per_stride``). The two differ where the walk's push is beyond the map's linear range
-    (``linear``): on the spring boom at alpha 0.3 the map's slope along the slow mode is 0.757 for deviations of
-    omega_ref below about 1e-3 rad/s (a 1 mN push) and 0.82-0.85 at 5e-3 to 0.3 rad/s, while the walk's fit needs
-    deviations above 4 quanta (0.056 rad/s): research/floquet_push_scale.py."""
+    (``linear``; see the module docstring: on the spring boom at alpha 0.3, 0.822 and 0.761 against the walk's
+    0.837)."""
     if decay.get("decay_per_stride") is None:
         return {"decay_per_stride": None, "why": "no walk decay to compare with"}
     cond, tmpl, x_star = gait.cond, gait.tmpl, gait.x
