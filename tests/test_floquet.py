@@ -241,3 +241,21 @@ def test_the_map_agrees_with_the_walk_on_the_spring_boom_at_alpha_0_3(tmp_path):
     # J^k reads the multiplier (one real, isolated mode) and misses the walk: the push is past the linear range
     assert abs(p["jacobian_decay_per_stride"] - c["max_abs"]) < 0.02
     assert p["decay_per_stride"] > p["jacobian_decay_per_stride"] + 0.04 and a["linear"] is False
+
+
+def test_the_report_flags_multipliers_that_do_not_describe_the_walks_push():
+    """Issue 28: where the map's own strides agree with the walk but J^k does not (linear: false), the report
+    says so (flagged), and where both agree it does not."""
+    from bipedcli.experiments.stability.decay import agreement
+    from bipedcli.report.stability import _walk_check_html
+
+    def conds(jac):
+        pred = {"decay_per_stride": 0.822, "jacobian_decay_per_stride": jac, "linear": abs(jac - 0.822) <= 0.05}
+        decay = {"decay_per_stride": 0.837, "push_n": 0.5, "fitted_strides": 7}
+        return {"phase_reset": {"max_abs": jac, "walk_decay": decay, "walk_decay_predicted": pred,
+                                "walk_agreement": agreement(jac, decay, predicted=pred)}}
+
+    flagged = _walk_check_html(conds(0.761))
+    assert "class='missing'" in flagged and "J^k predicts 0.761" in flagged and "own strides predict 0.822" in flagged
+    fine = _walk_check_html(conds(0.83))
+    assert "missing" not in fine and "J^k" not in fine and "within 0.05" in fine

@@ -100,8 +100,11 @@ def _walk_check_html(conditions: dict) -> str:
         text += f"the dominant multiplier is {_num(c.get('max_abs'))}: a difference of {_num(agree.get('difference'))}"
     if agree.get("linear") is False:
         jd = (c.get("walk_decay_predicted") or {}).get("jacobian_decay_per_stride")
-        text += (f" (J^k predicts {_num(jd)}: the walk's push is beyond the range where the multipliers describe the "
-                 "map, which is nonlinear at that size)")
+        text += (f" (J^k predicts {_num(jd)}: the multipliers are the map's slope within about one time step of "
+                 "touchdown timing and do not describe a push the walk can measure)")
+    if agree.get("agrees") is not False and agree.get("linear") is False:
+        return (f"<p class='missing'>{_esc(text)}, within {_num(agree.get('tolerance'))}: the stride map describes the "
+                "walk, its multipliers do not; read them as the 1 ms grid's.</p>")
     if agree.get("agrees") is False:
         return (f"<p class='missing'>{_esc(text)}, more than {_num(agree.get('tolerance'))}: the stride map does not "
                 "describe the walk's slowest mode here; read the multipliers with care.</p>")
