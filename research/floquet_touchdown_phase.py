@@ -17,9 +17,12 @@ config = sys.argv[1] if len(sys.argv) > 1 else "spring_boom.yaml"
 sets = sys.argv[2:] or ["cpg.reset_offset_rad=0.3"]
 cfg, w, acfg = setup(config, sets)
 Js = []
-for lag in (1.1, 1.3, 1.5, 1.7, 1.9):
+LAGS = [float(a) for a in __import__("os").environ.get("LAGS", "1.1,1.3,1.5,1.7,1.9").split(",")]
+for lag in LAGS:
     walker_mod.DETECTION_LAG_STEPS = lag
     local = Walker(cfg, w, acfg)
+    if __import__("os").environ.get("MANY_POINTS"):  # align every contact crossing, lift-offs too (as for soles)
+        local.many_points = True
 
     class _R(Runner):  # every stride on this process's walker (the module constant patched here)
         def points(self, tmpl, cond, xs, local_=None):
@@ -36,7 +39,8 @@ for lag in (1.1, 1.3, 1.5, 1.7, 1.9):
         J[:, i] = (local.stride(g.tmpl, g.x + e, g.cond) - local.stride(g.tmpl, g.x - e, g.cond)) / (2 * h[i])
     Js.append(J)
     ev = sorted(abs(np.linalg.eigvals(J)))[::-1]
-    print(f"touchdown {lag - 1:.1f} step before the grid point: |lambda| {' '.join(f'{x:.4f}' for x in ev[:3])} "
-          f"omega_ref* {g.x[g.cond.names.index('omega_ref')]:.5f} unaligned {local.unaligned}", flush=True)
+    print(f"touchdown {lag - 1:.2f} step before the grid point: |lambda| {' '.join(f'{x:.4f}' for x in ev[:3])} "
+          f"omega_ref* {g.x[g.cond.names.index('omega_ref')]:.5f} unaligned {local.unaligned} "
+          f"unaligned contacts {local.unaligned_contacts}", flush=True)
 ev = sorted(abs(np.linalg.eigvals(np.mean(Js, axis=0))))[::-1]
 print("J averaged over the phases: |lambda|", " ".join(f"{x:.4f}" for x in ev[:3]))
