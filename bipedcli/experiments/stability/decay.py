@@ -36,7 +36,9 @@ rad/s): J^k predicted 0.761 and the check failed. No state is missing from the m
 pushed fork it reproduces that fork's next section to 1e-12); its local slope is the 1 ms grid's (the forks' aligned
 steps: max |lambda| 0.757, 0.805, 0.828 at 1, 0.5, 0.25 ms, while the walk stays at 0.837, 0.837, 0.822 and the
 forks' strides after its push at 0.822, 0.825, 0.827; with the touchdowns met at 0.1, 0.3, 0.5, 0.7, 0.9 of a step
-before the grid point: 0.824, 0.790, 0.757, 0.860, 0.821, where the walk meets them at every phase;
+before the grid point: 0.824, 0.790, 0.757, 0.860, 0.821, where the walk meets them at every phase: a sawtooth whose
+jump, near 0.57, is where a switch of the stance foot's friction pyramid (an edge turning on 243 steps after its
+touchdown, met on the grid and not aligned) crosses a grid point;
 research/floquet_*.py). J^k's fit is kept beside
 (``jacobian_decay_per_stride``), and ``linear`` says whether the walk's push is inside the map's linear range.
 """
