@@ -134,6 +134,21 @@ def refuse_foreign(out: Path, allowed) -> None:
                              f"written: choose another --out or move it away")
 
 
+def refuse_links(out: Path, names) -> None:
+    """Refuse, before any computation, a folder a command writes inside OUT (``names``: relative paths such as
+    ``learn`` or ``locked/sweep``) that is, or lies under, a symbolic link: a folder written as a set is
+    swapped whole, and one that leads out of OUT would replace a folder outside --out."""
+    out = Path(out)
+    for name in names:
+        p = out
+        for part in Path(name).parts:
+            p = p / part
+            if p.is_symlink():
+                raise BipedError(f"{p} is a symbolic link (to {shown(os.readlink(p))}); a folder inside --out "
+                                 f"must not lead out of it: nothing was written: remove the link or choose "
+                                 f"another --out")
+
+
 def check_out(path, expect=(), allowed=None) -> Path:
     """Refuse, before any computation, an --out that cannot hold a run's outputs.
 

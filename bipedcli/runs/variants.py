@@ -19,10 +19,10 @@ import pandas as pd
 
 from bipedcli.experiments import score as sc
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.outputs import check_out, to_json, write_set
+from bipedcli.infra.outputs import check_out, refuse_links, to_json, write_set
 from bipedcli.infra.paths import CONFIGS
 from bipedcli.infra.pool import process_pool, release
-from bipedcli.runs.stages import SWEEP_FILES, sweep_stage, walk_task, weights_and_inputs
+from bipedcli.runs.stages import SWEEP_FILES, SWEEP_KNOWN, sweep_stage, walk_task, weights_and_inputs
 from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml, load_config
 from bipedcli.settings.variants import NAMES, VARIANTS
 
@@ -50,6 +50,15 @@ def _gait(summaries: list[dict]) -> dict:
             "step_period_s": mean("step_period_s"), "omega_final_rad_s": mean("omega_final_rad_s")}
 
 
+def check_targets(out: Path, names: list[str]) -> None:
+    """Every folder a run writes (OUT/<variant>, its sweep/), checked before anything is computed: no symbolic
+    link leading out of OUT, nothing in them that is not an output of this command."""
+    refuse_links(out, [p for n in names for p in (n, f"{n}/sweep")])
+    for name in names:
+        check_out(out / name, expect=FILES, allowed=FILES + ["sweep"])
+        check_out(out / name / "sweep", expect=SWEEP_FILES, allowed=SWEEP_KNOWN)
+
+
 def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int = 1, echo=print,
                  only: list[str] | None = None) -> dict[str, dict]:
     """Every variant (or those named in ``only``): its walks from ``seeds`` (summaries only), then its push sweep
@@ -63,8 +72,8 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
     plans = []
     for name, config, sets, parts in chosen:
         cfg = load_config(CONFIGS / config, list(sets) + (QUICK if quick else FULL))  # the bundled file
-        check_out(out / name, expect=FILES)
         plans.append((name, config, sets, parts, cfg))
+    check_targets(out, [p[0] for p in plans])
     pool, ok, results, walks = process_pool(workers), False, {}, {}
     try:
         learned, learned_by = {}, {}  # variants whose learning sections agree share one learning
