@@ -66,3 +66,50 @@ def test_variants_refuse_a_foreign_file_in_a_variant_folder_before_computing(tmp
                               "--out", str(out)])
     one_line_error(res, "notes.txt", "nothing was written")
     assert sorted(p.name for p in (out / "free" / "sweep").iterdir()) == ["notes.txt"]
+
+
+# --------------------------------------------------------------------------- 2. one reproduce run per --out
+HOLD = """
+import sys, time
+from bipedcli.infra.outputs import folder_lock
+with folder_lock(sys.argv[1], sys.argv[2]):
+    print("held", flush=True)
+    time.sleep(60)
+"""
+
+
+def holder(out: Path, fp: str) -> subprocess.Popen:
+    p = subprocess.Popen([sys.executable, "-c", HOLD, str(out), fp], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "held"
+    return p
+
+
+def test_a_second_reproduce_on_a_busy_out_is_refused_naming_the_holder(tmp_path):
+    out = tmp_path / "out"
+    p = holder(out, "another-config")
+    try:
+        res = runner.invoke(app, ["reproduce", "--quick", "--only", "learn,walk", "--workers", "1",
+                                  "--out", str(out)])
+        one_line_error(res, f"PID {p.pid}", "in use")
+    finally:
+        p.kill()
+        p.wait()
+    assert not out.exists()  # nothing learned or walked beside the holder
+
+
+@pytest.mark.slow
+def test_two_reproduce_runs_with_one_config_run_once(tmp_path):
+    """The second waits for the first and then finds every stage up to date (it recomputed them before)."""
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "bipedcli", "reproduce", "--quick", "--only", "learn,walk", "--workers", "1",
+           "--set", "sim.duration_s=3", "--out", str(out)]
+    first = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lock, t0 = tmp_path / ".out.lock", time.perf_counter()
+    while f'"pid": {first.pid}' not in (lock.read_text() if lock.is_file() else ""):  # the first holds OUT
+        assert time.perf_counter() - t0 < 60 and first.poll() is None
+        time.sleep(0.05)
+    second = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    o1, e1 = first.communicate(timeout=300)
+    assert first.returncode == 0 and second.returncode == 0, (e1, second.stderr)
+    assert f"waiting for PID {first.pid}" in second.stderr, second.stderr
+    assert "computed" in o1 and "computed" not in second.stdout and second.stdout.count("up to date") == 4

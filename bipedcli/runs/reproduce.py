@@ -13,6 +13,8 @@ which must then be there already (a clear error otherwise).
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
 import threading
 import time
@@ -26,7 +28,14 @@ from bipedcli.experiments.stability.prc import GSN_FILES, PRC_FILES, push_force
 from bipedcli.experiments.sweep import fingerprint as sweep_fingerprint
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
-from bipedcli.infra.outputs import check_out, folder_lock, sha256_file, stage_guard
+from bipedcli.infra.outputs import (
+    check_out,
+    folder_lock,
+    refuse_links,
+    sha256_file,
+    stage_guard,
+    terminate_on_signals,
+)
 from bipedcli.infra.pool import release, started_pool
 from bipedcli.runs.analyses import (
     analysis_fingerprint,
@@ -34,6 +43,7 @@ from bipedcli.runs.analyses import (
     gsn_stage,
     prc_stage,
 )
+from bipedcli.robot.model import dump_with_model
 from bipedcli.runs.plan import STAGES, WORKER_MODULES, uses_pool
 from bipedcli.runs.records import is_current
 from bipedcli.runs.stages import (
@@ -268,22 +278,39 @@ def reproduce(cfg: Config, out: Path, workers: int, echo=print, stages: list[str
     t_all = time.perf_counter()
     chain = _Chain(cfg, Path(out), workers, list(stages or STAGES), echo, analyze or AnalyzeConfig(), pool)
     ok = False
-    try:
-        chain.out = out = check_out(out)  # inside: a refused OUT shuts the given pool down too
-        if uses_pool(chain.stages):
-            _ = chain.pool  # started now: the workers import while this process learns
-        weights, inputs = chain.learn()
-        chain.middle(weights, inputs)
-        ok = True
-    finally:
-        chain.close(ok)
-    data = None
-    if "report" in chain.stages:
-        t0 = time.perf_counter()
-        data = report_stage(out, out / "report", figure_format=figure_format)
-        chain._say("report", f"built in {time.perf_counter() - t0:.1f} s", out / "report" / "report.html")
-    score = results_score(out, cfg)  # the score D and its terms
+    with contextlib.ExitStack() as held:
+        try:
+            chain.out = out = check_out(out)  # inside: a refused OUT shuts the given pool down too
+            refuse_links(out, stage_folders(cfg))
+            # the whole run under OUT's lock: a second reproduce with another config is refused naming this one,
+            # one with the same config waits and then finds the stages up to date
+            held.enter_context(terminate_on_signals())
+            held.enter_context(folder_lock(out, run_fingerprint(cfg, chain.acfg)))
+            if uses_pool(chain.stages):
+                _ = chain.pool  # started now: the workers import while this process learns
+            weights, inputs = chain.learn()
+            chain.middle(weights, inputs)
+            ok = True
+        finally:
+            chain.close(ok)
+        data = None
+        if "report" in chain.stages:
+            t0 = time.perf_counter()
+            data = report_stage(out, out / "report", figure_format=figure_format)
+            chain._say("report", f"built in {time.perf_counter() - t0:.1f} s", out / "report" / "report.html")
+        score = results_score(out, cfg)  # the score D and its terms
     for line in describe(score) if score else []:
         echo(line)
     return {"stages": chain.done, "wall_time_s": time.perf_counter() - t_all, "report": data, "score": score}
 
+
+def stage_folders(cfg: Config) -> list[str]:
+    """The folders a reproduce run writes inside OUT."""
+    return ["learn", *(f for _, f, _ in walk_runs(cfg)), "sweep", "floquet", "prc", "gsn", "report"]
+
+
+def run_fingerprint(cfg: Config, acfg: AnalyzeConfig) -> str:
+    """What OUT's lock records for a whole reproduce run: the config (with the robot's model files) and the
+    analyses' settings."""
+    blob = json.dumps(["reproduce", dump_with_model(cfg), acfg.model_dump(mode="json")], sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]

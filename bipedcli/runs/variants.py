@@ -11,6 +11,8 @@ variant.json and config.yaml, with the sweep stage's folder in sweep/ (the sweep
 
 from __future__ import annotations
 
+import hashlib
+import json
 import statistics
 import time
 from pathlib import Path
@@ -19,9 +21,10 @@ import pandas as pd
 
 from bipedcli.experiments import score as sc
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.outputs import check_out, refuse_links, to_json, write_set
+from bipedcli.infra.outputs import check_out, folder_lock, refuse_links, terminate_on_signals, to_json, write_set
 from bipedcli.infra.paths import CONFIGS
 from bipedcli.infra.pool import process_pool, release
+from bipedcli.robot.model import dump_with_model
 from bipedcli.runs.stages import SWEEP_FILES, SWEEP_KNOWN, sweep_stage, walk_task, weights_and_inputs
 from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml, load_config
 from bipedcli.settings.variants import NAMES, VARIANTS
@@ -74,6 +77,13 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
         cfg = load_config(CONFIGS / config, list(sets) + (QUICK if quick else FULL))  # the bundled file
         plans.append((name, config, sets, parts, cfg))
     check_targets(out, [p[0] for p in plans])
+    fp = hashlib.sha256(json.dumps([[dump_with_model(p[4]) for p in plans], seeds]).encode()).hexdigest()[:16]
+    with terminate_on_signals(), folder_lock(out, fp):  # the whole run: another one on OUT is refused or waits
+        check_targets(out, [p[0] for p in plans])  # again: a run we waited for may have changed OUT
+        return _run(out, plans, seeds, quick, workers, echo)
+
+
+def _run(out: Path, plans: list, seeds: list[int], quick: bool, workers: int, echo) -> dict[str, dict]:
     pool, ok, results, walks = process_pool(workers), False, {}, {}
     try:
         learned, learned_by = {}, {}  # variants whose learning sections agree share one learning
