@@ -113,3 +113,24 @@ def test_two_reproduce_runs_with_one_config_run_once(tmp_path):
     assert first.returncode == 0 and second.returncode == 0, (e1, second.stderr)
     assert f"waiting for PID {first.pid}" in second.stderr, second.stderr
     assert "computed" in o1 and "computed" not in second.stdout and second.stdout.count("up to date") == 4
+
+
+# --------------------------------------------------------------------------- 5. the lock before the foreign-file check
+def test_a_calibration_beside_a_running_one_names_its_pid_not_its_staging_files(tmp_path):
+    out = tmp_path / "calib"
+    out.mkdir()
+    p = holder(out, "another-calibration")
+    try:
+        staged = out / f".learn.tmp-{p.pid}-0a0b0c0d"  # the holder's learn stage, being written
+        staged.mkdir()
+        calib = tmp_path / "c.yaml"
+        calib.write_text("name: c\nparameters: {robot.boom.mass_x_kg: [1.2, 1.5]}\ntargets: [step_period_s]\n")
+        res = runner.invoke(app, ["calibrate", str(calib), "--workers", "1", "--out", str(out)])
+        one_line_error(res, f"PID {p.pid}", "in use")
+        assert staged.is_dir()
+        (out / "notes.txt").write_text("mine")  # with a foreign file too: the holder is named first
+        res = runner.invoke(app, ["calibrate", str(calib), "--workers", "1", "--out", str(out)])
+        one_line_error(res, f"PID {p.pid}", "in use")
+    finally:
+        p.kill()
+        p.wait()

@@ -129,9 +129,36 @@ def refuse_foreign(out: Path, allowed) -> None:
         return
     for p in sorted(out.iterdir()):
         lock_of = p.name[1:-5] if p.name.startswith(".") and p.name.endswith(".lock") else None  # .X.lock
-        if not ok(p.name) and not is_debris(p.name) and not (lock_of and ok(lock_of)):
+        staged = _STAGED.match(p.name)  # .X.tmp-PID-XXXX / .X.old-PID-XXXX: a set being written into X
+        if not ok(p.name) and not is_debris(p.name) and not (lock_of and ok(lock_of)) \
+                and not (staged and ok(staged.group(1))):
+            holder = live_holder(out)  # the lock first: a running command's files are not foreign
+            if holder:
+                raise BipedError(f"{out} is in use by {holder}; wait for it to finish or choose another --out")
             raise BipedError(f"{out} holds {p.name}, which is not an output of this command; nothing was "
                              f"written: choose another --out or move it away")
+
+
+_STAGED = re.compile(r"^\.(.+)\.(?:tmp|old)-\d+-[0-9a-f]+$")
+
+
+def live_holder(out: Path) -> str | None:
+    """``PID N (command)`` of another live process that holds OUT's lock (from its record), else None."""
+    try:
+        fd = os.open(lock_path(out), os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError:
+        return None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return None
+        info = _holder(fd)
+    finally:
+        os.close(fd)
+    pid = info.get("pid")
+    if not isinstance(pid, int) or pid == os.getpid() or not _pid_alive(pid):
+        return None
+    cmd = str(info.get("command", "unknown command"))
+    return f"PID {pid} ({cmd if len(cmd) <= 80 else cmd[:77] + '...'})"
 
 
 def refuse_links(out: Path, names) -> None:
