@@ -134,3 +134,65 @@ def test_a_calibration_beside_a_running_one_names_its_pid_not_its_staging_files(
     finally:
         p.kill()
         p.wait()
+
+
+# --------------------------------------------------------------------------- 4, 6. every file a model reads
+def split_model(folder: Path) -> tuple[Path, Path]:
+    """biped5.xml with its worldbody's floor moved into an included file, and a mesh asset beside it."""
+    folder.mkdir(parents=True, exist_ok=True)
+    text = MODEL.read_text()
+    floor = next(line for line in text.splitlines() if 'name="floor"' in line)
+    (folder / "parts").mkdir(exist_ok=True)
+    (folder / "parts" / "floor.xml").write_text(f"<mujoco>\n{floor}\n</mujoco>\n")
+    (folder / "meshes").mkdir(exist_ok=True)
+    (folder / "meshes" / "tet.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\n"
+                                               "f 2 3 4\n")
+    text = text.replace(floor, '    <include file="parts/floor.xml"/>')
+    text = text.replace('<compiler ', '<compiler meshdir="meshes" ')
+    text = text.replace("<asset>", '<asset>\n    <mesh name="tet" file="tet.obj" scale="0.01 0.01 0.01"/>')
+    main = folder / "robot.xml"
+    main.write_text(text)
+    return main, folder / "parts" / "floor.xml"
+
+
+def test_the_model_hash_covers_included_files_and_meshes(tmp_path):
+    from bipedcli.robot.model import robot_inputs
+    from bipedcli.settings.config import load_config
+
+    main, floor = split_model(tmp_path / "m")
+    cfg = load_config(None, [f"robot.model={main}"])
+    first = robot_inputs(cfg)
+    assert sorted(first["robot_model_files"]) == ["meshes/tet.obj", "parts/floor.xml", "robot.xml"]
+    floor.write_text(floor.read_text().replace('friction="1.0', 'friction="0.7'))  # edited in place
+    second = robot_inputs(cfg)
+    assert second["robot_model_sha256"] != first["robot_model_sha256"]
+    (tmp_path / "m" / "meshes" / "tet.obj").write_text("v 0 0 0\nv 2 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\n"
+                                                       "f 1 4 3\nf 2 3 4\n")
+    assert robot_inputs(cfg)["robot_model_sha256"] not in (first["robot_model_sha256"],
+                                                           second["robot_model_sha256"])
+    plain = robot_inputs(load_config(None, []))  # a model that reads no other file: its own sha256, as before
+    assert list(plain["robot_model_files"]) == ["biped5.xml"]
+    assert plain["robot_model_sha256"] == plain["robot_model_files"]["biped5.xml"]
+
+
+def test_an_edited_included_file_is_walked_again_by_reproduce(tmp_path):
+    from bipedcli.runs.stages import _stage_fp
+    from bipedcli.settings.config import load_config
+
+    main, floor = split_model(tmp_path / "m")
+    cfg = load_config(None, [f"robot.model={main}"])
+    before = _stage_fp("walk", cfg, {"weights": "w"})
+    floor.write_text(floor.read_text().replace('friction="1.0', 'friction="0.7'))
+    assert _stage_fp("walk", cfg, {"weights": "w"}) != before
+
+
+def test_a_model_including_a_fifo_is_refused_without_hanging(tmp_path):
+    main, floor = split_model(tmp_path / "m")
+    floor.unlink()
+    os.mkfifo(floor)
+    res = subprocess.run([sys.executable, "-m", "bipedcli", "walk", "--duration", "1", "--set",
+                          f"robot.model={main}", "--out", str(tmp_path / "walk")],
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert "FIFO" in res.stderr and "floor.xml" in res.stderr
+    assert not (tmp_path / "walk").exists()

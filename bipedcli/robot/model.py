@@ -16,8 +16,6 @@ import mujoco
 import numpy as np
 
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.files import check_input
-from bipedcli.infra.outputs import sha256_file
 from bipedcli.infra.paths import MODELS
 from bipedcli.robot.description import (
     LEGS_TEXT,
@@ -25,6 +23,7 @@ from bipedcli.robot.description import (
     describe,
     missing_parts,
 )
+from bipedcli.robot.model_files import model_digest, model_files
 from bipedcli.settings.robot_section import PDConfig, RobotConfig
 from bipedcli.settings.config import Config, TerrainConfig
 
@@ -58,14 +57,16 @@ def model_path(model: str | None) -> Path:
 
 
 def model_sha256(cfg: RobotConfig) -> str | None:
-    """The sha256 of the robot's MJCF file (None if it cannot be read): in every stage's fingerprint and
-    provenance, so that a model edited in place is not taken for its former self."""
-    return sha256_file(model_path(cfg.model))
+    """The sha256 of the robot's MJCF file and every file it reads (``model_files.model_digest``; None if one
+    cannot be read): in every stage's fingerprint and provenance, so that a model (or a file it includes)
+    edited in place is not taken for its former self."""
+    return model_digest(model_path(cfg.model))[0]
 
 
 def robot_inputs(cfg: Config) -> dict:
-    """The robot's MJCF and its sha256, for a result's provenance (``inputs``)."""
-    return {"robot_model": str(model_path(cfg.robot.model)), "robot_model_sha256": model_sha256(cfg.robot)}
+    """The robot's MJCF, the one sha256 of the files it reads and each file's, for a result's provenance."""
+    sha, files = model_digest(model_path(cfg.robot.model))
+    return {"robot_model": str(model_path(cfg.robot.model)), "robot_model_sha256": sha, "robot_model_files": files}
 
 
 def dump_with_model(cfg: Config) -> dict:
@@ -78,7 +79,7 @@ def dump_with_model(cfg: Config) -> dict:
 def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
     """The MJCF's spec (with ``robot.legs`` as its ``bipedcli.legs`` text, if given) and its description."""
     path = model_path(cfg.model)
-    check_input(path, "robot model")
+    model_files(path)  # the MJCF and every file it reads: regular files (checked before MuJoCo opens one)
     try:
         spec = mujoco.MjSpec.from_file(str(path))
         if cfg.legs is not None:
