@@ -15,6 +15,7 @@ from bipedcli.cli.app import app
 
 runner = CliRunner()
 MODEL = Path(__file__).resolve().parents[1] / "models" / "biped5.xml"
+WEIGHTS = Path(__file__).resolve().parent / "data" / "weights_hip_knee_55a1577.json"  # no learning before a refusal
 
 
 def one_line_error(res, *needles):
@@ -186,13 +187,56 @@ def test_an_edited_included_file_is_walked_again_by_reproduce(tmp_path):
     assert _stage_fp("walk", cfg, {"weights": "w"}) != before
 
 
+@pytest.mark.slow  # a process of its own
 def test_a_model_including_a_fifo_is_refused_without_hanging(tmp_path):
     main, floor = split_model(tmp_path / "m")
     floor.unlink()
     os.mkfifo(floor)
-    res = subprocess.run([sys.executable, "-m", "bipedcli", "walk", "--duration", "1", "--set",
+    res = subprocess.run([sys.executable, "-m", "bipedcli", "walk", "--weights", str(WEIGHTS), "--duration", "1",
+                          "--set",
                           f"robot.model={main}", "--out", str(tmp_path / "walk")],
                          capture_output=True, text=True, timeout=60)
     assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
     assert "FIFO" in res.stderr and "floor.xml" in res.stderr
     assert not (tmp_path / "walk").exists()
+
+
+# --------------------------------------------------------------------------- 7, 9-13. models that cannot walk
+def model_variant(tmp_path: Path, *edits: tuple[str, str], extra: str = "") -> Path:
+    text = MODEL.read_text()
+    for old, new in edits:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    path = tmp_path / "robot.xml"
+    path.write_text(text.replace("</worldbody>", extra + "</worldbody>"))
+    return path
+
+
+def walk(tmp_path: Path, setting: str):
+    return runner.invoke(app, ["walk", "--weights", str(WEIGHTS), "--duration", "1", "--set", setting, "--out",
+                               str(tmp_path / "walk")])
+
+
+def walk_stderr(tmp_path: Path, model: Path) -> str:
+    """``biped walk`` on ``model`` in its own process: its stderr, after checking it refused in one line."""
+    res = subprocess.run([sys.executable, "-m", "bipedcli", "walk", "--weights", str(WEIGHTS), "--duration", "1",
+                          "--set",
+                          f"robot.model={model}", "--out", str(tmp_path / "walk")],
+                         capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2 and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert "Traceback" not in res.stderr and not (tmp_path / "walk").exists()
+    return res.stderr
+
+
+@pytest.mark.slow  # a process of its own
+def test_a_model_of_twenty_thousand_bodies_is_one_line(tmp_path):
+    bodies = "".join(f'<body name="x{i}" pos="{i * 0.01} 2 0.5"><geom type="sphere" size="0.001" mass="0.001"/>'
+                     f"</body>" for i in range(20000))
+    err = walk_stderr(tmp_path, model_variant(tmp_path, extra=bodies))
+    assert "20,005 bodies; at most 100" in err
+
+
+@pytest.mark.slow  # a process of its own
+def test_a_nan_mass_is_one_line_with_mujocos_warning_in_it(tmp_path):
+    err = walk_stderr(tmp_path, model_variant(tmp_path, ('mass="0.43"', 'mass="nan"')))
+    assert "NaN" in err and err.startswith("error: ")

@@ -109,6 +109,11 @@ def user_errors(fn):
         except OSError as exc:
             where = f"{exc.filename}: " if exc.filename else ""
             fail(f"{where}{exc.strerror or exc}")
+        except Exception as exc:  # noqa: BLE001  (MuJoCo's FatalError, not imported here: --help stays light)
+            if type(exc).__name__ != "FatalError" or not type(exc).__module__.startswith("mujoco"):
+                raise
+            fail(f"MuJoCo: {str(exc).strip().splitlines()[0] if str(exc).strip() else 'fatal error'} (the model "
+                 f"asks for more than MuJoCo's memory: fewer bodies and geoms, or a larger <size memory=...>)")
 
     return wrapper
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.paths import MODELS
+from bipedcli.robot.checks import check_size, held_warnings, hold, said
 from bipedcli.robot.description import (
     LEGS_TEXT,
     RobotDescription,
@@ -33,8 +34,10 @@ _MUJOCO_LOG = logging.getLogger("bipedcli.mujoco")
 
 
 def _mujoco_warning(message: str) -> None:
-    """MuJoCo's warnings go to stderr (through ``logging``), not to MUJOCO_LOG.TXT in the current folder."""
-    _MUJOCO_LOG.warning("MuJoCo: %s", message.strip())
+    """MuJoCo's warnings go to stderr (through ``logging``), not to MUJOCO_LOG.TXT in the current folder (those
+    while a model is read: held, ``checks.held_warnings``)."""
+    if not hold(message):
+        _MUJOCO_LOG.warning("MuJoCo: %s", message.strip())
 
 
 mujoco.set_mju_user_warning(_mujoco_warning)
@@ -80,17 +83,23 @@ def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
     """The MJCF's spec (with ``robot.legs`` as its ``bipedcli.legs`` text, if given) and its description."""
     path = model_path(cfg.model)
     model_files(path)  # the MJCF and every file it reads: regular files (checked before MuJoCo opens one)
-    try:
-        spec = mujoco.MjSpec.from_file(str(path))
-        if cfg.legs is not None:
-            for t in [t for t in spec.texts if t.name == LEGS_TEXT]:
-                spec.delete(t)
-            spec.add_text(name=LEGS_TEXT, data=cfg.legs)
-        desc = describe(spec.compile())
-    except BipedError as exc:
-        raise BipedError(f"robot model {path}: {exc}") from None
-    except Exception as exc:  # mujoco raises a bare ValueError with the parser message
-        raise BipedError(f"robot model {path} cannot be read: {str(exc).splitlines()[0]}") from None
+    with held_warnings() as warned:  # a model refused: one line (MuJoCo's warning in it)
+        try:
+            spec = mujoco.MjSpec.from_file(str(path))
+            if cfg.legs is not None:
+                for t in [t for t in spec.texts if t.name == LEGS_TEXT]:
+                    spec.delete(t)
+                spec.add_text(name=LEGS_TEXT, data=cfg.legs)
+            too_large = check_size(spec)
+            if too_large:
+                raise BipedError(too_large)
+            desc = describe(spec.compile())
+        except BipedError as exc:
+            raise BipedError(f"robot model {path}: {exc}{said(warned)}") from None
+        except Exception as exc:  # mujoco raises a bare ValueError with the parser message
+            raise BipedError(f"robot model {path} cannot be read: {str(exc).splitlines()[0]}{said(warned)}") from None
+    for w in warned:
+        _MUJOCO_LOG.warning("MuJoCo: %s", w)
     return path, spec, desc
 
 

@@ -21,6 +21,7 @@ from pathlib import Path
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, read_bytes, shown
 from bipedcli.infra.outputs import sha256_file
+from bipedcli.robot.checks import MAX_BODIES, MAX_GEOMS
 
 #: the most files one model may read (includes and assets)
 MAX_FILES = 1000
@@ -56,13 +57,15 @@ def model_files(path) -> list[Path]:
     check_input(main, "robot model")
     base = main.parent
     files, assets, compiler = [main], [], {}
-    todo = [main]
+    todo, count = [main], {"body": 0, "geom": 0}
     while todo:
         doc = todo.pop(0)
         root = _parse(doc)
         if root is None:
             continue
         for el in root.iter():
+            if el.tag in count:
+                count[el.tag] += 1
             if el.tag == "include" and el.get("file"):
                 name = el.get("file")
                 for p in _existing([base / name, doc.parent / name]):
@@ -74,6 +77,10 @@ def model_files(path) -> list[Path]:
             elif el.tag in ASSETS:
                 attrs, _ = ASSETS[el.tag]
                 assets += [(el.tag, el.get(a), doc) for a in attrs if el.get(a)]
+    limits, plural = {"body": MAX_BODIES, "geom": MAX_GEOMS}, {"body": "bodies", "geom": "geoms"}
+    for tag, n in count.items():  # before MuJoCo parses it (a 20,000-body file takes it seconds); checks.check_size
+        if n > limits[tag]:  # counts the parsed spec again (<replicate> multiplies bodies)
+            raise BipedError(f"robot model {shown(main)}: {n:,} {plural[tag]}; at most {limits[tag]:,} are simulated")
     for tag, name, doc in assets:
         for p in _existing(_asset_candidates(tag, name, doc, base, compiler)):
             _add(files, p, doc, f"{tag} file")
