@@ -240,3 +240,42 @@ def test_a_model_of_twenty_thousand_bodies_is_one_line(tmp_path):
 def test_a_nan_mass_is_one_line_with_mujocos_warning_in_it(tmp_path):
     err = walk_stderr(tmp_path, model_variant(tmp_path, ('mass="0.43"', 'mass="nan"')))
     assert "NaN" in err and err.startswith("error: ")
+
+
+@pytest.mark.parametrize("value", ["inf", "-inf"])
+def test_an_infinite_mass_or_inertia_is_refused(tmp_path, value):
+    model = model_variant(tmp_path, ('mass="0.43"', f'mass="{value}"'))
+    res = walk(tmp_path, f"robot.model={model}")
+    one_line_error(res, *(["thigh_l", "non-finite mass"] if value == "inf" else ["mass"]))  # -inf: MuJoCo's own
+    model = model_variant(tmp_path, ('diaginertia="0.0015 0.0015 0.0001"', 'diaginertia="0.0015 inf 0.0001"'))
+    res = walk(tmp_path, f"robot.model={model}")
+    one_line_error(res, "inertia")
+    assert not (tmp_path / "walk").exists()
+
+
+def test_a_slide_joint_as_a_knee_is_refused_naming_it(tmp_path):
+    model = model_variant(tmp_path, ('<joint name="knee_l" type="hinge" axis="0 1 0" range="0 2.5"/>',
+                                     '<joint name="knee_l" type="slide" axis="0 0 1" range="0 0.1"/>'))
+    res = walk(tmp_path, f"robot.model={model}")
+    one_line_error(res, "knee_l", "slide", "hinge")
+
+
+@pytest.mark.parametrize("legs, needle", [
+    ("L: hip=hip_l knee=knee_l foot=foot_l; R: hip=hip_l knee=knee_r foot=foot_r", "hip_l"),
+    ("L: hip=hip_l knee=knee_l foot=foot_l; R: hip=hip_r knee=knee_r foot=foot_l", "foot_l"),
+    ("L: hip=rooty knee=knee_l foot=foot_l; R: hip=hip_r knee=knee_r foot=foot_r", "rooty"),
+])
+def test_a_joint_or_foot_named_twice_is_refused(tmp_path, legs, needle):
+    res = walk(tmp_path, f"robot.legs={legs}")
+    one_line_error(res, needle)
+    assert not (tmp_path / "walk").exists()
+
+
+def test_one_free_joint_as_the_planar_root_is_refused(tmp_path):
+    root = ('<joint name="rootx" type="slide" axis="1 0 0" damping="0"/>\n'
+            '      <joint name="rootz" type="slide" axis="0 0 1" damping="0"/>\n'
+            '      <joint name="rooty" type="hinge" axis="0 1 0" damping="0"/>')
+    model = model_variant(tmp_path, (root, '<freejoint name="free"/>'),
+                          ("x=rootx z=rootz pitch=rooty", "x=free z=free pitch=free"))
+    res = walk(tmp_path, f"robot.model={model}")
+    one_line_error(res, "free joint", "planar root")

@@ -17,7 +17,7 @@ import numpy as np
 
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.paths import MODELS
-from bipedcli.robot.checks import check_size, held_warnings, hold, said
+from bipedcli.robot.checks import check_finite, check_joints, check_size, held_warnings, hold, said
 from bipedcli.robot.description import (
     LEGS_TEXT,
     RobotDescription,
@@ -93,7 +93,11 @@ def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
             too_large = check_size(spec)
             if too_large:
                 raise BipedError(too_large)
-            desc = describe(spec.compile())
+            compiled = spec.compile()
+            desc = describe(compiled)
+            problem = check_joints(compiled, desc) or check_finite(compiled)
+            if problem:
+                raise BipedError(problem)
         except BipedError as exc:
             raise BipedError(f"robot model {path}: {exc}{said(warned)}") from None
         except Exception as exc:  # mujoco raises a bare ValueError with the parser message
