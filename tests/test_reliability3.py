@@ -279,3 +279,24 @@ def test_one_free_joint_as_the_planar_root_is_refused(tmp_path):
                           ("x=rootx z=rootz pitch=rooty", "x=free z=free pitch=free"))
     res = walk(tmp_path, f"robot.model={model}")
     one_line_error(res, "free joint", "planar root")
+
+
+# --------------------------------------------------------------------------- 8. weight files within the config's limits
+def test_a_weight_file_with_too_many_kernels_is_refused_before_it_is_built(tmp_path):
+    import json
+
+    w = json.loads(WEIGHTS.read_text())
+    k = 20000  # consistent (every list of that length), small on disk: refused by its kernel count
+    w["centres"], w["widths"] = [0.0] * k, [1.0] * k
+    for j in w["joints"].values():
+        j["weights"] = [[0, 0]] * k
+    big = tmp_path / "big.json"
+    big.write_text(json.dumps(w, separators=(",", ":")))
+    assert big.stat().st_size < 4 * 1024 * 1024
+    res = runner.invoke(app, ["walk", "--weights", str(big), "--duration", "1", "--out", str(tmp_path / "w")])
+    one_line_error(res, "20,000 kernels", "at most 500")
+    huge = tmp_path / "huge.json"  # 1.5 million kernels: refused by its size, before it is read
+    huge.write_text(json.dumps(w | {"centres": [0.123456789] * 500000}))
+    res = runner.invoke(app, ["inspect", str(huge)])
+    one_line_error(res, "bytes", "MiB")
+    assert not (tmp_path / "w").exists()

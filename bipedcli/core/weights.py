@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Literal
 
@@ -13,7 +14,7 @@ from bipedcli.core.dmp import RhythmicDMP
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, read_text
 from bipedcli.settings.base import Float, Int
-from bipedcli.settings.config import clip
+from bipedcli.settings.config import DMPConfig, clip
 
 FORMAT = "bipedcli.weights"
 VERSION = 1
@@ -72,9 +73,42 @@ class WeightFile(BaseModel):
                            y_m=j.y_m, mu=self.mu)
 
 
+#: a weight file of the most kernels the config allows (dmp.n_kernels <= 500) and three joints: a few hundred KB
+MAX_BYTES = 4 * 1024 * 1024
+#: the most points of a weight file's cycles (learn writes 101)
+MAX_CYCLE_POINTS = 10000
+
+
+def max_kernels() -> int:
+    """The most kernels a weight file may have: the config's bound on dmp.n_kernels."""
+    return next(int(m.le) for m in DMPConfig.model_fields["n_kernels"].metadata if getattr(m, "le", None))
+
+
+def check_sizes(raw: dict, path: Path) -> None:
+    """Refuse, before anything is validated or built, a weight file with more kernels than the config allows
+    (``max_kernels``) or cycles of more than MAX_CYCLE_POINTS points."""
+    limit = max_kernels()
+    lists = [("centres", raw.get("centres"), limit), ("widths", raw.get("widths"), limit),
+             ("cycle_phase", raw.get("cycle_phase"), MAX_CYCLE_POINTS)]
+    joints = raw.get("joints") if isinstance(raw.get("joints"), dict) else {}
+    for name, j in joints.items():
+        if isinstance(j, dict):
+            lists += [(f"joints.{name}.weights", j.get("weights"), limit),
+                      (f"joints.{name}.demo_cycle", j.get("demo_cycle"), MAX_CYCLE_POINTS),
+                      (f"joints.{name}.dmp_cycle", j.get("dmp_cycle"), MAX_CYCLE_POINTS)]
+    for key, value, most in lists:
+        if isinstance(value, list) and len(value) > most:
+            what = "kernels (dmp.n_kernels is at most" if most == limit else "points (at most"
+            raise BipedError(f"weight file {path}: {key} has {len(value):,} {what} {most:,})")
+
+
 def load_weights(path: str | Path) -> WeightFile:
     path = Path(path)
     check_input(path, "weight file")
+    size = os.stat(path).st_size
+    if size > MAX_BYTES:
+        raise BipedError(f"weight file {path} is {size:,} bytes; at most {MAX_BYTES // (1024 * 1024)} MiB are read "
+                         f"(one of {max_kernels()} kernels, the most dmp.n_kernels allows, is a few hundred KB)")
     try:
         raw = json.loads(read_text(path))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
@@ -83,6 +117,7 @@ def load_weights(path: str | Path) -> WeightFile:
         raise BipedError(f"{path} is not a bipedcli weight file")
     if raw.get("version") != VERSION:
         raise BipedError(f"weight file {path} has version {raw.get('version')!r}; this bipedcli reads version {VERSION}")
+    check_sizes(raw, path)
     try:
         return WeightFile.model_validate(raw)
     except ValidationError as err:
