@@ -300,3 +300,31 @@ def test_a_weight_file_with_too_many_kernels_is_refused_before_it_is_built(tmp_p
     res = runner.invoke(app, ["inspect", str(huge)])
     one_line_error(res, "bytes", "MiB")
     assert not (tmp_path / "w").exists()
+
+
+# --------------------------------------------------------------------------- 14, 15. the stage options
+def test_an_empty_stage_selection_is_refused(tmp_path):
+    res = runner.invoke(app, ["reproduce", "--only", "walk", "--skip", "walk", "--out", str(tmp_path / "r")])
+    one_line_error(res, "no stage")
+    assert not (tmp_path / "r").exists()
+
+
+def test_a_skipped_stage_checks_nothing_and_a_zero_push_sweep_leaves_the_prc_not_computed(tmp_path):
+    import json
+
+    from bipedcli.experiments.stability.options import AnalyzeConfig
+    from bipedcli.runs.reproduce import _Chain
+    from bipedcli.settings.config import load_config
+
+    sweep = tmp_path / "out" / "sweep"
+    sweep.mkdir(parents=True)
+    (sweep / "summary.json").write_text(json.dumps({"results": {"a": {"min_force_n": 0.0}}}))
+    said = []
+    chain = _Chain(load_config(None, []), tmp_path / "out", 1, ["learn", "walk", "sweep", "report"], said.append,
+                   AnalyzeConfig())
+    chain.responses(None, sweep)  # the PRC's push size is not its business: no error
+    assert said == []
+    chain.stages = ["sweep", "prc", "gsn", "report"]
+    chain.responses(None, sweep)
+    assert [line.split()[:3] for line in said] == [["prc", "not", "computed:"], ["gsn", "not", "computed:"]]
+    assert "0 N" in said[0] and not (tmp_path / "out" / "prc").exists()

@@ -20,7 +20,10 @@ def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
     for name in (only or []) + skip:
         if name not in STAGES:
             raise BipedError(f"unknown stage {name!r}; the stages are {', '.join(STAGES)}")
-    return [s for s in STAGES if (not only or s in only) and s not in skip]
+    chosen = [s for s in STAGES if (not only or s in only) and s not in skip]
+    if not chosen:
+        raise BipedError(f"--only {','.join(only or STAGES)} and --skip {','.join(skip)} leave no stage to run")
+    return chosen
 
 
 def uses_pool(stages: list[str]) -> bool:

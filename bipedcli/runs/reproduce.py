@@ -212,8 +212,16 @@ class _Chain:
         finished sweep), then the GSN from the PRC's pushes."""
         cfg, out, acfg = self.cfg, self.out, self.acfg
         prc_dir, gsn_dir = out / "prc", out / "gsn"
+        if "prc" not in self.stages and "gsn" not in self.stages:
+            return  # skipped stages' checks (the PRC's push size) do not run either
         swept = sweep_dir if (sweep_dir / "summary.json").is_file() else None
-        force, _ = push_force(acfg, swept)
+        try:
+            force, _ = push_force(acfg, swept)
+        except BipedError as exc:  # a sweep whose smallest tolerated push is 0 N: said, and the report still built
+            for name, folder in (("prc", prc_dir), ("gsn", gsn_dir)):
+                if name in self.stages:
+                    self._say(name, f"not computed: {exc}", folder)
+            return
         if "prc" in self.stages:
             self.optional("prc", prc_dir, analysis_fingerprint("prc", cfg, weights, acfg, force), PRC_FILES,
                      lambda fp: prc_stage(cfg, weights, prc_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
