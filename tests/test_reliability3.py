@@ -328,3 +328,15 @@ def test_a_skipped_stage_checks_nothing_and_a_zero_push_sweep_leaves_the_prc_not
     chain.responses(None, sweep)
     assert [line.split()[:3] for line in said] == [["prc", "not", "computed:"], ["gsn", "not", "computed:"]]
     assert "0 N" in said[0] and not (tmp_path / "out" / "prc").exists()
+
+
+# --------------------------------------------------------------------------- 17. biped view's input
+def test_view_refuses_a_file_that_is_not_a_recording(tmp_path):
+    fake = tmp_path / "walk.rrd"
+    fake.write_text("not a recording\n")
+    res = runner.invoke(app, ["view", str(fake), "--dry-run"])
+    one_line_error(res, "not a rerun recording")
+    res = runner.invoke(app, ["view", str(tmp_path), "--dry-run"])  # a folder holding it
+    one_line_error(res, "not a rerun recording")
+    fake.write_bytes(b"")
+    one_line_error(runner.invoke(app, ["view", str(fake), "--dry-run"]), "not a rerun recording")

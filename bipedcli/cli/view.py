@@ -32,7 +32,22 @@ def recording_of(path: Path) -> Path:
         path = found
     elif path.suffix != ".rrd":
         raise BipedError(f"{path} is not a .rrd recording (biped walk writes walk.rrd)")
-    return check_input(path, "recording")
+    check_input(path, "recording")
+    if not is_recording(path):
+        raise BipedError(f"{path} is not a rerun recording (no rerun file header; biped walk writes walk.rrd)")
+    return path
+
+
+def is_recording(path: Path) -> bool:
+    """Whether ``path`` starts as a rerun recording does (``RRF`` and a format digit: RRF2 for rerun 0.47)."""
+    from bipedcli.infra.files import open_regular
+
+    try:
+        with open_regular(path) as fh:
+            head = fh.read(4)
+    except OSError:
+        return False
+    return len(head) == 4 and head[:3] == b"RRF" and head[3:].isdigit()
 
 
 def viewer_command(rrd: Path, web: bool) -> list[str]:
