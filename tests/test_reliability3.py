@@ -340,3 +340,41 @@ def test_view_refuses_a_file_that_is_not_a_recording(tmp_path):
     one_line_error(res, "not a rerun recording")
     fake.write_bytes(b"")
     one_line_error(runner.invoke(app, ["view", str(fake), "--dry-run"]), "not a rerun recording")
+
+
+# --------------------------------------------------------------------------- 16. the Python API's arguments
+def test_the_api_reads_a_weight_file_path_and_a_dict_of_dotted_keys():
+    from bipedcli import api
+
+    res = api.walk(str(WEIGHTS), {"sim.duration_s": 0.3})
+    assert res.timeseries["time_s"].iloc[-1] == pytest.approx(0.3, abs=0.01)
+    res = api.walk(WEIGHTS, duration=0.2, seed=2)
+    assert res.timeseries["time_s"].iloc[-1] == pytest.approx(0.2, abs=0.01)
+
+
+@pytest.mark.parametrize("call, needle", [
+    (lambda api, w: api.walk(42), "weights must be"),
+    (lambda api, w: api.walk(w, 42), "cfg must be"),
+    (lambda api, w: api.walk(w, {"sim.duration": 1}), "sim.duration"),
+    (lambda api, w: api.walk(w, duration=-1), "duration"),
+    (lambda api, w: api.walk(w, duration="1"), "duration"),
+    (lambda api, w: api.walk(w, duration=float("nan")), "duration"),
+    (lambda api, w: api.walk(w, seed=-3), "seed"),
+    (lambda api, w: api.walk(w, seed=1.5), "seed"),
+    (lambda api, w: api.walk(str(WEIGHTS) + ".missing"), "not found"),
+    (lambda api, w: api.sweep(w, workers=-1), "workers"),
+    (lambda api, w: api.sweep(w, out=3), "out"),
+    (lambda api, w: api.learn(42), "cfg must be"),
+    (lambda api, w: api.config(42), "path must be"),
+    (lambda api, w: api.report(42), "results"),
+    (lambda api, w: api.reproduce(workers=0), "workers"),
+])
+def test_bad_api_arguments_raise_biped_error_with_one_line(call, needle, tmp_path, monkeypatch):
+    from bipedcli import api
+
+    monkeypatch.chdir(tmp_path)
+    w = api.load_weights(WEIGHTS)
+    with pytest.raises(api.BipedError) as exc:
+        call(api, w)
+    assert needle in str(exc.value) and "\n" not in str(exc.value)
+    assert list(tmp_path.iterdir()) == []
