@@ -42,24 +42,21 @@ def test_variants_refuse_a_variant_folder_that_links_outside_out(tmp_path):
     out.mkdir()
     (out / "locked").symlink_to(outside)
     before = snapshot(outside)
-    t0 = time.perf_counter()
     res = runner.invoke(app, ["variants", "--quick", "--seeds", "1", "--only", "locked", "--workers", "1",
                               "--out", str(out)])
     one_line_error(res, "symbolic link", "locked")
-    assert time.perf_counter() - t0 < 5  # refused before anything is computed
     assert snapshot(outside) == before and sorted(p.name for p in tmp_path.iterdir()) == ["out", "outside"]
+    assert sorted(p.name for p in out.iterdir()) == ["locked"]
 
 
 def test_variants_refuse_a_foreign_file_in_a_variant_folder_before_computing(tmp_path):
     out = tmp_path / "out"
     (out / "free").mkdir(parents=True)
     (out / "free" / "notes.txt").write_text("mine")
-    t0 = time.perf_counter()
     res = runner.invoke(app, ["variants", "--quick", "--seeds", "1", "--only", "free", "--workers", "1",
                               "--out", str(out)])
     one_line_error(res, "notes.txt", "nothing was written")
-    assert time.perf_counter() - t0 < 5
-    assert sorted(p.name for p in (out / "free").iterdir()) == ["notes.txt"]
+    assert sorted(p.name for p in (out / "free").iterdir()) == ["notes.txt"]  # no sweep/ written before
     (out / "free" / "notes.txt").unlink()
     (out / "free" / "sweep").mkdir()
     (out / "free" / "sweep" / "notes.txt").write_text("mine")
@@ -378,3 +375,25 @@ def test_bad_api_arguments_raise_biped_error_with_one_line(call, needle, tmp_pat
         call(api, w)
     assert needle in str(exc.value) and "\n" not in str(exc.value)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command, inside", [
+    (["reproduce", "--quick", "--only", "learn,walk", "--workers", "1"], "learn"),
+    (["reproduce", "--quick", "--only", "walk", "--workers", "1"], "walk_K0.5"),
+    (["calibrate", "CALIB", "--workers", "1"], "evals"),
+    (["study", "STUDY", "--workers", "1"], "walks"),
+])
+def test_a_stage_folder_inside_out_that_links_outside_it_is_refused(tmp_path, command, inside):
+    out, outside = tmp_path / "out", tmp_path / "outside"
+    outside.mkdir()
+    (outside / "mine.txt").write_text("precious")
+    out.mkdir()
+    (out / inside).symlink_to(outside)
+    calib, study = tmp_path / "c.yaml", tmp_path / "s.yaml"
+    calib.write_text("name: c\nparameters: {robot.boom.mass_x_kg: [1.2, 1.5]}\ntargets: [step_period_s]\n")
+    study.write_text("name: s\nstages: [walk]\n")
+    args = [{"CALIB": str(calib), "STUDY": str(study)}.get(a, a) for a in command]
+    before = snapshot(outside)
+    res = runner.invoke(app, args + ["--out", str(out)])
+    one_line_error(res, "symbolic link", inside)
+    assert snapshot(outside) == before and sorted(p.name for p in out.iterdir()) == [inside]

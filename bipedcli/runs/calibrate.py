@@ -59,6 +59,7 @@ from bipedcli.infra.outputs import (
     check_out,
     folder_lock,
     prepare_dir,
+    refuse_links,
     sha256_file,
     table_parquet,
     terminate_on_signals,
@@ -338,6 +339,7 @@ CALIB_KNOWN = CALIB_FILES + ["learn", "evals", "check"]
 
 def run_calibration(calib: CalibrationFile, out: Path, executor=None, workers: int = 1, echo=print) -> dict:
     out = check_out(out, expect=CALIB_FILES, allowed=CALIB_KNOWN)
+    refuse_links(out, ["learn", "evals", "check"])  # folders inside OUT are never written through
     check_bounds(calib)
     fp = hashlib.sha256(json.dumps(calib.model_dump(mode="json"), sort_keys=True).encode()).hexdigest()[:16]
     with terminate_on_signals(), folder_lock(out, fp):

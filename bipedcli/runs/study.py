@@ -64,6 +64,7 @@ from bipedcli.infra.outputs import (
     is_debris,
     prepare_dir,
     provenance,
+    refuse_links,
     sha256_file,
     stage_guard,
     table_parquet,
@@ -143,6 +144,7 @@ class StudyRunner:
 
         self.study = study
         self.out = check_out(out)
+        refuse_links(self.out, ["learn", "walks", "sweeps", "floquet", "prc", "failed"])  # never written through
         self.executor, self.workers, self.progress = executor, workers, progress
         self.label = label or f"{workers} worker process(es)"
         self.echo = echo or (lambda m: None)
