@@ -296,6 +296,9 @@ def test_a_weight_file_with_too_many_kernels_is_refused_before_it_is_built(tmp_p
     huge.write_text(json.dumps(w | {"centres": [0.123456789] * 500000}))
     res = runner.invoke(app, ["inspect", str(huge)])
     one_line_error(res, "bytes", "MiB")
+    stiff = tmp_path / "stiff.json"  # a DMP constant beyond the config's bound for it
+    stiff.write_text(json.dumps(json.loads(WEIGHTS.read_text()) | {"alpha_z": 1e9}))
+    one_line_error(runner.invoke(app, ["inspect", str(stiff)]), "alpha_z", "dmp.alpha_z")
     assert not (tmp_path / "w").exists()
 
 

@@ -100,6 +100,14 @@ def check_sizes(raw: dict, path: Path) -> None:
         if isinstance(value, list) and len(value) > most:
             what = "kernels (dmp.n_kernels is at most" if most == limit else "points (at most"
             raise BipedError(f"weight file {path}: {key} has {len(value):,} {what} {most:,})")
+    for key in ("alpha_z", "beta_z", "mu"):  # within the bounds the config has for them (dmp.alpha_z, ...)
+        value = raw.get(key)
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            try:
+                DMPConfig.model_validate({key: value})
+            except ValidationError as err:
+                raise BipedError(clip(f"weight file {path}: {key} {value!r} is outside the config's bounds for "
+                                      f"dmp.{key}: {err.errors()[0]['msg']}")) from None
 
 
 def load_weights(path: str | Path) -> WeightFile:
