@@ -306,6 +306,8 @@ def test_a_weight_file_with_too_many_kernels_is_refused_before_it_is_built(tmp_p
 def test_an_empty_stage_selection_is_refused(tmp_path):
     res = runner.invoke(app, ["reproduce", "--only", "walk", "--skip", "walk", "--out", str(tmp_path / "r")])
     one_line_error(res, "no stage")
+    res = runner.invoke(app, ["reproduce", "--only", ",", "--out", str(tmp_path / "r")])  # names nothing
+    one_line_error(res, "no stage")
     assert not (tmp_path / "r").exists()
 
 

@@ -15,7 +15,10 @@ WORKER_MODULES = ("bipedcli.runs.stages", "bipedcli.experiments.stability.forks"
 def selected(only: list[str] | None, skip: list[str] | None) -> list[str]:
     """The stages to run, in chain order (each option repeated or a comma list: ``--only learn,floquet``); an
     unknown name is one line naming the choices."""
+    given = only is not None and len(only) > 0
     only = [n.strip() for v in only or [] for n in v.split(",") if n.strip()] or None
+    if given and only is None:
+        raise BipedError("--only names no stage; the stages are " + ", ".join(STAGES))
     skip = [n.strip() for v in skip or [] for n in v.split(",") if n.strip()]
     for name in (only or []) + skip:
         if name not in STAGES:
