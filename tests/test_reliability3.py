@@ -402,3 +402,16 @@ def test_a_stage_folder_inside_out_that_links_outside_it_is_refused(tmp_path, co
     res = runner.invoke(app, args + ["--out", str(out)])
     one_line_error(res, "symbolic link", inside)
     assert snapshot(outside) == before and sorted(p.name for p in out.iterdir()) == [inside]
+
+
+def test_a_sweep_whose_store_links_outside_out_is_refused(tmp_path):
+    out, outside = tmp_path / "sweep", tmp_path / "outside"
+    outside.mkdir()
+    (outside / "mine.txt").write_text("precious")
+    out.mkdir()
+    (out / "series").symlink_to(outside)
+    before = snapshot(outside)
+    res = runner.invoke(app, ["perturb", "sweep", "--weights", str(WEIGHTS), "--set", "sweep.phase_step_rad=2.0",
+                              "--workers", "1", "--out", str(out)])
+    one_line_error(res, "symbolic link", "series")
+    assert snapshot(outside) == before and sorted(p.name for p in out.iterdir()) == ["series"]

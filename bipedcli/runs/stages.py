@@ -28,6 +28,7 @@ from bipedcli.graphics.plots import learn_figure, sweep_figure
 from bipedcli.infra.files import check_input
 from bipedcli.infra.outputs import (
     provenance,
+    refuse_links,
     sha256_file,
     stage_guard,
     table_parquet,
@@ -150,6 +151,7 @@ def sweep_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, execu
                 progress=None, label: str | None = None, stage_fp: str | None = None,
                 in_flight: int | None = None) -> dict:
 
+    refuse_links(out, [SWEEP_STORE[0]])  # the store's series/ is written into: never through a link out of OUT
     with stage_guard(out, stage_fp or fingerprint(cfg, weights), expect=SWEEP_FILES, allowed=SWEEP_KNOWN):
         summary, df = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress,
                                 in_flight=in_flight)
