@@ -16,15 +16,15 @@ import mujoco
 import numpy as np
 
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.files import check_input
-from bipedcli.infra.outputs import sha256_file
 from bipedcli.infra.paths import MODELS
+from bipedcli.robot.checks import check_finite, check_joints, check_size, held_warnings, hold, said
 from bipedcli.robot.description import (
     LEGS_TEXT,
     RobotDescription,
     describe,
     missing_parts,
 )
+from bipedcli.robot.model_files import model_digest, model_files
 from bipedcli.settings.robot_section import PDConfig, RobotConfig
 from bipedcli.settings.config import Config, TerrainConfig
 
@@ -34,8 +34,10 @@ _MUJOCO_LOG = logging.getLogger("bipedcli.mujoco")
 
 
 def _mujoco_warning(message: str) -> None:
-    """MuJoCo's warnings go to stderr (through ``logging``), not to MUJOCO_LOG.TXT in the current folder."""
-    _MUJOCO_LOG.warning("MuJoCo: %s", message.strip())
+    """MuJoCo's warnings go to stderr (through ``logging``), not to MUJOCO_LOG.TXT in the current folder (those
+    while a model is read: held, ``checks.held_warnings``)."""
+    if not hold(message):
+        _MUJOCO_LOG.warning("MuJoCo: %s", message.strip())
 
 
 mujoco.set_mju_user_warning(_mujoco_warning)
@@ -58,14 +60,16 @@ def model_path(model: str | None) -> Path:
 
 
 def model_sha256(cfg: RobotConfig) -> str | None:
-    """The sha256 of the robot's MJCF file (None if it cannot be read): in every stage's fingerprint and
-    provenance, so that a model edited in place is not taken for its former self."""
-    return sha256_file(model_path(cfg.model))
+    """The sha256 of the robot's MJCF file and every file it reads (``model_files.model_digest``; None if one
+    cannot be read): in every stage's fingerprint and provenance, so that a model (or a file it includes)
+    edited in place is not taken for its former self."""
+    return model_digest(model_path(cfg.model))[0]
 
 
 def robot_inputs(cfg: Config) -> dict:
-    """The robot's MJCF and its sha256, for a result's provenance (``inputs``)."""
-    return {"robot_model": str(model_path(cfg.robot.model)), "robot_model_sha256": model_sha256(cfg.robot)}
+    """The robot's MJCF, the one sha256 of the files it reads and each file's, for a result's provenance."""
+    sha, files = model_digest(model_path(cfg.robot.model))
+    return {"robot_model": str(model_path(cfg.robot.model)), "robot_model_sha256": sha, "robot_model_files": files}
 
 
 def dump_with_model(cfg: Config) -> dict:
@@ -78,18 +82,28 @@ def dump_with_model(cfg: Config) -> dict:
 def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
     """The MJCF's spec (with ``robot.legs`` as its ``bipedcli.legs`` text, if given) and its description."""
     path = model_path(cfg.model)
-    check_input(path, "robot model")
-    try:
-        spec = mujoco.MjSpec.from_file(str(path))
-        if cfg.legs is not None:
-            for t in [t for t in spec.texts if t.name == LEGS_TEXT]:
-                spec.delete(t)
-            spec.add_text(name=LEGS_TEXT, data=cfg.legs)
-        desc = describe(spec.compile())
-    except BipedError as exc:
-        raise BipedError(f"robot model {path}: {exc}") from None
-    except Exception as exc:  # mujoco raises a bare ValueError with the parser message
-        raise BipedError(f"robot model {path} cannot be read: {str(exc).splitlines()[0]}") from None
+    model_files(path)  # the MJCF and every file it reads: regular files (checked before MuJoCo opens one)
+    with held_warnings() as warned:  # a model refused: one line (MuJoCo's warning in it)
+        try:
+            spec = mujoco.MjSpec.from_file(str(path))
+            if cfg.legs is not None:
+                for t in [t for t in spec.texts if t.name == LEGS_TEXT]:
+                    spec.delete(t)
+                spec.add_text(name=LEGS_TEXT, data=cfg.legs)
+            too_large = check_size(spec)
+            if too_large:
+                raise BipedError(too_large)
+            compiled = spec.compile()
+            desc = describe(compiled)
+            problem = check_joints(compiled, desc) or check_finite(compiled)
+            if problem:
+                raise BipedError(problem)
+        except BipedError as exc:
+            raise BipedError(f"robot model {path}: {exc}{said(warned)}") from None
+        except Exception as exc:  # mujoco raises a bare ValueError with the parser message
+            raise BipedError(f"robot model {path} cannot be read: {str(exc).splitlines()[0]}{said(warned)}") from None
+    for w in warned:
+        _MUJOCO_LOG.warning("MuJoCo: %s", w)
     return path, spec, desc
 
 

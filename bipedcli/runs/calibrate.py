@@ -61,6 +61,7 @@ from bipedcli.infra.outputs import (
     check_out,
     folder_lock,
     prepare_dir,
+    refuse_links,
     sha256_file,
     table_parquet,
     terminate_on_signals,
@@ -345,6 +346,7 @@ CALIB_KNOWN = CALIB_FILES + ["learn", "evals", "check", "robustness"]
 
 def run_calibration(calib: CalibrationFile, out: Path, executor=None, workers: int = 1, echo=print) -> dict:
     out = check_out(out, expect=CALIB_FILES, allowed=CALIB_KNOWN)
+    refuse_links(out, ["learn", "evals", "check"])  # folders inside OUT are never written through
     check_bounds(calib)
     if calib.check.robustness:
         load_set(calib.check.robustness_set)  # a bad set file: one line now, not after the fit

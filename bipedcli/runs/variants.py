@@ -11,6 +11,8 @@ variant.json and config.yaml, with the sweep stage's folder in sweep/ (the sweep
 
 from __future__ import annotations
 
+import hashlib
+import json
 import statistics
 import time
 from pathlib import Path
@@ -20,11 +22,12 @@ import pandas as pd
 from bipedcli.experiments import score as sc
 from bipedcli.experiments.conditions import load_set
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.outputs import check_out, to_json, write_set
+from bipedcli.infra.outputs import check_out, folder_lock, refuse_links, terminate_on_signals, to_json, write_set
 from bipedcli.infra.paths import CONFIGS
 from bipedcli.infra.pool import process_pool, release
+from bipedcli.robot.model import dump_with_model
 from bipedcli.runs.robustness import run_robustness
-from bipedcli.runs.stages import SWEEP_FILES, sweep_stage, walk_task, weights_and_inputs
+from bipedcli.runs.stages import SWEEP_FILES, SWEEP_KNOWN, sweep_stage, walk_task, weights_and_inputs
 from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml, load_config
 from bipedcli.settings.variants import NAMES, VARIANTS
 
@@ -62,6 +65,15 @@ def _robustness(pool, workers: int, config: str, sets, folder: Path, set_file) -
             "duration_s": s["duration_s"]}
 
 
+def check_targets(out: Path, names: list[str]) -> None:
+    """Every folder a run writes (OUT/<variant>, its sweep/), checked before anything is computed: no symbolic
+    link leading out of OUT, nothing in them that is not an output of this command."""
+    refuse_links(out, [p for n in names for p in (n, f"{n}/sweep", f"{n}/{ROBUSTNESS}")])
+    for name in names:
+        check_out(out / name, expect=FILES, allowed=FILES + ["sweep", ROBUSTNESS])
+        check_out(out / name / "sweep", expect=SWEEP_FILES, allowed=SWEEP_KNOWN)
+
+
 def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int = 1, echo=print,
                  only: list[str] | None = None, robustness: bool = True, robustness_set=None) -> dict[str, dict]:
     """Every variant (or those named in ``only``): its walks from ``seeds`` (summaries only), then its push sweep
@@ -78,8 +90,17 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
     plans = []
     for name, config, sets, parts in chosen:
         cfg = load_config(CONFIGS / config, list(sets) + (QUICK if quick else FULL))  # the bundled file
-        check_out(out / name, expect=FILES)
         plans.append((name, config, sets, parts, cfg))
+    check_targets(out, [p[0] for p in plans])
+    fp = hashlib.sha256(json.dumps([[dump_with_model(p[4]) for p in plans], seeds, robustness,
+                                 str(robustness_set)]).encode()).hexdigest()[:16]
+    with terminate_on_signals(), folder_lock(out, fp):  # the whole run: another one on OUT is refused or waits
+        check_targets(out, [p[0] for p in plans])  # again: a run we waited for may have changed OUT
+        return _run(out, plans, seeds, quick, workers, echo, robustness, robustness_set)
+
+
+def _run(out: Path, plans: list, seeds: list[int], quick: bool, workers: int, echo, robustness: bool,
+         robustness_set) -> dict[str, dict]:
     pool, ok, results, walks = process_pool(workers), False, {}, {}
     try:
         learned, learned_by = {}, {}  # variants whose learning sections agree share one learning
