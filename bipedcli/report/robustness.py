@@ -11,6 +11,7 @@ from bipedcli.infra.files import read_bytes, read_text
 from bipedcli.report.data import DAMAGED, Figure, ReportData, Section
 from bipedcli.report.html import esc
 from bipedcli.report.variants import FOLDER as VARIANTS
+from bipedcli.settings import paper
 from bipedcli.settings.variants import NAMES
 
 FOLDER = "robustness"
@@ -75,8 +76,9 @@ def robustness_section(data: ReportData) -> Section | None:
         return None
     skipped = sorted({f"{s['condition']}: {s['why']}" for _, _, r in runs for s in r.get("skipped") or []})
     text = ("<p>The paper's claim is that phase resetting makes walking robust. Each column walked the robustness "
-            "set (<code>configs/robustness.yaml</code>: Fig. 5's gains from omega0 = 4.83 rad/s, which must end "
-            "within 3 % of 0.387 s and 8.12 rad/s; the recordings at hand; the seesaw, which must be crossed; a "
+            "set (<code>configs/robustness.yaml</code>: Fig. 5's gains from omega0 = "
+            f"{paper.OMEGA0_RAD_S} rad/s, which must end within 3 % of {paper.STEP_PERIOD_S.value} s and "
+            f"{paper.OMEGA_RAD_S.value} rad/s; the recordings at hand; the seesaw, which must be crossed; a "
             "stop, at rest at the end; the hardware settings; small changes of the model) from the seeds shown; a "
             "cell is passed/walks (walked, not fallen, and met the condition's check) and the earliest fall. "
             "Made by <code>biped robustness</code> and <code>biped "
