@@ -39,7 +39,7 @@ forks' strides after its push at 0.822, 0.825, 0.827; with the touchdowns met at
 before the grid point: 0.824, 0.790, 0.757, 0.860, 0.821, where the walk meets them at every phase: a sawtooth whose
 jump, near 0.57, is where a switch of the stance foot's friction pyramid (an edge turning on 243 steps after its
 touchdown, met on the grid and not aligned) crosses a grid point;
-research/floquet_*.py). J^k's fit is kept beside
+configs/studies/floquet_timestep.yaml). J^k's fit is kept beside
 (``jacobian_decay_per_stride``), and ``linear`` says whether the walk's push is inside the map's linear range.
 """
 
