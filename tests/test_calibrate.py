@@ -93,3 +93,28 @@ def test_a_tiny_calibration_writes_its_outputs_and_a_rerun_reuses_every_evaluati
         mp.undo()
     assert res.exit_code == 2
     assert {n: (out / n).read_bytes() for n in before} == before
+
+
+def test_an_evaluation_sweeps_as_the_sweep_does_neighbour_bracket_included(monkeypatch):
+    """The fitting sweep inside an evaluation is the sweep's job: with sweep.bracket: neighbour, the phases after a
+    chain's first start from their neighbour's result (as `biped perturb sweep` does), and the trials add up."""
+    import bipedcli.experiments.sweep as sweep
+    from bipedcli.runs.calibrate import evaluate_task
+    from bipedcli.runs.stages import weights_and_inputs
+
+    cfg = load_config(None, [], {"sim.duration_s": 6, "sweep.warmup_s": 8, "sweep.judge_s": 1.5,
+                                 "sweep.progress_window_s": 1.0, "sweep.force_max_n": 12, "sweep.coarse_step_n": 3,
+                                 "sweep.resolution_n": 0.5, "sweep.phase_step_rad": 2.0, "sweep.bracket": "neighbour"})
+    w, _ = weights_and_inputs(None, cfg)
+    rows = []
+    real = sweep.run_series
+
+    def recording(*a):
+        rows.append(real(*a))
+        return rows[-1]
+
+    monkeypatch.setattr(sweep, "run_series", recording)
+    out = evaluate_task(cfg.model_dump_json(), w.model_dump_json(), ["step_period_s", "fwd_reset_max_n"], 3.0)
+    assert len(rows) == 4 and rows[0]["bracket_from_n"] is None  # 4 phases, forward, with resetting
+    assert all(r["bracket_from_n"] == abs(p["max_force_n"]) for p, r in zip(rows, rows[1:]))
+    assert out["trials"] == sum(r["n_trials"] for r in rows) and out["unpushed_survives"] == {"phase_reset": True}

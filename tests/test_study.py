@@ -69,7 +69,11 @@ def test_a_grid_over_two_keys_has_one_row_per_point_with_the_metrics(reference):
         assert sorted(p.name for p in (out / "walks" / fp).iterdir()) == ["config.yaml", "stage.json",
                                                                          "steps.parquet", "summary.json"]
     for fp in df["sweep_fp"]:
-        assert json.loads((out / "sweeps" / fp / "summary.json").read_text())["score"]["D"] is not None
+        sw = json.loads((out / "sweeps" / fp / "summary.json").read_text())
+        assert sw["score"]["D"] is not None
+        # as a sweep's (one sweep job): the unpushed checks counted, the trials' time within the sweep's wall time
+        assert sw["unpushed_checks_run"] == 2 and sw["trials_run"] == sw["trials_total"] > 0
+        assert 0 < sw["trial_wall_time_s"] < sw["wall_time_s"]
 
 
 def test_a_rerun_computes_nothing_and_a_changed_study_is_refused(reference, tmp_path):

@@ -275,7 +275,8 @@ def test_the_final_files_are_a_set_and_the_store_stays(tmp_path, finished):
 @pytest.mark.slow
 def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
     """What a Dask client gets on exit: every future cancelled, so the cluster drops the rest. The executor
-    runs the first task it is given and holds the others (as a busy cluster would): deterministic."""
+    runs the first two tasks it is given (the snapshot, then a series) and holds the others (as a busy cluster
+    would): deterministic."""
     from concurrent.futures import Executor, Future
 
     from bipedcli.experiments.sweep import run_sweep
@@ -289,7 +290,7 @@ def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
         def submit(self, fn, *a, **k):
             f = Future()
             submitted.append(f)
-            if len(submitted) == 1:
+            if len(submitted) <= 2:
                 f.set_running_or_notify_cancel()
                 f.set_result(fn(*a, **k))
             return f
@@ -300,10 +301,10 @@ def test_an_interrupted_sweep_cancels_its_executors_futures(tmp_path):
 
     with pytest.raises(BipedError, match="stop"):
         run_sweep(cfg, w, tmp_path / "s", executor=FirstOnly(), progress=stop)
-    # the neighbour bracket submits each chain's first series at once: 4 chains here, then the first finished
-    assert 4 <= len(submitted) <= 16
-    assert submitted[0].done() and not submitted[0].cancelled()
-    assert all(f.cancelled() for f in submitted[1:])  # every future still pending was cancelled
+    # the snapshot, then each chain's first series at once (the neighbour bracket: 4 chains here), the first finished
+    assert 5 <= len(submitted) <= 17
+    assert all(f.done() and not f.cancelled() for f in submitted[:2])
+    assert all(f.cancelled() for f in submitted[2:])  # every future still pending was cancelled
     assert len(list((tmp_path / "s" / "series").glob("[0-9]*.json"))) == 1
 
 

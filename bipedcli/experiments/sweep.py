@@ -23,9 +23,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +32,7 @@ import pandas as pd
 
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments import score as sc
+from bipedcli.graphics.plots import sweep_figure
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
 from bipedcli.infra.outputs import (
@@ -44,14 +43,11 @@ from bipedcli.infra.outputs import (
     to_json,
     write_atomic,
 )
-from bipedcli.infra.pool import process_pool, release
+from bipedcli.infra.jobs import Session, Task, cached, payload_key, run_jobs
 from bipedcli.robot.model import dump_with_model
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 
-# one simulation per worker process, keyed by the payload's hash
-WORKER_SIMS = 8  # simulations kept per worker thread (one per config and weights)
-_LOCAL = threading.local()  # per thread: a Dask worker with several threads runs tasks at once
 @dataclass(frozen=True)
 class Series:
     phase_index: int
@@ -71,10 +67,6 @@ def phases(cfg: Config) -> np.ndarray:
 def all_series(cfg: Config) -> list[Series]:
     return [Series(i, d, c) for c in cfg.sweep.conditions for d in cfg.sweep.directions
             for i in range(len(phases(cfg)))]
-
-
-def payload_hash(cfg_json: str, weights_json: str) -> str:
-    return hashlib.sha256((cfg_json + "\n" + weights_json).encode()).hexdigest()[:16]
 
 
 def warmup_info(sim: WalkSimulation) -> dict:
@@ -134,28 +126,25 @@ def make_snapshot(cfg: Config, weights: WeightFile, with_info: bool = False):
     return sim.snapshot(), info
 
 
-def snapshot_task(cfg_json: str, weights_json: str) -> dict:
-    """Executor task: the snapshot, its warm-up info and the unpushed survival of each condition."""
+def snapshot_task(cfg_json: str, weights_json: str, checks: bool = True) -> dict:
+    """Executor task: the snapshot, its warm-up info and (``checks``) the unpushed survival of each condition."""
     cfg = Config.model_validate_json(cfg_json)
     weights = WeightFile.model_validate_json(weights_json)
     snap, info = make_snapshot(cfg, weights, with_info=True)
+    if not checks:
+        return {"snap": snap}
     unpushed = {c: unpushed_survival(cfg_json, weights_json, snap, c) for c in cfg.sweep.conditions}
     return {"snap": snap, "warmup": info, "unpushed_survives": unpushed}
 
 
 def _worker_sim(cfg_json: str, weights_json: str, snap: dict) -> tuple[WalkSimulation, dict, Config]:
-    h = payload_hash(cfg_json, weights_json)
-    cache = getattr(_LOCAL, "sims", None)
-    if cache is None:
-        cache = _LOCAL.sims = {}
-    if h not in cache:
+    """The worker's simulation of this config and weights (``jobs.cached``: built once per worker thread)."""
+
+    def build():
         cfg = Config.model_validate_json(cfg_json)
-        weights = WeightFile.model_validate_json(weights_json)
-        while len(cache) >= WORKER_SIMS:  # a study interleaves its points' series: keep a few models built
-            cache.pop(next(iter(cache)))
-        cache[h] = (WalkSimulation(cfg, weights), cfg)
-    sim, cfg = cache.pop(h)
-    cache[h] = (sim, cfg)  # most recently used last
+        return WalkSimulation(cfg, WeightFile.model_validate_json(weights_json)), cfg
+
+    sim, cfg = cached(payload_key(cfg_json, weights_json), build)
     return sim, snap, cfg
 
 
@@ -455,85 +444,111 @@ def table(rows: list[dict]):
 def run_sweep(cfg: Config, weights: WeightFile, out, executor=None, workers: int = 1, progress=None,
               in_flight: int | None = None):
     """Run (or resume) the sweep into ``out``; returns (summary, table). ``executor``: any concurrent.futures.Executor.
-    ``in_flight``: at most this many series queued at once (an executor shared with other work, as in ``biped
+    ``in_flight``: at most this many tasks queued at once (an executor shared with other work, as in ``biped
     reproduce``, then keeps serving the others; the table is the same); None: every ready series at once.
 
     Holds the folder's lock throughout (a second sweep of another config is refused, one of the same
     waits). On any exit other than success, SIGTERM and SIGHUP included, the own pool's workers are
-    killed and a given executor's futures cancelled.
+    killed and a given executor's futures cancelled (``jobs.Session``).
     """
 
     fp = fingerprint(cfg, weights)
     with stage_guard(out, fp):
-        return _run_sweep(cfg, weights, out, fp, executor, workers, progress, in_flight)
+        job = SweepJob(cfg, weights.model_dump_json(), Store(out), fp, progress=progress, live_table=True)
+        with Session(executor, workers) as session:
+            return run_jobs([job], session, in_flight)[0]
 
 
-def _run_sweep(cfg: Config, weights: WeightFile, out, fp: str, executor, workers: int, progress,
-               in_flight: int | None = None):
-    t0 = time.perf_counter()
-    trial_wall = 0.0
-    store = Store(out)
-    meta = store.open(fp)
-    done = store.done()
-    series = all_series(cfg)
-    todo = [s for s in series if s.key not in done]
-    trials_run = checks_run = 0  # pushes computed now (all in the table); unpushed survival checks
-    if progress is not None:
-        progress(len(done), len(series), 0)
-    if todo:
-        cfg_json, weights_json = cfg.model_dump_json(), weights.model_dump_json()
-        snap, info = make_snapshot(cfg, weights, with_info=True)
-        if "unpushed_survives" not in meta or "warmup" not in meta:
-            meta["unpushed_survives"] = {c: unpushed_survival(cfg_json, weights_json, snap, c) for c in cfg.sweep.conditions}
-            meta["warmup"] = info
-            checks_run = len(cfg.sweep.conditions)
-            store.update_meta(meta)
-        own = executor is None
-        t_trials = time.perf_counter()
-        ex = process_pool(workers) if own else executor
-        futures = []
-        finished = False
-        try:
-            plan = SeriesPlan(cfg, done)
-            backlog = list(plan.ready())
-            pending: set = set()
+def sweep_figure_task(rows: list[dict]) -> bytes:
+    """Executor task: sweep.png of finished rows."""
+    return sweep_figure(table(rows))
 
-            def submit_ready() -> None:  # from the backlog, up to in_flight queued
-                while backlog and (in_flight is None or len(pending) < in_flight):
-                    s, h = backlog.pop(0)
-                    nf = ex.submit(run_series, cfg_json, weights_json, snap, s, h)
-                    pending.add(nf)
-                    futures.append(nf)
 
-            submit_ready()
-            last_table = 0.0
-            while pending:
-                finished_now, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished_now:
-                    row = fut.result()
-                    store.commit(row)  # the store: every finished series, at once
-                    done[row["key"]] = row
-                    trials_run += row["n_trials"]
-                    backlog.extend(plan.finished(row))  # the series that start from this one's result
-                    submit_ready()
-                    if time.perf_counter() - last_table > TABLE_EVERY_S:  # the readable table, at most once a second
-                        write_atomic(store.out / "sweep.parquet", table_parquet(table(list(done.values()))))
-                        last_table = time.perf_counter()
-                    if progress is not None:
-                        progress(len(done), len(series), trials_run)
-            finished = True
-        finally:
-            release(ex, futures, own, finished)
-        trial_wall = time.perf_counter() - t_trials
-    else:
-        trial_wall = 0.0
-    rows = list(done.values())
-    df = table(rows)
-    write_atomic(store.out / "sweep.parquet", table_parquet(df))
-    summary = sweep_summary(cfg, rows, df, meta, trials_run=trials_run, wall_time_s=time.perf_counter() - t0,
-                            trial_wall_time_s=trial_wall)
-    summary["unpushed_checks_run"] = checks_run
-    return summary, df
+class SweepJob:
+    """One sweep as a job (``infra.jobs``): start -> the snapshot task (the warm-up walk, with the unpushed checks
+    the store lacks); the snapshot -> the ready series (``SeriesPlan``); a series -> committed to the store, the
+    series that start from it; finish -> (summary, table). ``store`` None: the rows stay in memory (the
+    calibration's fitting sweep). ``figure``: sweep.png is computed as a last task (``png``). ``on_fail``: a
+    warm-up that falls is handed to it (``failed``; finish then returns None) instead of raised."""
+
+    def __init__(self, cfg: Config, weights_json: str, store: Store | None = None, fp: str | None = None,
+                 progress=None, live_table: bool = False, figure: bool = False, on_fail=None):
+        self.t0 = time.perf_counter()
+        self.cfg, self.cj, self.wj = cfg, cfg.model_dump_json(), weights_json
+        self.store, self.progress, self.live_table, self.figure = store, progress, live_table, figure
+        self.meta = store.open(fp) if store is not None else {"fingerprint": fp}
+        self.done = store.done() if store is not None else {}
+        self.n_series = len(all_series(cfg))
+        self.todo = self.n_series - len(self.done)
+        self.on_fail, self.catch = on_fail, ((BipedError,) if on_fail is not None else ())
+        self.failed: BipedError | None = None
+        self.trials_run = self.checks_run = 0  # pushes computed now (all in the table); unpushed survival checks
+        self.t_trials = self.t_end = None
+        self.plan: SeriesPlan | None = None
+        self.snap = self.png = None
+        self._last_table = 0.0
+
+    def start(self) -> list[Task]:
+        if self.progress is not None:
+            self.progress(len(self.done), self.n_series, 0)
+        if not self.todo:
+            return self._last()
+        checks = "unpushed_survives" not in self.meta or "warmup" not in self.meta
+        return [Task(snapshot_task, (self.cj, self.wj, checks), "snapshot")]
+
+    def _last(self) -> list[Task]:
+        return [Task(sweep_figure_task, (list(self.done.values()),), "figure")] if self.figure else []
+
+    def _series(self, ready) -> list[Task]:
+        return [Task(run_series, (self.cj, self.wj, self.snap, s, h), "series") for s, h in ready]
+
+    def on_result(self, task: Task, value) -> list[Task]:
+        if task.tag == "snapshot":
+            if isinstance(value, BipedError):  # fell during the warm-up (on_fail given)
+                self.failed = value
+                self.on_fail(self, value)
+                return []
+            if "unpushed_survives" in value:
+                self.meta["unpushed_survives"] = value["unpushed_survives"]
+                self.meta["warmup"] = value["warmup"]
+                self.checks_run = len(self.cfg.sweep.conditions)
+                if self.store is not None:
+                    self.store.update_meta(self.meta)
+            self.snap, self.t_trials = value["snap"], time.perf_counter()
+            self.plan = SeriesPlan(self.cfg, self.done)  # scan: every series now; neighbour: chains along the phases
+            return self._series(self.plan.ready())
+        if task.tag == "figure":
+            self.png = value
+            return []
+        row = value
+        if self.store is not None:
+            self.store.commit(row)  # the store: every finished series, at once
+        self.done[row["key"]] = row
+        self.trials_run += row["n_trials"]
+        more = self._series(self.plan.finished(row))  # the series that start from this one's result
+        if self.live_table and time.perf_counter() - self._last_table > TABLE_EVERY_S:  # at most once a second
+            write_atomic(self.store.out / "sweep.parquet", table_parquet(table(list(self.done.values()))))
+            self._last_table = time.perf_counter()
+        if self.progress is not None:
+            self.progress(len(self.done), self.n_series, self.trials_run)
+        if self.plan.remaining == 0:
+            self.t_end = time.perf_counter()
+            more += self._last()
+        return more
+
+    def finish(self):
+        """(summary, table) of the sweep; None when its warm-up fell (``on_fail``)."""
+        if self.failed is not None:
+            return None
+        rows = list(self.done.values())
+        df = table(rows)
+        if self.live_table:
+            write_atomic(self.store.out / "sweep.parquet", table_parquet(df))
+        trial_wall = (self.t_end - self.t_trials) if self.t_trials is not None else 0.0  # the trials' time
+        summary = sweep_summary(self.cfg, rows, df, self.meta, trials_run=self.trials_run,
+                                wall_time_s=time.perf_counter() - self.t0, trial_wall_time_s=trial_wall)
+        summary["unpushed_checks_run"] = self.checks_run
+        return summary, df
 
 
 def sweep_summary(cfg: Config, rows: list[dict], df, meta: dict, trials_run: int, wall_time_s: float,

@@ -37,7 +37,6 @@ import io
 import json
 import math
 import time
-from concurrent.futures import wait
 from pathlib import Path
 from typing import Any
 
@@ -49,12 +48,12 @@ from scipy.optimize import differential_evolution
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments import score as sc
 from bipedcli.experiments.score import KEYS, SHORT
-from bipedcli.experiments.sweep import all_series, run_series, snapshot_task, table
+from bipedcli.experiments.sweep import SweepJob
 from bipedcli.experiments.walk import walk_result
 from bipedcli.graphics.plots import outside_legend
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.errors import BipedError as _BE
 from bipedcli.infra.files import read_text
+from bipedcli.infra.jobs import Inline, Session, run_jobs, run_map
 from bipedcli.infra.outputs import (
     check_out,
     folder_lock,
@@ -66,7 +65,6 @@ from bipedcli.infra.outputs import (
     write_atomic,
     write_set,
 )
-from bipedcli.infra.pool import process_pool, stop_pool
 from bipedcli.robot.model import dump_with_model
 from bipedcli.runs.records import is_current
 from bipedcli.runs.stages import (
@@ -222,16 +220,12 @@ def evaluate_task(cfg_json: str, weights_json: str, targets: list[str], fall_pen
     if directions and not walk["fell"]:
         sw = cfg.sweep.model_copy(update={"directions": directions, "conditions": conditions})
         cfg2 = cfg.model_copy(update={"sweep": sw})
-        cj = cfg2.model_dump_json()
-        try:
-            res = snapshot_task(cj, weights_json)
-        except _BE as exc:
-            out["sweep_failure"] = str(exc)
-        else:
-            rows = [run_series(cj, weights_json, res["snap"], s) for s in all_series(cfg2)]
-            out["trials"] = sum(r["n_trials"] for r in rows)
-            df = table(rows)
-            out["unpushed_survives"] = res["unpushed_survives"]
+        job = SweepJob(cfg2, weights_json, on_fail=lambda j, exc: out.update(sweep_failure=str(exc)))
+        res = run_jobs([job], Session(Inline()))[0]  # in this worker: the sweep's job (sweep.bracket honoured)
+        if res is not None:
+            out["trials"] = res[0]["trials_total"]
+            df = res[1]
+            out["unpushed_survives"] = job.meta["unpushed_survives"]
     nums = sc.numbers(None if walk["fell"] else walk, df)
     s = sc.score(nums, keys=targets, floor_n=cfg.sweep.resolution_n)
     out["numbers"] = nums
@@ -262,8 +256,8 @@ def walk_check_task(cfg_json: str, weights_json: str, duration: float) -> dict:
 class _Evaluator:
     """The optimiser's map: cached evaluations, the rest submitted to the one executor at once."""
 
-    def __init__(self, calib: CalibrationFile, out: Path, ex, weights_json: str, wkey: str, echo):
-        self.calib, self.out, self.ex, self.wj, self.wkey, self.echo = calib, out, ex, weights_json, wkey, echo
+    def __init__(self, calib: CalibrationFile, out: Path, session: Session, weights_json: str, wkey: str, echo):
+        self.calib, self.out, self.session, self.wj, self.wkey, self.echo = calib, out, session, weights_json, wkey, echo
         self.evals: list[dict] = []
         self.generation = 0
         self.computed = 0
@@ -280,9 +274,9 @@ class _Evaluator:
         cfgs = [config_at(self.calib, x, True) for x in xs]
         fps = [self.fingerprint(c) for c in cfgs]
         results: dict[str, dict] = {}
-        futs = {}
+        todo: dict[str, Config] = {}
         for fp, c in zip(fps, cfgs):
-            if fp in results or fp in futs.values():
+            if fp in results or fp in todo:
                 continue
             path = self.out / "evals" / f"{fp}.json"
             try:
@@ -290,21 +284,16 @@ class _Evaluator:
                 self.reused += 1
                 continue
             except (OSError, ValueError):
-                pass
-            futs[self.ex.submit(evaluate_task, c.model_dump_json(), self.wj, self.calib.targets,
-                                self.calib.fall_penalty, self.calib.robust.model_dump())] = fp
-        try:
-            pending = set(futs)
-            while pending:
-                done, pending = wait(pending, return_when="FIRST_COMPLETED")
-                for f in done:
-                    r = f.result()
-                    results[futs[f]] = r
-                    write_atomic(self.out / "evals" / f"{futs[f]}.json", to_json(r))  # cached at once
-                    self.computed += 1
-        finally:
-            for f in futs:
-                f.cancel()
+                todo[fp] = c
+        names = list(todo)
+
+        def arrived(k: int, r: dict) -> None:
+            results[names[k]] = r
+            write_atomic(self.out / "evals" / f"{names[k]}.json", to_json(r))  # cached at once
+            self.computed += 1
+
+        run_map(evaluate_task, [(c.model_dump_json(), self.wj, self.calib.targets, self.calib.fall_penalty,
+                                 self.calib.robust.model_dump()) for c in todo.values()], self.session, each=arrived)
         vals = []
         for x, fp in zip(xs, fps):
             r = results[fp]
@@ -355,11 +344,8 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
             learn_stage(base_cfg, ldir, stage_fp=lfp)
     weights, _ = weights_and_inputs(ldir / "weights.json", base_cfg.model_copy(deep=True))
     wj, wkey = weights.model_dump_json(), weights_key(weights)
-    own = executor is None
-    ex = process_pool(workers) if own else executor
-    finished = False
-    try:
-        ev = _Evaluator(calib, out, ex, wj, wkey, echo)
+    with Session(executor, workers) as session:
+        ev = _Evaluator(calib, out, session, wj, wkey, echo)
         bounds = list(calib.parameters.values())
         o = calib.optimizer
         t_fit = time.perf_counter()
@@ -375,14 +361,7 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
              f"{fit_wall:.1f} s; best objective {evals.loc[best_i, 'objective']:.4f} at "
              + ", ".join(f"{k}={v:g}" for k, v in best.items()))
         # ------------------------------------------------------------- the check: defaults vs calibrated, full grid
-        check = _final_check(calib, out, ex, workers, best_x, wj, echo)
-        finished = True
-    finally:
-        if own:
-            if finished:
-                ex.shutdown(wait=True)
-            else:
-                stop_pool(ex)
+        check = _final_check(calib, out, session, workers, best_x, wj, echo)
     final_cfg = config_at(calib, best_x, False)
     header = (f"# biped calibrate {calib.name}: {', '.join(f'{k} = {v:g}' for k, v in best.items())}\n"
               f"# fitted to {', '.join(calib.targets)}; D before/after in calibration.json\n")
@@ -416,7 +395,7 @@ def _typed(df):
     return df
 
 
-def _final_check(calib: CalibrationFile, out: Path, ex, workers: int, best_x, wj: str, echo) -> dict:
+def _final_check(calib: CalibrationFile, out: Path, session: Session, workers: int, best_x, wj: str, echo) -> dict:
     """Defaults and calibrated config on the base's full grid (a two-point study on the same executor), and the
     calibrated config's walks from seeds 1..N."""
 
@@ -433,7 +412,7 @@ def _final_check(calib: CalibrationFile, out: Path, ex, workers: int, best_x, wj
         pts.append(p)
     fp = study_fingerprint(st, pts)
     t0 = time.perf_counter()
-    runner = StudyRunner(st, out / "check" / fp, executor=ex, workers=workers, points=pts)
+    runner = StudyRunner(st, out / "check" / fp, executor=session.executor, workers=workers, points=pts)
     runner.run()
     df = runner.table()
     check_wall = time.perf_counter() - t0
@@ -452,14 +431,8 @@ def _final_check(calib: CalibrationFile, out: Path, ex, workers: int, best_x, wj
     # the calibrated config walks check.duration_s from seeds 1..N
     final_cfg = config_at(calib, best_x, False)
     t1 = time.perf_counter()
-    futs = [ex.submit(walk_check_task, final_cfg.model_copy(update={"seed": s}).model_dump_json(), wj,
-                      calib.check.duration_s) for s in range(1, calib.check.seeds + 1)]
-    try:
-        wait(futs)
-        walks = [f.result() for f in futs]
-    finally:
-        for f in futs:
-            f.cancel()
+    walks = run_map(walk_check_task, [(final_cfg.model_copy(update={"seed": s}).model_dump_json(), wj,
+                                       calib.check.duration_s) for s in range(1, calib.check.seeds + 1)], session)
     n_ok = sum(not w["fell"] for w in walks)
     echo(f"check    full grid for defaults and calibrated in {check_wall:.1f} s; calibrated walks "
          f"{calib.check.duration_s:g} s from {n_ok} of {len(walks)} seeds ({time.perf_counter() - t1:.1f} s)")

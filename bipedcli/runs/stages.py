@@ -153,11 +153,19 @@ def sweep_stage(cfg: Config, weights: WeightFile, inputs: dict, out: Path, execu
     with stage_guard(out, stage_fp or fingerprint(cfg, weights), expect=SWEEP_FILES, allowed=SWEEP_KNOWN):
         summary, df = run_sweep(cfg, weights, out, executor=executor, workers=workers, progress=progress,
                                 in_flight=in_flight)
-        summary["workers"] = label or workers
-        summary["provenance"] = provenance({**inputs, **robot_inputs(cfg)})  # the robot: each config's own
-        write_set(out, with_record({"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
-                                     "sweep.parquet": table_parquet(df), "sweep.png": sweep_figure(df)}, stage_fp),
-                  keep=SWEEP_STORE, known=SWEEP_KNOWN)
+        return write_sweep(cfg, inputs, out, summary, df, stage_fp, label or workers)
+
+
+def write_sweep(cfg: Config, inputs: dict, out: Path, summary: dict, df, stage_fp: str | None, workers,
+                png: bytes | None = None) -> dict:
+    """A sweep's summary (``workers`` and provenance added), config, table and figure (``png``, or drawn now),
+    written as one set beside its store."""
+    summary["workers"] = workers
+    summary["provenance"] = provenance({**inputs, **robot_inputs(cfg)})  # the robot: each config's own
+    write_set(out, with_record({"summary.json": to_json(summary), "config.yaml": config_to_yaml(cfg),
+                                 "sweep.parquet": table_parquet(df), "sweep.png": png if png is not None else
+                                 sweep_figure(df)}, stage_fp),
+              keep=SWEEP_STORE, known=SWEEP_KNOWN)
     return summary
 
 

@@ -35,10 +35,7 @@ from __future__ import annotations
 import contextlib
 import json
 import time
-from concurrent.futures import FIRST_COMPLETED, wait
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -46,42 +43,29 @@ from bipedcli.experiments import terrain_table as terrain_study
 from bipedcli.experiments.stability.floquet import FLOQUET_FILES
 from bipedcli.experiments.stability.options import AnalyzeConfig
 from bipedcli.experiments.stability.prc import PRC_FILES
-from bipedcli.experiments.sweep import (
-    Store,
-    all_series,
-    run_series,
-    snapshot_task,
-    sweep_summary,
-    table,
-)
+from bipedcli.experiments.sweep import Store, SweepJob, all_series
 from bipedcli.experiments.sweep import fingerprint as sweep_fp
-from bipedcli.graphics.plots import sweep_figure
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
+from bipedcli.infra.jobs import MapJob, Session, run_jobs
 from bipedcli.infra.outputs import (
     check_out,
     folder_lock,
     is_debris,
     prepare_dir,
-    provenance,
     sha256_file,
     stage_guard,
     table_parquet,
     terminate_on_signals,
     to_json,
     write_atomic,
-    write_set,
 )
-from bipedcli.infra.pool import process_pool
-from bipedcli.robot.model import robot_inputs
 from bipedcli.runs.analyses import floquet_stage, prc_stage
-from bipedcli.runs.records import STAGE_FILE, is_current, with_record
+from bipedcli.runs.records import is_current
 from bipedcli.runs.stages import (
     LEARN_FILES,
     SWEEP_FILES,
-    SWEEP_STORE,
     WALK_FILES,
-    WALK_KNOWN,
     WALK_SUMMARY_FILES,
     _stage_fp,
     demo_path,
@@ -89,6 +73,8 @@ from bipedcli.runs.stages import (
     walk_task,
     weights_and_inputs,
     weights_key,
+    write_sweep,
+    write_walk,
 )
 from bipedcli.runs.study_design import (
     STUDY_VERSION,
@@ -108,31 +94,29 @@ from bipedcli.runs.study_table import (
     study_figure,
     study_table,
 )
-from bipedcli.settings.config import LEARN_SECTIONS, Config, config_to_yaml
-
-
-# --------------------------------------------------------------------------- worker tasks (picklable, self-contained)
-def sweep_figure_task(rows: list[dict]) -> bytes:
-    return sweep_figure(table(rows))
+from bipedcli.settings.config import Config
 
 
 # --------------------------------------------------------------------------- running
-@dataclass
-class _SweepJob:
-    fp: str
-    cfg: Config
-    folder: Path
-    store: Any
-    meta: dict
-    done: dict
-    series: list
-    t0: float = field(default_factory=time.perf_counter)
-    trials_now: int = 0
-    in_flight: int = 0
-    plan: Any = None
-    cj: str = ""
-    wj: str = ""
-    snap: Any = None
+class _PointSweep(SweepJob):
+    """A point's sweep stage as a job: the sweep job, its figure in a worker, the stage written when it is done."""
+
+    def __init__(self, runner: "StudyRunner", p: Point):
+        self.runner, self.point, self.folder = runner, p, runner.sweep_dir(p)
+        super().__init__(p.cfg, runner._weights_json(p.cfg), Store(self.folder), p.sweep_fp, figure=True,
+                         on_fail=runner._sweep_failed)
+
+    def on_result(self, task, value) -> list:
+        more = super().on_result(task, value)
+        if task.tag == "series":
+            self.runner._series_done(value)
+        return more
+
+    def finish(self):
+        res = super().finish()
+        if res is not None:
+            self.runner._sweep_done(self, *res)
+        return res
 
 
 class StudyRunner:
@@ -195,7 +179,6 @@ class StudyRunner:
             w, inputs, wkey, _ = self.weights[lfp]
             p.walk_fp = _stage_fp("walk", cfg, {"weights": wkey})
             p.sweep_fp = sweep_fp(cfg, w)
-            _ = LEARN_SECTIONS
 
     @property
     def walk_files(self) -> list[str]:
@@ -211,9 +194,6 @@ class StudyRunner:
 
     def failed_path(self, p: Point) -> Path:
         return self.out / "failed" / f"{p.sweep_fp}.json"
-
-    def _failed_fp(self, fp: str) -> Path:
-        return self.out / "failed" / f"{fp}.json"
 
     def analysis_dir(self, kind: str, p: Point) -> Path:
         return self.out / kind / p.sweep_fp
@@ -271,134 +251,69 @@ class StudyRunner:
             else:
                 todo_walks.append(p)
 
-        jobs: list[_SweepJob] = []
-        for sfp, p in sweeps.items():
-            if self.failed_path(p).is_file() or is_current(self.sweep_dir(p), sfp, SWEEP_FILES):
-                self.counts["sweeps_reused"] += 1
-                continue
-            jobs.append(_SweepJob(sfp, p.cfg, self.sweep_dir(p), None, {}, {}, all_series(p.cfg)))
+        sweep_points = [p for sfp, p in sweeps.items()
+                        if not (self.failed_path(p).is_file() or is_current(self.sweep_dir(p), sfp, SWEEP_FILES))]
+        self.counts["sweeps_reused"] += len(sweeps) - len(sweep_points)
         self.n_series_total = sum(len(all_series(p.cfg)) for p in sweeps.values())
-        self.n_series_done = self.n_series_total - sum(len(j.series) for j in jobs)
         self.n_units_total = len(walks) + len(sweeps)
-        self.n_units_done = self.n_units_total - len(todo_walks) - len(jobs)
+        self.n_units_done = self.n_units_total - len(todo_walks) - len(sweep_points)
+        self.n_series_done = self.n_series_total - sum(len(all_series(p.cfg)) for p in sweep_points)
         self._report_progress()
-        if not todo_walks and not jobs:
+        if not todo_walks and not sweep_points:
             return
-        own = self.executor is None
-        ex = process_pool(self.workers) if own else self.executor
-        pending: dict = {}
-        finished = False
-
-        locks = contextlib.ExitStack()
-        try:
-            for j in jobs:  # the stores: open (resume), each under its folder's lock while this runs
-                from bipedcli.infra.outputs import folder_lock
-
-                locks.enter_context(folder_lock(j.folder, j.fp))
-                j.store = Store(j.folder)
-                j.meta = j.store.open(j.fp)
-                j.done = j.store.done()
-                j.series = [s for s in j.series if s.key not in j.done]
-                self.n_series_done = self.n_series_total - sum(len(jj.series) for jj in jobs)
-                if not j.series:
-                    self._submit_figure(ex, pending, j)
-                else:
-                    wj = self._weights_json(j.cfg)
-                    pending[ex.submit(_snapshot, j.cfg.model_dump_json(), wj)] = ("snapshot", j)
+        with contextlib.ExitStack() as locks, Session(self.executor, self.workers) as session:
+            jobs: list = []
+            for p in sweep_points:  # the stores: open (resume), each under its folder's lock while this runs
+                locks.enter_context(folder_lock(self.sweep_dir(p), p.sweep_fp))
+                jobs.append(_PointSweep(self, p))
+                self.n_series_done += len(jobs[-1].done)
             for p in todo_walks:
-                pending[ex.submit(walk_task, p.cfg.model_dump_json(), self._weights_json(p.cfg),
-                                  self.study.walk_files)] = ("walk", p)
-            while pending:
-                done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-                for fut in done:
-                    kind, obj = pending.pop(fut)
-                    self._handle(ex, pending, kind, obj, fut)
-            finished = True
-        finally:
-            from bipedcli.infra.pool import release
-
-            release(ex, list(pending), own, finished)
-            locks.close()
+                jobs.append(MapJob(walk_task, [(p.cfg.model_dump_json(), self._weights_json(p.cfg),
+                                                self.study.walk_files)],
+                                   each=lambda _, v, p=p: self._walk_done(p, *v)))
+            run_jobs(jobs, session)
 
     def _weights_json(self, cfg: Config) -> str:
         return self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][3]
 
-    def _inputs(self, cfg: Config) -> dict:
-        # the learning is shared by points of one demo; the robot is each point's own
-        return {**self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][1], **robot_inputs(cfg)}
-
-    def _submit_figure(self, ex, pending, j: _SweepJob) -> None:
-        pending[ex.submit(sweep_figure_task, list(j.done.values()))] = ("figure", j)
+    def _learned_inputs(self, cfg: Config) -> dict:
+        # the learning is shared by points of one demo; the robot is each point's own (added by write_walk/_sweep)
+        return self.weights[_stage_fp("learn", cfg, {"demo": sha256_file(demo_path(cfg))})][1]
 
     def _report_progress(self) -> None:
         if self.progress is not None:
             self.progress(self.n_units_done, self.n_units_total, self.n_series_done, self.n_series_total,
                           self.counts["trials_computed"])
 
-    def _handle(self, ex, pending, kind: str, obj, fut) -> None:
-        if kind == "walk":
-            files, summary = fut.result()
-            p = obj
-            summary["provenance"] = provenance(self._inputs(p.cfg))
-            files = dict(files)
-            files.update({"summary.json": to_json(summary), "config.yaml": config_to_yaml(p.cfg)})
-            with stage_guard(self.walk_dir(p), p.walk_fp, expect=self.walk_files):
-                write_set(self.walk_dir(p), with_record(files, p.walk_fp), known=WALK_KNOWN)
-            self.counts["walks_computed"] += 1
-            self.n_units_done += 1
-        elif kind == "snapshot":
-            j = obj
-            try:
-                res = fut.result()
-            except BipedError as exc:  # fell during the warm-up: the point has no sweep (recorded, not retried)
-                self._failed_fp(j.fp).parent.mkdir(parents=True, exist_ok=True)
-                write_atomic(self._failed_fp(j.fp), to_json({"fingerprint": j.fp, "stage": "sweep", "reason": str(exc)}))
-                self.counts["sweeps_computed"] += 1
-                self.n_units_done += 1
-                self.n_series_done += len(j.series)
-                self._report_progress()
-                return
-            j.meta["unpushed_survives"] = res["unpushed_survives"]
-            j.meta["warmup"] = res["warmup"]
-            j.store.update_meta(j.meta)
-            from bipedcli.experiments.sweep import SeriesPlan
+    def _walk_done(self, p: Point, files: dict, summary: dict) -> None:
+        with stage_guard(self.walk_dir(p), p.walk_fp, expect=self.walk_files):
+            write_walk(p.cfg, self._learned_inputs(p.cfg), self.walk_dir(p), dict(files), summary, p.walk_fp)
+        self.counts["walks_computed"] += 1
+        self.n_units_done += 1
+        self._report_progress()
 
-            j.cj, j.wj, j.snap = j.cfg.model_dump_json(), self._weights_json(j.cfg), res["snap"]
-            j.plan = SeriesPlan(j.cfg, j.done)  # scan: every series now; neighbour: chains along the phases
-            for s, h in j.plan.ready():
-                pending[ex.submit(run_series, j.cj, j.wj, j.snap, s, h)] = ("series", j)
-                j.in_flight += 1
-        elif kind == "series":
-            j = obj
-            row = fut.result()
-            j.store.commit(row)
-            j.done[row["key"]] = row
-            j.trials_now += row["n_trials"]
-            j.in_flight -= 1
-            self.counts["series_computed"] += 1
-            self.counts["trials_computed"] += row["n_trials"]
-            self.n_series_done += 1
-            for s, h in j.plan.finished(row):
-                pending[ex.submit(run_series, j.cj, j.wj, j.snap, s, h)] = ("series", j)
-                j.in_flight += 1
-            if j.in_flight == 0 and j.plan.remaining == 0:
-                self._submit_figure(ex, pending, j)
-        elif kind == "figure":
-            j = obj
-            png = fut.result()
-            rows = list(j.done.values())
-            df = table(rows)
-            s = sweep_summary(j.cfg, rows, df, j.meta, trials_run=j.trials_now,
-                              wall_time_s=time.perf_counter() - j.t0, trial_wall_time_s=time.perf_counter() - j.t0)
-            s["workers"] = self.label
-            s["provenance"] = provenance(self._inputs(j.cfg))
-            
-            with stage_guard(j.folder, j.fp, expect=SWEEP_FILES):
-                write_set(j.folder, with_record({"summary.json": to_json(s), "config.yaml": config_to_yaml(j.cfg),
-                                                  "sweep.parquet": table_parquet(df), "sweep.png": png}, j.fp),
-                          keep=SWEEP_STORE, known=SWEEP_FILES + [STAGE_FILE])
-            self.counts["sweeps_computed"] += 1
-            self.n_units_done += 1
+    def _series_done(self, row: dict) -> None:
+        self.counts["series_computed"] += 1
+        self.counts["trials_computed"] += row["n_trials"]
+        self.n_series_done += 1
+        self._report_progress()
+
+    def _sweep_failed(self, j: _PointSweep, exc: BipedError) -> None:
+        """Fell during the warm-up: the point has no sweep (recorded, not retried)."""
+        path = self.failed_path(j.point)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(path, to_json({"fingerprint": j.point.sweep_fp, "stage": "sweep", "reason": str(exc)}))
+        self.counts["sweeps_computed"] += 1
+        self.n_units_done += 1
+        self.n_series_done += j.todo
+        self._report_progress()
+
+    def _sweep_done(self, j: _PointSweep, summary: dict, df) -> None:
+        with stage_guard(j.folder, j.point.sweep_fp, expect=SWEEP_FILES):
+            write_sweep(j.cfg, self._learned_inputs(j.cfg), j.folder, summary, df, j.point.sweep_fp, self.label,
+                        png=j.png)
+        self.counts["sweeps_computed"] += 1
+        self.n_units_done += 1
         self._report_progress()
 
     # ---------------------------------------------------------------- the table
@@ -453,6 +368,3 @@ class StudyRunner:
             out["effects"] = effects(df, keys)
         return out
 
-
-def _snapshot(cfg_json: str, weights_json: str) -> dict:
-    return snapshot_task(cfg_json, weights_json)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import os
 from dataclasses import dataclass
 
@@ -12,13 +11,10 @@ from bipedcli.core.weights import WeightFile
 from bipedcli.experiments.stability.decay import walk_decay
 from bipedcli.experiments.stability.options import AnalyzeConfig, Condition, _cond
 from bipedcli.experiments.stability.walker import Fell, Template, Walker
-from bipedcli.infra.pool import process_pool, stop_pool
+from bipedcli.infra.jobs import Session, cached, payload_key, run_map
 from bipedcli.settings.config import Config
 
 # =========================================================================== running forks in parallel
-_WORKER: dict[str, Walker] = {}
-
-
 @dataclass(frozen=True)
 class Payload:
     """What a worker needs to build its Walker (picklable; the key names the cached walker)."""
@@ -29,7 +25,7 @@ class Payload:
 
     @property
     def key(self) -> str:
-        return hashlib.sha256("\n".join((self.cfg_json, self.weights_json, self.acfg_json)).encode()).hexdigest()[:16]
+        return payload_key(self.cfg_json, self.weights_json, self.acfg_json)
 
     @classmethod
     def of(cls, cfg: Config, weights: WeightFile, acfg: AnalyzeConfig) -> "Payload":
@@ -37,12 +33,10 @@ class Payload:
 
 
 def _walker(p: Payload) -> Walker:
-    w = _WORKER.get(p.key)
-    if w is None:
-        _WORKER.clear()
-        w = _WORKER[p.key] = Walker(Config.model_validate_json(p.cfg_json), WeightFile.model_validate_json(p.weights_json),
-                                    AnalyzeConfig.model_validate_json(p.acfg_json))
-    return w
+    """The worker's walker of this payload (``jobs.cached``: built once per worker thread)."""
+    return cached(p.key, lambda: Walker(Config.model_validate_json(p.cfg_json),
+                                        WeightFile.model_validate_json(p.weights_json),
+                                        AnalyzeConfig.model_validate_json(p.acfg_json)))
 
 
 def _template(d: dict) -> Template:
@@ -74,50 +68,21 @@ def task_walk_decay(p: Payload, force_n: float) -> dict:
     return walk_decay(Config.model_validate_json(p.cfg_json), WeightFile.model_validate_json(p.weights_json), force_n)
 
 
-class _Done:
-    """A finished future (the in-process runner)."""
-
-    def __init__(self, fn, args):
-        try:
-            self._value, self._exc = fn(*args), None
-        except BaseException as exc:  # noqa: BLE001  (re-raised by result())
-            self._value, self._exc = None, exc
-
-    def result(self):
-        if self._exc is not None:
-            raise self._exc
-        return self._value
-
-    def cancel(self) -> bool:
-        return False
-
-
 class Runner:
     """Runs tasks on a given executor, on an own process pool (``workers`` > 1; workers die with
-    the command, as the sweep's), or in this process (``workers`` = 1)."""
+    the command, as the sweep's), or in this process (``workers`` = 1): a ``jobs.Session``."""
 
     def __init__(self, payload: Payload, executor=None, workers: int | None = None):
         self.payload = payload
-        self.executor = executor
         self.workers = max(1, workers or os.cpu_count() or 1) if executor is None else None
-        self._own = None
-        self._futures: list = []
+        self.session = Session(executor, self.workers or 1, inline=True)
 
     @property
     def parallel(self) -> int:
         return self.workers or 2  # an executor: at least two chunks per batch
 
     def submit(self, fn, *args):
-        if self.executor is None and self.workers == 1:
-            return _Done(fn, (self.payload, *args))
-        ex = self.executor
-        if ex is None:
-            if self._own is None:
-                self._own = process_pool(self.workers)
-            ex = self._own
-        fut = ex.submit(fn, self.payload, *args)
-        self._futures.append(fut)
-        return fut
+        return self.session.submit(fn, self.payload, *args)
 
     def points(self, tmpl: Template, cond: Condition, xs: list, local: Walker | None = None) -> list[np.ndarray]:
         """P(x) for a batch, in chunks over the workers (one point: here, on ``local``)."""
@@ -126,8 +91,8 @@ class Runner:
         n = max(1, min(len(xs), 2 * self.parallel))
         chunks = [xs[i::n] for i in range(n)]
         td = tmpl.__dict__
-        futs = [self.submit(task_points, td, cond, [list(map(float, x)) for x in ch]) for ch in chunks]
-        res = [f.result() for f in futs]
+        res = run_map(task_points, [(self.payload, td, cond, [list(map(float, x)) for x in ch]) for ch in chunks],
+                      self.session)
         out: list = [None] * len(xs)
         for i, r in enumerate(res):
             for j, y in enumerate(r):
@@ -135,15 +100,7 @@ class Runner:
         return out
 
     def close(self, ok: bool) -> None:
-        for f in self._futures:
-            f.cancel()
-        self._futures = []
-        if self._own is not None:
-            if ok:
-                self._own.shutdown(wait=True)
-            else:
-                stop_pool(self._own)
-            self._own = None
+        self.session.close(ok)
 
     def __enter__(self) -> "Runner":
         return self
