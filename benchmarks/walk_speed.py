@@ -72,11 +72,11 @@ def main() -> None:
     def closed(pure: bool) -> float:
         sim.step_impl = "python" if pure else "c"
         sim.restore(snap)
-        sim.clear_log() if hasattr(sim, "clear_log") else sim.rows.clear()  # (older versions: rows)
+        logged = sim.log_array().shape[0]  # the log of the rounds before
         t0 = time.perf_counter()
         sim.run(args.seconds, log_every=cfg.sim.log_every)
         rate = n / (time.perf_counter() - t0)
-        assert not sim.fell and sim.log_array().shape[0] == n // cfg.sim.log_every
+        assert not sim.fell and sim.log_array().shape[0] - logged == n // cfg.sim.log_every
         sim.step_impl = "c" if kernel is not None else "python"
         return rate
 

@@ -303,7 +303,6 @@ def test_a_demo_named_with_bytes_that_are_not_utf8_is_one_line(tmp_path, monkeyp
 
 @pytest.mark.slow
 def test_outputs_and_a_report_under_a_folder_not_named_in_utf8(tmp_path):
-    import bipedcli.runs.stages as stages
     from bipedcli.infra.outputs import sha256_bytes, text_bytes
 
     results = Path(os.fsdecode(os.fsencode(tmp_path) + b"/res\xff"))
@@ -313,7 +312,6 @@ def test_outputs_and_a_report_under_a_folder_not_named_in_utf8(tmp_path):
     assert res.exit_code == 0 and "Traceback" not in res.output, res.output
     assert (tmp_path / "rep" / "report.html").is_file()
     assert text_bytes("a\udcffb") == b"a\\udcffb" and sha256_bytes("a\udcff") != sha256_bytes("a\udcfe")
-    _ = stages
 
 
 # --------------------------------------------------------------------------- 8. meaningful lower bounds

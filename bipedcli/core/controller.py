@@ -172,12 +172,6 @@ class CPGController:
         self.phi, self.y, self.z, self.yd = list(phi), list(y), list(z), list(yd)
         self.stand, self.ym_per_r = list(st), list(per)
 
-    def offsets_now(self) -> list[float]:
-        """The offsets y_m of eq 4 in use: the walking ones, or while stopping stand + r (y_m - stand) / r_stop."""
-        if not self.stopping:
-            return list(self.y_m)
-        return [self.stand[i] + self.r * self.ym_per_r[i] for i in range(self.nj)]
-
     def standing_posture(self, front: int) -> list[float]:
         """Double support: hips at y_m +- STOP_HIP_SPLIT_RAD, ``front`` leg (0 left, 1 right) ahead; the other
         joints at y_m."""

@@ -58,9 +58,3 @@ def stamped_commit() -> str | None:
 def source_commit() -> str | None:
     """The commit of this bipedcli source, or None when it cannot be known."""
     return checkout_commit(PACKAGE_DIR.parent) or stamped_commit()
-
-
-def commit_source() -> str:
-    if checkout_commit(PACKAGE_DIR.parent):
-        return "checkout"
-    return "build stamp" if stamped_commit() else "unknown"

@@ -419,11 +419,6 @@ def write_set(out, files: dict[str, bytes | str], keep=(), known=()) -> None:
         _rmtree(tmp)  # the staging folder, or after the swap the old run
 
 
-def write_all(out: Path, files: dict[str, bytes | str]) -> None:
-    """Every file of one command's result, written as a set once all are computed."""
-    write_set(out, files)
-
-
 # --------------------------------------------------------------------------- one lock per output folder
 _HELD: dict[str, list] = {}  # lock path -> [fd, depth]
 

@@ -232,10 +232,6 @@ class Biped:
         return self.data.qpos[self.joint_qpos].copy()
 
     @property
-    def joint_velocities(self) -> np.ndarray:
-        return self.data.qvel[self.joint_qvel].copy()
-
-    @property
     def torso_pose(self) -> np.ndarray:
         """x (m), z (m), pitch (rad, positive = forward lean)."""
         return self.data.qpos[[self.qpos_x, self.qpos_z, self.qpos_pitch]].copy()

@@ -383,7 +383,6 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
                     "convergence.png": convergence_figure(evals, calib),
                     "calibration.json": to_json({k: v for k, v in summary.items() if k != "lines"})},
               keep=("learn", "evals", "check"), known=CALIB_KNOWN)
-    _ = np
     return summary
 
 

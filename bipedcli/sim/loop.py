@@ -657,9 +657,6 @@ class WalkSimulation:
             return np.empty((0, len(self.columns)))
         return np.concatenate(self._log_blocks)
 
-    def clear_log(self) -> None:
-        self._log_blocks.clear()
-
     def step_periods(self) -> np.ndarray:
         return np.array([s.step_period_s for s in self.strikes if s.step_period_s is not None])
 
