@@ -19,24 +19,22 @@ from bipedcli.settings.assumptions import (
 from bipedcli.settings.config import Config, load_config
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-#: every leaf of these sections is marked as the paper's or ours
-COVERED = ("robot", "pd", "cpg", "heel_strike", "first_step", "sim", "sweep", "dmp", "lwr")
-#: plain defaults (no Field call in config.py, so no metadata yet): mark them when they get one
-UNMARKED = {"sweep.directions", "sweep.conditions"}
+#: every section of the config (and the top-level seed): every leaf of each is marked as the paper's or ours
+SECTIONS = tuple(Config.model_fields)
 
 
 def extra(info) -> dict:
     return info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
 
 
-def test_every_field_of_the_covered_sections_is_the_papers_or_ours():
+def test_every_field_of_every_section_is_the_papers_or_ours():
+    keys = []
     for key, info in leaves():
         kinds = [k for k in ("assumption", "paper") if k in extra(info)]
-        if key in UNMARKED:
-            assert not kinds, f"{key} is marked now: take it off UNMARKED"
-        elif key.split(".")[0] in COVERED:
-            assert len(kinds) == 1, f"{key}: mark it with json_schema_extra 'assumption' or 'paper' (exactly one)"
-    assert {m.section for m in marked()} >= set(COVERED) | {"demo", "period"}
+        assert len(kinds) == 1, f"{key}: mark it with json_schema_extra 'assumption' or 'paper' (exactly one)"
+        keys.append(key)
+    assert {k.split(".")[0] for k in keys} == set(SECTIONS) and len(SECTIONS) >= 13
+    assert {m.section for m in marked()} == set(SECTIONS) and len(marked()) == len(keys)
 
 
 def test_the_papers_values_are_the_defaults_and_live_in_paper_py():

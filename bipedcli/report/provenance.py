@@ -14,7 +14,7 @@ from bipedcli.settings.assumptions import AssumptionRow
 def assumptions_section(data: ReportData) -> Section:
     return Section("Assumptions where the paper is silent",
                    "<p>Each is a config key (<code>--set KEY=VALUE</code>); the texts are the config fields' "
-                   "metadata (<code>bipedcli/settings/config.py</code>).</p>",
+                   "metadata (<code>bipedcli/settings/schema.py</code>).</p>",
                    tables=[Table("assumptions", data.assumptions, AssumptionRow)])
 
 

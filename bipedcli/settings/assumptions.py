@@ -1,6 +1,6 @@
 """Where the paper is silent: the assumptions, read from the config fields' metadata.
 
-Each field of ``bipedcli.settings.config`` whose value the paper gives carries
+Each field of ``bipedcli.settings.schema`` whose value the paper gives carries
 ``json_schema_extra={"paper": "<where>", "paper_value": "<constant of bipedcli.settings.paper>"}``
 (``paper_value`` where the paper gives a number); each field whose value is our choice
 carries ``json_schema_extra={"assumption": "<one sentence: what the paper does not say>"}``.
