@@ -148,9 +148,15 @@ class MapJob:
         return self.values
 
 
-def run_map(fn: Callable, calls: list, session: Session, each: Callable | None = None) -> list:
-    """:class:`MapJob` through :func:`run_jobs`: ``[fn(*a) for a in calls]`` on the session's executor."""
-    return run_jobs([MapJob(fn, list(calls), each)], session)[0]
+def run_map(fn: Callable, calls: list, session: Session, each: Callable | None = None, catch: tuple = ()) -> list:
+    """:class:`MapJob` through :func:`run_jobs`: ``[fn(*a) for a in calls]`` on the session's executor (an
+    exception of ``catch`` types in the list in place of its value)."""
+    return run_jobs([MapJob(fn, list(calls), each, catch)], session)[0]
+
+
+def apply(fn: Callable, *args):
+    """A task of any function: ``run_map(apply, [(fn, *args), (gn, *args2)], ...)`` maps different calls at once."""
+    return fn(*args)
 
 
 # --------------------------------------------------------------------------- the worker's cache

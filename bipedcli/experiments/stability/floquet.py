@@ -83,9 +83,9 @@ def _steps(acfg: AnalyzeConfig) -> tuple[float, ...]:
     return (acfg.eps, acfg.eps_second) if acfg.check_eps2 else (acfg.eps,)
 
 
-def _submit_jacobian(runner: Runner, g: Gait, acfg: AnalyzeConfig) -> tuple[list, int, list]:
-    """Submit the central differences of both steps (eps, eps2; eps alone without ``check_eps2``) of one gait's
-    stride map, in batches."""
+def _jacobian_tasks(runner: Runner, g: Gait, acfg: AnalyzeConfig) -> tuple[list, int, list]:
+    """The tasks of the central differences of both steps (eps, eps2; eps alone without ``check_eps2``) of one
+    gait's stride map, in batches (for ``Runner.map``)."""
 
     pts = []
     for eps in _steps(acfg):
@@ -95,16 +95,16 @@ def _submit_jacobian(runner: Runner, g: Gait, acfg: AnalyzeConfig) -> tuple[list
             e[i] = h[i]
             pts += [g.x + e, g.x - e]
     n = max(1, min(len(pts), 2 * runner.parallel))
-    return pts, n, [runner.submit(task_points, g.tmpl.__dict__, g.cond, [list(map(float, x)) for x in pts[i::n]])
+    return pts, n, [(task_points, g.tmpl.__dict__, g.cond, [list(map(float, x)) for x in pts[i::n]])
                     for i in range(n)]
 
 
-def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, futs: list) -> list[np.ndarray]:
-    """The Jacobians (eps, and eps2 with ``check_eps2``) from the results of :func:`_submit_jacobian`."""
+def _jacobians(g: Gait, acfg: AnalyzeConfig, pts: list, n: int, results: list) -> list[np.ndarray]:
+    """The Jacobians (eps, and eps2 with ``check_eps2``) from the results of :func:`_jacobian_tasks`."""
 
     ys: list = [None] * len(pts)
-    for i, f in enumerate(futs):
-        for j, y in enumerate(f.result()):
+    for i, r in enumerate(results):
+        for j, y in enumerate(r):
             ys[i + j * n] = np.asarray(y, float)
     m = g.x.size
     Js = []
@@ -129,12 +129,13 @@ def _failed_check(g: Gait, err, acfg: AnalyzeConfig) -> str:
     return why
 
 
-def _selfcheck(g: Gait, J: np.ndarray, dx: np.ndarray, fut, acfg: AnalyzeConfig) -> dict:
-    """The self-check: the strides simulated from x* + dx (``fut``) against J's prediction."""
-    try:
-        sim = np.asarray(fut.result()[-1], float) - g.x
-    except Fell:
+def _selfcheck(g: Gait, J: np.ndarray, dx: np.ndarray, strides, acfg: AnalyzeConfig) -> dict:
+    """The self-check: the strides simulated from x* + dx (``strides``: their sections, or ``Fell``) against J's
+    prediction."""
+    if isinstance(strides, Fell):
         sim = np.full(g.x.size, np.nan)
+    else:
+        sim = np.asarray(strides[-1], float) - g.x
     pred = fq.predict(J, dx, acfg.selfcheck_strides)
     return {"strides": acfg.selfcheck_strides, "size": acfg.selfcheck_size, "seed": acfg.seed,
             "rel_error": fq.relative_error(sim, pred, g.scale),
@@ -198,12 +199,14 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
         rng = np.random.default_rng(acfg.seed)
         failed = {k: v for k, v in gaits.items() if isinstance(v, str)}
         gaits = {k: v for k, v in gaits.items() if not isinstance(v, str)}
-        batches = {name: _submit_jacobian(runner, g, acfg) for name, g in gaits.items()}
-        checks = {}
-        for name, g in gaits.items():
-            dx = acfg.selfcheck_size * g.scale * rng.standard_normal(g.x.size)
-            checks[name] = (dx, runner.submit(task_strides, g.tmpl.__dict__, g.cond, list(map(float, g.x + dx)),
-                                              acfg.selfcheck_strides))
+        batches = {name: _jacobian_tasks(runner, g, acfg) for name, g in gaits.items()}
+        dxs = {name: acfg.selfcheck_size * g.scale * rng.standard_normal(g.x.size) for name, g in gaits.items()}
+        tasks = [t for pts, n, ts in batches.values() for t in ts]
+        tasks += [(task_strides, g.tmpl.__dict__, g.cond, list(map(float, g.x + dxs[name])), acfg.selfcheck_strides)
+                  for name, g in gaits.items()]
+        results = iter(runner.map(tasks, catch=(Fell,)))  # the Jacobians' batches, then the self-checks
+        batches = {name: (pts, n, [next(results) for _ in ts]) for name, (pts, n, ts) in batches.items()}
+        checks = {name: (dxs[name], next(results)) for name in gaits}
         out, used = {}, {}  # used: each condition's gait and Jacobian
         for name, why in failed.items():
             out[name] = _no_result(cfg, name, why, walking=False)

@@ -11,7 +11,7 @@ from bipedcli.core.weights import WeightFile
 from bipedcli.experiments.stability.decay import walk_decay
 from bipedcli.experiments.stability.options import AnalyzeConfig, Condition, _cond
 from bipedcli.experiments.stability.walker import Fell, Template, Walker
-from bipedcli.infra.jobs import Session, cached, payload_key, run_map
+from bipedcli.infra.jobs import Session, apply, cached, payload_key, run_map
 from bipedcli.settings.config import Config
 
 # =========================================================================== running forks in parallel
@@ -82,7 +82,13 @@ class Runner:
         return self.workers or 2  # an executor: at least two chunks per batch
 
     def submit(self, fn, *args):
+        """One task now (its future): for work that overlaps what follows (the Floquet analysis's walk check)."""
         return self.session.submit(fn, self.payload, *args)
+
+    def map(self, calls: list[tuple], catch: tuple = ()) -> list:
+        """``[fn(payload, *args) for fn, *args in calls]`` on the executor at once (``jobs.run_map``); an exception
+        of ``catch`` types in the list in place of its value."""
+        return run_map(apply, [(fn, self.payload, *args) for fn, *args in calls], self.session, catch=catch)
 
     def points(self, tmpl: Template, cond: Condition, xs: list, local: Walker | None = None) -> list[np.ndarray]:
         """P(x) for a batch, in chunks over the workers (one point: here, on ``local``)."""
@@ -91,8 +97,7 @@ class Runner:
         n = max(1, min(len(xs), 2 * self.parallel))
         chunks = [xs[i::n] for i in range(n)]
         td = tmpl.__dict__
-        res = run_map(task_points, [(self.payload, td, cond, [list(map(float, x)) for x in ch]) for ch in chunks],
-                      self.session)
+        res = self.map([(task_points, td, cond, [list(map(float, x)) for x in ch]) for ch in chunks])
         out: list = [None] * len(xs)
         for i, r in enumerate(res):
             for j, y in enumerate(r):

@@ -134,25 +134,27 @@ def push_responses(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None 
         say(f"fixed    points in {t_fixed:.1f} s; pushes of {force:.3g} N for {duration:g} s at {len(grid)} phases")
         failed = {k: v for k, v in gaits.items() if isinstance(v, str)}
         gaits = {k: v for k, v in gaits.items() if not isinstance(v, str)}
-        jobs = []
+        jobs, tasks, ref_at = [], [], {}
         for name, g in gaits.items():
-            ref = runner.submit(task_push, g.tmpl.__dict__, g.cond, 0.0, [0.0], duration, n)
+            ref_at[name] = len(tasks)
+            tasks.append((task_push, g.tmpl.__dict__, g.cond, 0.0, [0.0], duration, n))  # the reference, unpushed
             for direction, sign in (("forward", 1.0), ("backward", -1.0)):
                 for ph in grid:
                     forces = [sign * force, 0.5 * sign * force] if acfg.prc_half_push else [sign * force]
-                    jobs.append((name, direction, ph, sign * force,
-                                 runner.submit(task_push, g.tmpl.__dict__, g.cond, ph, forces, duration, n)))
-            gaits[name].newton["reference"] = ref
+                    jobs.append((name, direction, ph, sign * force, len(tasks)))
+                    tasks.append((task_push, g.tmpl.__dict__, g.cond, ph, forces, duration, n))
+        results = runner.map(tasks, catch=(Fell,))  # every fork at once; a fork that falls: its Fell
         refs = {}
-        for name, g in gaits.items():
-            ev, _ = g.newton.pop("reference").result()[0]
+        for name, i in ref_at.items():
+            if isinstance(results[i], Fell):
+                raise results[i]  # the unpushed reference falls: no PRC (as before, not caught here)
+            ev, _ = results[i][0]
             lefts = [e for e in ev if e[0] == "L"]
             stride = (lefts[-1][1] - lefts[0][1]) / max(len(lefts) - 1, 1)
             refs[name] = (ev, TWO_PI / stride)
-        for name, direction, ph, f, fut in jobs:
-            try:
-                forks = fut.result()
-            except Fell:
+        for name, direction, ph, f, i in jobs:
+            forks = results[i]
+            if isinstance(forks, Fell):
                 forks = [([("fell", math.nan, math.nan)], math.nan)] * (2 if acfg.prc_half_push else 1)
             ref, omega = refs[name]
             ev1, ta = forks[0]
