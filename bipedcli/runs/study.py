@@ -20,8 +20,9 @@ stage) and ``OUT/sweeps/<fp>`` (a sweep stage and its resumable store), so equal
 and points that differ only in keys a stage does not read, share that stage's result.
 
 Everything runs on ONE executor (a process pool from ``infra.pool`` or a Dask
-client's executor): each point's walk, its sweep snapshot and, as soon as the snapshot
-exists, its push series, so every worker stays busy. Workers compute and return
+client's executor), driven by ``infra.jobs.run_jobs``: each point's walk (a ``MapJob``) and its
+sweep (a ``sweep.SweepJob``: the snapshot and, as soon as it exists, the push series), so every
+worker stays busy. Workers compute and return
 bytes and rows; only this process writes (series committed to the store as they finish,
 stage folders written as sets), so a kill at any moment loses at most the tasks in
 flight and a rerun recomputes nothing finished. ``OUT/study.json`` records the

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import copy
-import hashlib
 from dataclasses import dataclass
 
 import numpy as np
 
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments.stability import numerics as fq
-from bipedcli.experiments.stability.forks import Runner
+from bipedcli.experiments.stability.forks import Payload, Runner
 from bipedcli.experiments.stability.options import AnalyzeConfig, Condition
 from bipedcli.experiments.stability.walker import Fell, Template, Walker, first_template
 from bipedcli.experiments.sweep import make_snapshot
@@ -57,8 +56,7 @@ _FOUND: dict[str, dict] = {}
 def converged_gaits(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, runner: Runner,
                     local: Walker) -> dict[str, "Gait | str"]:
     """:func:`find_gaits`, or a copy of what it found last for the same config, weights and analysis settings."""
-    key = hashlib.sha256("\0".join((cfg.model_dump_json(), weights.model_dump_json(),
-                                    acfg.model_dump_json())).encode()).hexdigest()
+    key = Payload.of(cfg, weights, acfg).key  # the workers' cache key (jobs.payload_key)
     if key not in _FOUND:
         found = find_gaits(cfg, weights, acfg, runner, local)
         _FOUND.clear()
