@@ -137,9 +137,9 @@ class _Runner(StudyRunner):
         e = self._by_cfg.get(id(cfg))
         return e[3] if e else super()._weights_json(cfg)
 
-    def _inputs(self, cfg: Config) -> dict:
+    def _learned_inputs(self, cfg: Config) -> dict:  # the robot's files are added by write_walk
         e = self._by_cfg.get(id(cfg))
-        return {**e[1], **robot_inputs(cfg)} if e else super()._inputs(cfg)
+        return e[1] if e else super()._learned_inputs(cfg)
 
 
 def _learnable(cfg: Config, study_out: Path) -> str | None:
