@@ -128,6 +128,8 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
         act.gainprm[0] = 1.0
         act.biasprm[:3] = (0.0, -kp[i] / g**2, -kd[i] / g**2)
         act.forcerange[:] = (-cfg.motor_torque_limit_nm, cfg.motor_torque_limit_nm)
+    if cfg.foot_radius_m is not None:
+        set_foot_radius(spec, desc, cfg.foot_radius_m)
     for g in spec.geoms:
         if g.name in desc.feet or g.name == "floor":
             g.friction[0] = cfg.foot_friction
@@ -149,6 +151,25 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
     if missing:
         raise BipedError(f"robot model {path} lacks what the controller needs: {', '.join(missing)}")
     return model
+
+
+def set_foot_radius(spec: mujoco.MjSpec, desc: RobotDescription, radius: float) -> None:
+    """robot.foot_radius_m: each sphere foot's radius, its centre moved along the body's z so that its lowest point
+    (at zero joint angles) stays where it was; the foot's site (the touch sensor's volume) follows the centre, a
+    little larger than the sphere. A foot that is not a sphere is refused."""
+    sites = {s.name: s for s in spec.sites}
+    for g in spec.geoms:
+        if g.name not in desc.feet:
+            continue
+        if g.type != mujoco.mjtGeom.mjGEOM_SPHERE:
+            raise BipedError(f"robot.foot_radius_m: foot '{g.name}' is not a sphere")
+        low = g.pos[2] - g.size[0]
+        g.pos[2] = low + radius
+        g.size[0] = radius
+        site = sites.get(g.name)
+        if site is not None:
+            site.pos[:] = g.pos
+            site.size[0] = radius + 0.002
 
 
 def set_contact_dmin(geom, cfg: RobotConfig) -> None:

@@ -78,6 +78,12 @@ class RobotConfig(_Strict):
                                        "1 mm; null = the model's own (MuJoCo's default 0.9)",
         json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants: "
                            "a contact that is soft at first touch (a low dmin) is a foot pad's compliance, ours"})
+    foot_radius_m: Float | None = Field(None, ge=0.005, le=0.3, description="radius of each round (sphere) foot (m), "
+                                        "its lowest point kept where the model has it (the leg's length unchanged): "
+                                        "a larger radius rolls the contact forward with the shank; null = the model's own "
+                                        "(biped5.xml: 0.02 m)",
+        json_schema_extra={"assumption": "the paper says the robot has no ankles, not its feet's shape (the same group's "
+                           "Humanoids 2004 paper: 'point or round feet without ankle joints'): a rolling foot's radius, ours"})
 
 
 class PDConfig(_Strict):
