@@ -6,7 +6,9 @@ score is the number of screen conditions walked, plus the fraction of each faile
 (a tie-breaker that gives the search a gradient). 25% of the candidates are uniform draws over BOUNDS,
 75% mutations (1-4 keys) of one of the 16 best so far.
 
-    python research/robust_search.py N SEED [START.json]     # results appended to /tmp/search/search.jsonl
+    python research/robust_search.py N SEED BOOM LOG [START.json] [WORKERS] [entrain]
+BOOM: free or locked (robot.boom.pitch; eq 17, alpha = 0 either way); results appended to LOG (JSON lines);
+START.json: a list of candidates (dotted keys) to evaluate first (default: today's defaults, rounded).
 """
 
 from __future__ import annotations
@@ -56,13 +58,13 @@ BOUNDS = {
 
 D = 20.0
 STAGE_A = [
-    {"name": "K0.2", "set": {"cpg.adaptation_gain": 0.2}, "seed": 1, "dur": 30.0},
+    {"name": "default60", "seed": 1, "dur": 60.0, "check": "entrain"},  # a gait that drifts over 60 s is no gait
+    {"name": "K0.2", "set": {"cpg.adaptation_gain": 0.2}, "seed": 1, "dur": 60.0, "check": "entrain"},
     {"name": "csv", "rec": "csv", "seed": 1, "dur": D},
     {"name": "hardware", "set": R.HARDWARE, "seed": 1, "dur": D},
     {"name": "com_x+0.01", "shift": {"robot.torso.com_x_m": 0.01}, "seed": 1, "dur": D},
 ]
 STAGE_B = [
-    {"name": "default", "seed": 1, "dur": D},
     {"name": "mot", "rec": "mot", "seed": 1, "dur": D},
     {"name": "stop", "set": {"sim.stop_at_s": 10.0}, "seed": 1, "dur": 16.5, "check": "stop"},
     {"name": "seesaw", "set": {"terrain.kind": "seesaw"}, "seed": 1, "dur": 20.0, "check": "seesaw"},
@@ -80,24 +82,40 @@ STAGE_B = [
     {"name": "fixed8", "set": {"cpg.adaptation": False, "cpg.omega0_rad_s": 8.0}, "seed": 1, "dur": 12.0},
 ]
 N_SCREEN = len(STAGE_A) + len(STAGE_B)
+# the locked boom walks the screen easily but at the wrong period: its gate is the entrained gait first
+STAGE_A_ENTRAIN = [
+    {"name": "default", "seed": 1, "dur": 25.0, "check": "entrain"},
+    {"name": "K0.2", "set": {"cpg.adaptation_gain": 0.2}, "seed": 1, "dur": 30.0, "check": "entrain"},
+    {"name": "K0.8", "set": {"cpg.adaptation_gain": 0.8}, "seed": 2, "dur": 25.0, "check": "entrain"},
+]
 
 
-def score_candidate(cand: dict) -> dict:
-    """Walk the screen (stage B only if stage A walks one); the score and the rows."""
-    rows = [R.run_one({"cand": cand, "cond": c}) for c in STAGE_A]
-    if any(r.get("ok") for r in rows):
-        rows += [R.run_one({"cand": cand, "cond": c}) for c in STAGE_B]
-    conds = {c["name"]: c for c in STAGE_A + STAGE_B}
+def score_candidate(cand: dict, entrain_gate: bool = False) -> dict:
+    """Walk the screen (stage B only if stage A walks one); the score and the rows. ``entrain_gate``: stage A is
+    the entrained gait (period and omega within 3%) at K 0.5, 0.2, 0.8, all three required, then the screen."""
+    if entrain_gate:
+        rows = [R.run_one({"cand": cand, "cond": c}) for c in STAGE_A_ENTRAIN]
+        if all(r.get("ok") for r in rows):
+            rows += [R.run_one({"cand": cand, "cond": c}) for c in STAGE_A + STAGE_B if c["name"] != "default"]
+    else:
+        rows = [R.run_one({"cand": cand, "cond": c}) for c in STAGE_A]
+        if any(r.get("ok") for r in rows):
+            rows += [R.run_one({"cand": cand, "cond": c}) for c in STAGE_B]
+    conds = {c["name"]: c for c in STAGE_A + STAGE_B + STAGE_A_ENTRAIN}
     score = 0.0
     for r in rows:
         if r.get("ok"):
             score += 1.0
         elif r.get("t_fall"):
             score += 0.5 * min(1.0, r["t_fall"] / conds[r["cond"]]["dur"])
+        elif conds[r["cond"]].get("check") == "entrain" and r.get("period"):  # walked, not entrained: how far
+            err = max(abs(r["period"] - R.PERIOD) / R.PERIOD, abs(r["omega"] - R.OMEGA) / R.OMEGA)
+            score += 0.5 + 0.4 * max(0.0, 1.0 - err / 0.2)
     # the gait constraint: the default walk's period within 3% of 0.387 s (a soft penalty)
-    per = next((r.get("period") for r in rows if r["cond"] == "default" and r.get("ok")), None)
+    per = next((r.get("period") for r in rows if r["cond"] in ("default", "default60") and not r.get("t_fall")
+                and (r["cond"] == "default60" or entrain_gate)), None)
     if per is not None and abs(per - R.PERIOD) / R.PERIOD > 0.03:
-        score -= 2.0 * min(1.0, (abs(per - R.PERIOD) / R.PERIOD - 0.03) / 0.05)
+        score -= 8.0 * min(1.0, (abs(per - R.PERIOD) / R.PERIOD - 0.03) / 0.10)
     return {"cand": cand, "score": round(score, 3), "n_ok": sum(bool(r.get("ok")) for r in rows),
             "period": per, "rows": [{k: r.get(k) for k in ("cond", "ok", "t_fall", "period", "omega")} for r in rows]}
 
@@ -136,32 +154,37 @@ def rounded_defaults() -> dict:
 
 
 def main() -> None:
-    n, seed = int(sys.argv[1]), int(sys.argv[2])
-    starts = json.loads(Path(sys.argv[3]).read_text()) if len(sys.argv) > 3 else [rounded_defaults()]
+    n, seed, boom, log = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], Path(sys.argv[4])
+    starts = json.loads(Path(sys.argv[5]).read_text()) if len(sys.argv) > 5 else [rounded_defaults()]
+    workers = int(sys.argv[6]) if len(sys.argv) > 6 else 2
+    gate = len(sys.argv) > 7 and sys.argv[7] == "entrain"
+    fixed = {"robot.boom.pitch": boom, "cpg.reset_offset_rad": 0.0}
+    starts = [dict(c, **fixed) for c in starts]
     rng = np.random.default_rng(seed)
-    log = Path("/tmp/search/search.jsonl")
     done: list[dict] = []
     if log.exists():
         done = [json.loads(line) for line in log.read_text().splitlines() if line.strip()]
     for rec in R.RECORDINGS:
         R.weights(rec)
     queue = list(starts)
-    with R.pool(2) as p:
+    with R.pool(workers) as p:
         running = set()
         submitted = 0
         while submitted < n or running:
-            while submitted < n and len(running) < 4:
+            while submitted < n and len(running) < 2 * workers:
                 if queue:
                     cand = queue.pop(0)
                 else:
                     best = sorted(done, key=lambda e: -e["score"])[:16]
                     if not best or rng.random() < 0.25:
-                        cand = draw(rng)
+                        cand = draw(rng) if rng.random() < 0.4 else mutate(rng, mutate(rng, best[0]["cand"]))
                     else:
-                        w = np.array([e["score"] for e in best]) + 0.5
+                        w = np.array([e["score"] for e in best])
+                        w = w - w.min() + 0.5
                         parent = best[int(rng.choice(len(best), p=w / w.sum()))]["cand"]
                         cand = mutate(rng, parent)
-                running.add(p.submit(score_candidate, cand))
+                    cand = dict(cand, **fixed)
+                running.add(p.submit(score_candidate, cand, gate))
                 submitted += 1
             finished, running = wait(running, return_when=FIRST_COMPLETED)
             for f in finished:

@@ -148,3 +148,34 @@ def test_first_step_starts_walking_on_weights_from_another_recording(name, other
     cfg = load_config(SPRING)
     w = learn(cfg, load_demonstration(other_recordings[name], cfg.demo)).weights
     assert _falls(w, range(0, 41), 20.0) == []
+
+
+# --------------------------------------------------------------------------- first_step.mode trajectory
+def _ring(phi):
+    """A stand-in for the CPG's posture at phi_ref: each joint a different sinusoid."""
+    return [0.3 * np.sin(phi), 0.4 + 0.2 * np.cos(phi), -0.3 * np.sin(phi), 0.4 - 0.2 * np.cos(phi)]
+
+
+def test_played_first_step_holds_the_initial_posture_then_plays_the_trajectory_into_the_handover():
+    cfg = load_config(None, ["first_step.mode=trajectory", "first_step.settle_s=0.2", "first_step.step_s=0.5"]).first_step
+    alpha = 0.3
+    initial = [0.1, 0.2, -0.1, 0.05]
+    fs = FirstStep(cfg, _ring(np.pi + alpha), trajectory=_ring, alpha=alpha, initial=initial)
+    assert fs.initial == initial and fs.end_s == pytest.approx(0.7) and fs.lift_s == pytest.approx(0.45)
+    for t in (0.0, 0.1, 0.19):
+        y, v = fs.target(t)
+        assert y == pytest.approx(initial) and v == pytest.approx([0.0] * 4)
+    y, _ = fs.target(0.7 + 1e-6)
+    assert y == pytest.approx(_ring(np.pi + alpha))
+    y, _ = fs.target(0.2 + 0.25)  # halfway in time = halfway in phase (minimum jerk is symmetric)
+    assert y == pytest.approx(_ring(alpha + np.pi / 2), abs=0.02)
+
+
+def test_played_first_step_on_the_robot_starts_level_and_hands_over_to_the_cpg(weights):
+    cfg = load_config(None, ["first_step.mode=trajectory", "robot.boom.pitch=locked", "cpg.hip_offset_rad=0.15"])
+    sim = WalkSimulation(cfg, weights)
+    (_, z_front), (_, z_rear) = sim.bot.foot_positions()
+    assert z_rear == pytest.approx(z_front, abs=1e-4)  # both feet on the ground: the rear knee found
+    assert sim.script.keys[-1] == pytest.approx(sim.ctrl.desired_at(np.pi + cfg.cpg.reset_offset_rad))
+    sim.run(5.0, log_every=20)
+    assert sim.t_cpg is not None and not sim.fell

@@ -75,7 +75,11 @@ class FirstStep:
     ``end_s``: end of the swing, from which on the target is ``handover`` (held, zero velocity).
     """
 
-    def __init__(self, cfg: FirstStepConfig, handover: list[float], layout=PAPER_LAYOUT):
+    def __init__(self, cfg: FirstStepConfig, handover: list[float], layout=PAPER_LAYOUT, trajectory=None,
+                 alpha: float = 0.0, initial: list[float] | None = None):
+        if cfg.mode == "trajectory":
+            self._played(cfg, trajectory, alpha, initial)
+            return
         kn = cfg.front_knee_rad
         # a robot with ankles: each sole flat in the initial and the shifted posture (or the config's angles, held)
         fa, ra = initial_ankles(cfg)
@@ -94,7 +98,29 @@ class FirstStep:
         self.end_s = float(self.times[-1])
         self.lift_s = t2
 
+    def _played(self, cfg: FirstStepConfig, trajectory, alpha: float, initial: list[float] | None) -> None:
+        """mode trajectory: ``trajectory(phi_ref)`` (the CPG's posture) played from alpha to pi + alpha over step_s,
+        minimum jerk in phase, after holding ``initial`` (default: the posture at alpha) for settle_s."""
+        n = 24
+        phis = alpha + np.pi * np.array([_minjerk(k / n)[0] for k in range(n + 1)])
+        keys = [list(initial) if initial is not None else trajectory(alpha)] + [trajectory(p) for p in phis]
+        self.initial = keys[0]
+        t1 = cfg.settle_s
+        self.times = np.concatenate([[0.0, t1], t1 + cfg.step_s * np.arange(1, n + 1) / n])
+        self.keys = np.array([keys[0], keys[0]] + keys[2:], float)
+        self.end_s = float(self.times[-1])
+        self.lift_s = t1 + 0.5 * cfg.step_s
+        self._linear = True
+
     def target(self, t: float) -> tuple[list[float], list[float]]:
+        if getattr(self, "_linear", False) and t < self.end_s:  # the played trajectory: piecewise linear in time
+            k = max(0, min(int(np.searchsorted(self.times, t, side="right")) - 1, len(self.times) - 2))
+            span = self.times[k + 1] - self.times[k]
+            a, b = self.keys[k], self.keys[k + 1]
+            if k == 0:  # the settle: held
+                return a.tolist(), [0.0] * len(a)
+            s = (t - self.times[k]) / span
+            return (a + s * (b - a)).tolist(), ((b - a) / span).tolist()
         if t >= self.end_s:
             return self.keys[-1].tolist(), [0.0] * len(self.initial)
         k = int(np.searchsorted(self.times, t, side="right")) - 1
@@ -108,8 +134,8 @@ class FirstStep:
 
 
 def double_support_rear_knee(bot, front_hip: float, front_knee: float, rear_hip: float,
-                             tol: float = 1e-6) -> float | None:
-    """The rear knee that puts both feet level (double support) at zero torso pitch, or None (ankles: soles flat).
+                             tol: float = 1e-6, pitch: float = 0.0) -> float | None:
+    """The rear knee that puts both feet level (double support) at torso pitch ``pitch``, or None (ankles: soles flat).
 
     ``bot``: a ``robot.Biped`` (its posture is overwritten). With the rear thigh behind the torso
     (``rear_hip`` <= 0) knee flexion raises the rear foot monotonically, so a bisection on
@@ -118,7 +144,7 @@ def double_support_rear_knee(bot, front_hip: float, front_knee: float, rear_hip:
     def rise(knee: float) -> float:  # with ankles: each sole flat
         bot.set_posture(*posture(bot.desc, {"hip": front_hip, "knee": front_knee,
                                             "ankle": flat_ankle(front_hip, front_knee)},
-                                 {"hip": rear_hip, "knee": knee, "ankle": flat_ankle(rear_hip, knee)}))
+                                 {"hip": rear_hip, "knee": knee, "ankle": flat_ankle(rear_hip, knee)}), pitch=pitch)
         (_, z_front), (_, z_rear) = bot.foot_positions()
         return float(z_rear - z_front)
 
@@ -129,3 +155,24 @@ def double_support_rear_knee(bot, front_hip: float, front_knee: float, rear_hip:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if rise(mid) > 0 else (mid, hi)
     return 0.5 * (lo + hi)
+
+
+def played_start(bot, desc, cfg, trajectory) -> tuple[list[float] | None, float]:
+    """first_step.mode trajectory: the initial posture and torso pitch, (None, 0.0) for mode script.
+
+    The posture is the CPG's at the left heel strike (``trajectory(alpha)``, phi_ref = alpha), its rear (right) knee
+    the one that puts both feet level (a robot without ankles; the straightest knee if even that leaves the rear foot
+    high); the pitch, the boom's pitch not locked, lean_gain times the mean of the hips (1: both thighs symmetric about
+    the vertical, the gait's own lean). ``bot``: a ``robot.Biped`` (its posture is overwritten), ``desc`` its description.
+    """
+    if cfg.first_step.mode != "trajectory":
+        return None, 0.0
+    q = trajectory(cfg.cpg.reset_offset_rad)
+    kinds, legs = desc.kinds, desc.leg_of
+    at = {(legs[i], k): q[i] for i, k in enumerate(kinds)}
+    pitch = 0.0 if cfg.robot.boom.pitch == "locked" else 0.5 * (at[(0, "hip")] + at[(1, "hip")]) * cfg.first_step.lean_gain
+    if "ankle" in kinds:
+        return q, pitch
+    knee = double_support_rear_knee(bot, at[(0, "hip")], at[(0, "knee")], at[(1, "hip")], pitch=pitch)
+    knee = 0.0 if knee is None else knee
+    return [knee if (legs[i] == 1 and k == "knee") else v for i, (v, k) in enumerate(zip(q, kinds))], pitch

@@ -265,6 +265,18 @@ class FirstStepConfig(_Strict):
     rear_ankle_rad: Float | None = Field(None, ge=-1.0, le=1.0, description="a robot with ankles: the rear ankle, held "
                                          "until the swing; null = the sole flat (initial and shifted posture)",
         json_schema_extra={"assumption": "the paper's robot has no ankles: the rear ankle of the first step (default: the sole flat on the ground)"})
+    mode: Literal["script", "trajectory"] = Field("script", description="script: the hand-designed keyframes above; "
+                                                  "trajectory: derived from the learned gait - stand in the CPG's posture at the left "
+                                                  "heel strike (phi_ref = alpha; the rear knee that puts both feet level), hold it "
+                                                  "settle_s, then play the CPG's own trajectory from phi_ref = alpha to the hand-over "
+                                                  "pi + alpha over step_s (minimum jerk) and hold the hand-over posture",
+        json_schema_extra={"assumption": "the paper's first step is hand-designed and not given: ours either keyframes or the learned "
+                           "trajectory itself played once from standing"})
+    step_s: Float = Field(0.5, le=10, ge=0.05, description="mode trajectory: how long the played first step lasts (s)",
+        json_schema_extra={"assumption": "the paper's first step is not given: the duration of the played first step"})
+    lean_gain: Float = Field(1.0, ge=0, le=2, description="mode trajectory, boom pitch not locked: the initial torso pitch as "
+                             "this fraction of the pitch that puts both thighs symmetric about the vertical (1 = symmetric)",
+        json_schema_extra={"assumption": "the paper's first step is not given: the initial lean of the torso"})
     timeout_s: Float = Field(1.0, le=10, ge=0.01, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})
 

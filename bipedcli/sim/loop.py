@@ -38,7 +38,7 @@ import numpy as np
 
 from bipedcli.core.controller import CPGController
 from bipedcli.core.dmp import TWO_PI
-from bipedcli.core.first_step import FirstStep
+from bipedcli.core.first_step import FirstStep, played_start
 from bipedcli.core.phase_reset import RIGHT, reset_phase
 from bipedcli.core.weights import WeightFile
 from bipedcli.infra.errors import BipedError
@@ -389,7 +389,8 @@ class WalkSimulation:
         self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt, layout=self.desc,
                                   gains=(self.bot.joint_kp, self.bot.joint_kd))
         self.handover_phase = math.pi + cfg.cpg.reset_offset_rad
-        self.script = FirstStep(cfg.first_step, self.ctrl.desired_at(self.handover_phase), layout=self.desc)
+        self._played = played_start(self.bot, self.desc, cfg, traj := self.ctrl.desired_at)  # (None, 0) for a script
+        self.script = FirstStep(cfg.first_step, traj(self.handover_phase), self.desc, traj, cfg.cpg.reset_offset_rad, self._played[0])
         self.push_body, self.push_axis = self.bot.torso_body, 0  # the push: a force along x on the torso
         # the PD servo in the actuators: ctrl = (kp y + kd dy/dt) / gear (see models/biped5.xml)
         self.servo_kp = [float(x) for x in self.bot.ctrl_kp]
@@ -400,7 +401,7 @@ class WalkSimulation:
             rng = np.random.default_rng(seed)
             posture = (np.array(posture) + cfg.sim.init_noise_rad * rng.standard_normal(len(posture))).tolist()
             posture = [max(q, 0.0) if k == "knee" else q for q, k in zip(posture, self.desc.kinds)]
-        self.bot.set_posture(*posture)
+        self.bot.set_posture(*posture, pitch=self._played[1])
         self.z0 = float(self.m.body_pos[self.bot.torso_body][2])
         self.cpg_on = False
         self.t_cpg = None
