@@ -3,6 +3,10 @@
 # research/robust_search.py (an evolutionary search scored on a 20-condition screen), then measured on the full
 # robustness set (research/robust_eval.py full: seeds 1..10, 60 s each; research/RESULTS.md has the table).
 # New silent-parameter key (our assumption): robot.foot_radius_m, a round foot of 2.5 cm (the model's sphere: 2 cm).
+# Measured: 242/300 of the robustness set (today's defaults 176/300): K 0.2, 0.5, 0.8 entrained 10/10 each, the
+# OpenSim csv and .mot 10/10; falls on the seesaw, the stop, the hardware settings and torso com_x +-1 cm (0/10
+# each). Pushes: D = 0.75 (forward max 3.1 N, min 1.25 N; forward max/min 2.5; with/without reset at 1.1 3.3;
+# backward better with resetting): it breaks D <= 0.25. Stride-to-stride omega noise 0.015 rad/s (mean over seeds).
 # Use:
 #   biped walk --config configs/candidates/robust.yaml --out results/robust
 robot:

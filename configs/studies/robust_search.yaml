@@ -29,7 +29,9 @@
 #   (forward max 3.1 N, min 1.25 N, backward 1.25/0.88 N, no reset at 1.1 0.94 N). No candidate of the search walked
 #   the stop, the seesaw, alpha 0.8 or fixed omega 6; com_x +-1 cm walked by fewer than 2%.
 # - Robustness and push tolerance trade off along the line from the defaults (D 0.25, 176/300) to that candidate:
-#   a quarter of the way D 0.35 and 6/20 of the screen, halfway D 0.57, three quarters D 0.66 (9/20).
+#   a quarter of the way D 0.35 and 6/20 of the screen, halfway D 0.57, three quarters D 0.66 (9/20). The key is
+#   the knee gain: robust.yaml with knee kp 7 walks 237/300 at D 0.42; knee kp 5 reaches D 0.26 at a 0.427 s step
+#   (6/20 of the screen). No point found has D <= 0.25 with the period inside 3% and the robustness above.
 # - Locked boom (robot.boom.pitch locked, eq 17, alpha 0; a tether boom that holds the torso upright): the spring
 #   variant's gait locked walks 253/300, the locked search's best 271/300 (seesaw, stop, hardware, every margin
 #   10/10; noise 0.005 rad/s) but its step period is set by the CPG, not the mechanics: the final period depends on K
