@@ -4,6 +4,7 @@ import json
 import math
 import re
 
+import mujoco
 import numpy as np
 import pytest
 from conftest import bundled_weights
@@ -51,16 +52,25 @@ def test_accessors_read_by_name():
     assert bot.touch_forces().shape == (2,)
 
 
-def test_missing_touch_sensor_is_named(tmp_path):
+def test_a_foot_without_touch_sensor_gets_one_on_its_site(tmp_path):
+    # a foot given as a geom (and site) only: its touch sensor is added at build time (robot/feet.py, issue 27)
     cfg = _model_without(tmp_path, r'<touch name="foot_l"[^>]*/>')
+    m = build_model(cfg)
+    i = m.sensor("foot_l").id
+    assert m.sensor_type[i] == mujoco.mjtSensor.mjSENS_TOUCH and m.sensor_objid[i] == m.site("foot_l").id
+
+
+def test_missing_foot_is_named(tmp_path):
+    cfg = _model_without(tmp_path, r'<touch name="foot_l"[^>]*/>', r'<site name="foot_l"[^>]*/>',
+                         r'<geom name="foot_l"[^>]*/>')
     with pytest.raises(BipedError, match=r"touch sensor 'foot_l'") as e:
         build_model(cfg)
-    assert "foot_r" not in str(e.value)
+    assert "foot_r" not in str(e.value) and "geom 'foot_l'" in str(e.value)
 
 
 def test_missing_actuators_are_all_named(tmp_path):
     cfg = _model_without(tmp_path, r'<general name="knee_r"[^>]*/>', r'<general name="hip_l"[^>]*/>',
-                         r'<touch name="foot_r"[^>]*/>')
+                         r'<touch name="foot_r"[^>]*/>', r'<site name="foot_r"[^>]*/>', r'<geom name="foot_r"[^>]*/>')
     with pytest.raises(BipedError) as e:
         build_model(cfg)
     msg = str(e.value)

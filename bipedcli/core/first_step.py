@@ -45,24 +45,27 @@ def posture(layout, front: dict[str, float], rear: dict[str, float], front_leg: 
     return [(front if leg == front_leg else rear)[k] for leg, k in zip(layout.leg_of, layout.kinds)]
 
 
-def flat_ankle(hip: float, knee: float) -> float:
-    """The ankle angle (dorsiflexion positive, 0 = foot perpendicular to the shank) that puts the sole level at zero
-    torso pitch: the shank leans hip - knee from the vertical, the foot must turn back by as much."""
-    return knee - hip
+def flat_ankle(hip: float, knee: float, pitch: float = 0.0) -> float:
+    """The ankle angle (dorsiflexion positive, 0 = foot perpendicular to the shank) that puts the sole level at the
+    torso's ``pitch`` (forward lean positive): the shank leans hip - knee - pitch from the vertical, the foot must
+    turn back by as much."""
+    return knee - hip + pitch
 
 
 def initial_ankles(cfg: FirstStepConfig) -> tuple[float, float]:
     """The front and rear ankle of the initial posture: first_step.front/rear_ankle_rad, or each sole flat."""
-    fa = flat_ankle(cfg.front_hip_rad, cfg.front_knee_rad) if cfg.front_ankle_rad is None else cfg.front_ankle_rad
-    ra = flat_ankle(cfg.rear_hip_rad, cfg.rear_knee_rad) if cfg.rear_ankle_rad is None else cfg.rear_ankle_rad
+    p = cfg.torso_pitch_rad  # the initial posture's (0 for the bundled robots)
+    fa = flat_ankle(cfg.front_hip_rad, cfg.front_knee_rad, p) if cfg.front_ankle_rad is None else cfg.front_ankle_rad
+    ra = flat_ankle(cfg.rear_hip_rad, cfg.rear_knee_rad, p) if cfg.rear_ankle_rad is None else cfg.rear_ankle_rad
     return fa, ra
 
 
 def shifted_ankles(cfg: FirstStepConfig) -> tuple[float, float]:
     """The ankles at the end of the shift: the config's angles held, or each sole still flat (the front foot
     stays flat on the ground as the body rolls over it; the rear sole parallel to the ground as it lifts)."""
-    fa = flat_ankle(cfg.shift_front_hip_rad, cfg.front_knee_rad) if cfg.front_ankle_rad is None else cfg.front_ankle_rad
-    ra = (flat_ankle(cfg.shift_rear_hip_rad, cfg.shift_rear_knee_rad) if cfg.rear_ankle_rad is None
+    p = cfg.torso_pitch_rad
+    fa = flat_ankle(cfg.shift_front_hip_rad, cfg.front_knee_rad, p) if cfg.front_ankle_rad is None else cfg.front_ankle_rad
+    ra = (flat_ankle(cfg.shift_rear_hip_rad, cfg.shift_rear_knee_rad, p) if cfg.rear_ankle_rad is None
           else cfg.rear_ankle_rad)
     return fa, ra
 

@@ -45,7 +45,7 @@ from bipedcli.infra.outputs import (
     write_atomic,
 )
 from bipedcli.infra.pool import process_pool, release
-from bipedcli.robot.model import dump_with_model
+from bipedcli.robot.model import dump_with_model, robot_weight_n
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 
@@ -559,6 +559,9 @@ def sweep_summary(cfg: Config, rows: list[dict], df, meta: dict, trials_run: int
         "survival_definition": (f"not fallen and >= {sw.min_progress_m:g} m forward progress in the last "
                                 f"{sw.progress_window_s:g} s of {sw.judge_s:g} s from the push start"),
         "push": f"horizontal force on the torso for {sw.push_duration_s:g} s at phi_ref = 0, {sw.phase_step_rad:g}, ... rad",
+        # the forces scale with the robot: the weight they are compared with (sweep.force_max_n in body weights)
+        "robot_weight_n": robot_weight_n(cfg.robot),
+        "force_max_body_weights": sw.force_max_n / robot_weight_n(cfg.robot),
         "search": (f"coarse {sw.coarse_step_n:g} N steps to {sw.force_max_n:g} N, then bisection to {sw.resolution_n:g} N"
                    + (f"; all but every {sw.bracket_segment}th phase start from the previous phase's result in "
                       f"{sw.bracket_step_n:g} N steps" if sw.bracket == "neighbour" else "")),

@@ -151,6 +151,8 @@ def walk_result(cfg: Config, sim: WalkSimulation, wall: float) -> WalkResult:
         "seed": cfg.seed,
         "assumptions": assumptions(cfg),
     }
+    if sim.limit_warnings:  # the learned trajectory or the first step beyond a joint's range (robot/limits.py)
+        summary["joint_limit_warnings"] = list(sim.limit_warnings)
     # the terrain: terrain_kind, feature_start_x_m, feature_end_x_m, crossed_feature, ... (terrain.feature_summary)
     summary.update(sim.terrain_summary())
     # a stop (sim.stop_at_s): stopped, stopping_time_s, stopping_distance_m, ... (simulation.stop_summary)
@@ -270,7 +272,7 @@ CONVERGED_OMEGA_CHANGE = 0.005
 
 def walk_warnings(s: dict) -> list[str]:
     """What a walk's summary says may be wrong: a gait still converging (by how much, and how long to run)."""
-    out = []
+    out = list(s.get("joint_limit_warnings") or [])
     d = s.get("omega_change_last_steps")
     if not s.get("fell") and d is None and (s.get("n_steps") or 0) >= 2:
         out.append(f"{s.get('n_steps')} steps are too few to tell whether the gait has converged (omega's change "

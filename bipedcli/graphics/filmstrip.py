@@ -17,6 +17,17 @@ from bipedcli.robot.description import describe
 from bipedcli.robot.model import skeleton_chains
 
 
+#: the bundled robots' hip height (m): the frames are framed for it, and scaled up for a taller robot
+FRAMED_HEIGHT_M = 0.4
+
+
+def robot_scale(model) -> float:
+    """How much larger than the bundled robots the model is (its torso's height at the start over
+    FRAMED_HEIGHT_M; at least 1): Gymnasium's Walker2d (torso at 1.25 m) is framed 3.1 times wider."""
+    z = float(model.body_pos[model.body(describe(model).torso).id][2])  # at the model's reference pose
+    return max(1.0, z / FRAMED_HEIGHT_M)
+
+
 def frame_times(t_start: float, t_end: float, fps: float = 15.0) -> np.ndarray:
     return np.arange(t_start, t_end + 1e-9, 1.0 / fps)
 
@@ -26,14 +37,15 @@ def _render(model, qpos_rows: np.ndarray, width: int = 300, height: int = 300) -
     renderer = mujoco.Renderer(model, height, width)
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.azimuth, cam.elevation, cam.distance = 90.0, -5.0, 0.9
+    s = robot_scale(model)
+    cam.azimuth, cam.elevation, cam.distance = 90.0, -5.0, 0.9 * s
     frames = []
     adr = [model.jnt_qposadr[model.joint(n).id] for n in describe(model).qpos_names]
     try:
         for q in qpos_rows:
             d.qpos[adr] = q  # the robot's joints by name (a seesaw's hinge stays at its rest angle)
             mujoco.mj_forward(model, d)
-            cam.lookat[:] = (q[0], 0.0, 0.2)
+            cam.lookat[:] = (q[0], 0.0, 0.2 * s)
             renderer.update_scene(d, camera=cam)
             frames.append(renderer.render().copy())
     finally:
@@ -67,6 +79,7 @@ def filmstrip_png(model, times: np.ndarray, qpos_rows: np.ndarray, points: np.nd
     chains = skeleton_chains(describe(model))
     feet = [c[-1] for c in chains]
     k0 = 2 + sum(len(c) - 1 for c in chains)  # skeleton's heel and toe points (robot.model.soles) from here
+    s = robot_scale(model)
     fig, axes = plt.subplots(1, n, figsize=(2.2 * n, 2.6))
     axes = np.atleast_1d(axes)
     for k, ax in enumerate(axes):
@@ -81,9 +94,9 @@ def filmstrip_png(model, times: np.ndarray, qpos_rows: np.ndarray, points: np.nd
                 ax.plot(p[[i, i + 1], 0] - x0, p[[i, i + 1], 2], "-", color=color, lw=3)
             for seg in lines:
                 ax.plot(seg[:, 0] - x0, seg[:, 1], color="k", lw=1)
-            ax.set_xlim(-0.3, 0.3)
-            lo = min(-0.02, float(p[feet, 2].min()) - 0.04)  # below the feet (lower than the start on a descent)
-            ax.set_ylim(lo, lo + 0.54)
+            ax.set_xlim(-0.3 * s, 0.3 * s)
+            lo = min(-0.02 * s, float(p[feet, 2].min()) - 0.04 * s)  # below the feet (lower than the start on a descent)
+            ax.set_ylim(lo, lo + 0.54 * s)
             ax.set_aspect("equal")
         ax.set_title(f"t = {times[k]:.2f} s", fontsize=8)
         ax.set_xticks([])

@@ -297,7 +297,11 @@ class ReportData:
             got = st.got.get("summary") if isinstance(st.got, dict) else None
             inputs = ((got or {}).get("provenance") or {}).get("inputs") or {}
             if isinstance(inputs, dict) and inputs.get("robot_model"):
-                robot = (Path(str(inputs["robot_model"])).name, str(inputs.get("robot_model_sha256") or "n/a"))
+                name = Path(str(inputs["robot_model"])).name
+                if inputs.get("robot_model_ref"):  # a model of an installed package: which one, which version
+                    name = (f"{inputs['robot_model_ref']} ({inputs.get('robot_model_package')} "
+                            f"{inputs.get('robot_model_package_version') or 'version unknown'})")
+                robot = (name, str(inputs.get("robot_model_sha256") or "n/a"))
                 if robot not in out:
                     out.append(robot)
         return out

@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 from bipedcli.core.oscillators import coupling_matrix
+from bipedcli.robot.actuation import joint_actuator
 from bipedcli.infra.errors import BipedError
 
 LEGS_TEXT = "bipedcli.legs"
@@ -201,13 +202,13 @@ def missing_parts(model: mujoco.MjModel, desc: RobotDescription) -> list[str]:
     """What the loop needs from the MJCF and the model lacks: 'joint ...', 'touch sensor ...', ..."""
     O = mujoco.mjtObj
     need = [(O.mjOBJ_JOINT, "joint", n) for n in desc.qpos_names]
-    need += [(O.mjOBJ_ACTUATOR, "actuator", n) for n in desc.joint_names]
+    need += [(O.mjOBJ_ACTUATOR, "actuator", n) for n in desc.joint_names]  # named so, or driving the joint
     for what, obj in (("touch sensor", O.mjOBJ_SENSOR), ("site", O.mjOBJ_SITE), ("geom", O.mjOBJ_GEOM)):
         need += [(obj, what, n) for n in desc.feet]
     need.append((O.mjOBJ_BODY, "body", desc.torso))
     out = []
     for obj, what, name in need:
-        i = mujoco.mj_name2id(model, obj, name)
+        i = joint_actuator(model, name) if what == "actuator" else mujoco.mj_name2id(model, obj, name)
         if i < 0 or (what == "touch sensor" and model.sensor_type[i] != mujoco.mjtSensor.mjSENS_TOUCH):
             out.append(f"{what} '{name}'")
     feet = [mujoco.mj_name2id(model, O.mjOBJ_GEOM, n) for n in desc.feet]

@@ -19,12 +19,15 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input
 from bipedcli.infra.outputs import sha256_file
 from bipedcli.infra.paths import MODELS
+from bipedcli.robot import model_source
+from bipedcli.robot.actuation import SIGNS_TEXT, ZEROS_TEXT, Actuation, format_frames, spec_actuator
 from bipedcli.robot.description import (
     LEGS_TEXT,
     RobotDescription,
     describe,
     missing_parts,
 )
+from bipedcli.robot.feet import add_foot_sensors
 from bipedcli.settings.robot_section import PDConfig, RobotConfig
 from bipedcli.settings.config import Config, TerrainConfig
 
@@ -44,9 +47,13 @@ mujoco.set_mju_user_warning(_mujoco_warning)
 def model_path(model: str | None) -> Path:
     """The MJCF of ``robot.model``: null = models/biped5.xml; a path that exists (or an absolute one) is the
     user's file; else a bundled model of that name (``biped7.xml``, ``biped7`` or ``models/biped7.xml``, from any
-    folder: the installed package's copy); else the path as given (refused by check_input)."""
+    folder: the installed package's copy); ``PACKAGE:PATH`` a file inside an installed Python package, read in place
+    (``robot/model_source.py``; BipedError if it is not installed); else the path as given (refused by check_input)."""
     if not model:
         return DEFAULT_MODEL
+    ref = model_source.package_ref(model)
+    if ref is not None:
+        return model_source.resolve(ref)
     p = Path(model)
     if p.exists() or p.is_absolute():
         return p
@@ -60,12 +67,40 @@ def model_path(model: str | None) -> Path:
 def model_sha256(cfg: RobotConfig) -> str | None:
     """The sha256 of the robot's MJCF file (None if it cannot be read): in every stage's fingerprint and
     provenance, so that a model edited in place is not taken for its former self."""
-    return sha256_file(model_path(cfg.model))
+    try:
+        return sha256_file(model_path(cfg.model))
+    except BipedError:  # a package that is not installed: no file to hash
+        return None
 
 
 def robot_inputs(cfg: Config) -> dict:
-    """The robot's MJCF and its sha256, for a result's provenance (``inputs``)."""
-    return {"robot_model": str(model_path(cfg.robot.model)), "robot_model_sha256": model_sha256(cfg.robot)}
+    """The robot's MJCF and its sha256, for a result's provenance (``inputs``); a model of an installed package:
+    the package and its version; the integrator and time step (the model's own, or sim.timestep_s overriding it)."""
+    out = {"robot_model": str(model_path(cfg.robot.model)), "robot_model_sha256": model_sha256(cfg.robot),
+           **model_source.source_info(cfg.robot.model)}
+    return {**out, **physics_info(cfg)}
+
+
+@functools.lru_cache(maxsize=16)
+def _file_option(model: str | None) -> tuple[float, str]:
+    spec = mujoco.MjSpec.from_file(str(model_path(model)))
+    return float(spec.option.timestep), mujoco.mjtIntegrator(spec.option.integrator).name.removeprefix("mjINT_")
+
+
+def physics_info(cfg: Config) -> dict:
+    """The step and integrator the walk runs with: the model's own, or sim.timestep_s (said as an override)."""
+    try:
+        own, integrator = _file_option(cfg.robot.model)
+    except Exception:  # an unreadable model: build_model says why
+        return {}
+    step = own if cfg.sim.timestep_s is None else cfg.sim.timestep_s
+    return {"timestep_s": step, "integrator": integrator, "model_timestep_s": own,
+            "timestep_source": "the model's" if cfg.sim.timestep_s is None or step == own else "sim.timestep_s (override)"}
+
+
+def sim_timestep(cfg: Config) -> float:
+    """The physics step of the walk (s): sim.timestep_s, or the model's own where that is null."""
+    return cfg.sim.timestep_s if cfg.sim.timestep_s is not None else _file_option(cfg.robot.model)[0]
 
 
 def dump_with_model(cfg: Config) -> dict:
@@ -81,11 +116,14 @@ def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
     check_input(path, "robot model")
     try:
         spec = mujoco.MjSpec.from_file(str(path))
-        if cfg.legs is not None:
-            for t in [t for t in spec.texts if t.name == LEGS_TEXT]:
-                spec.delete(t)
-            spec.add_text(name=LEGS_TEXT, data=cfg.legs)
+        for name, data in ((LEGS_TEXT, cfg.legs), (SIGNS_TEXT, format_frames(cfg.signs)),
+                           (ZEROS_TEXT, format_frames(cfg.zeros))):
+            if data is not None:  # the config's replaces the model's
+                for t in [t for t in spec.texts if t.name == name]:
+                    spec.delete(t)
+                spec.add_text(name=name, data=data)
         desc = describe(spec.compile())
+        add_foot_sensors(spec, desc.feet)  # a foot that is a geom only: its site and touch sensor (robot/feet.py)
     except BipedError as exc:
         raise BipedError(f"robot model {path}: {exc}") from None
     except Exception as exc:  # mujoco raises a bare ValueError with the parser message
@@ -103,36 +141,43 @@ def describe_config(cfg: RobotConfig) -> RobotDescription:
     return _describe_file(cfg.model, cfg.legs)
 
 
-def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None = None,
+def build_model(cfg: RobotConfig, timestep: float | None = 0.001, pd: PDConfig | None = None,
                 terrain: TerrainConfig | None = None) -> mujoco.MjModel:
     """The MJCF with the config's robot parameters and, given ``terrain`` (not flat or not the default
     surface), the ground of ``bipedcli.robot.terrain`` (flat ground with the default surface: the file's floor).
 
     The joints, feet and boom are the model's description (``robot.description``; ``robot.legs``
-    replaces the model's ``bipedcli.legs`` text)."""
+    replaces the model's ``bipedcli.legs`` text). ``timestep`` None: the model's own. The legs' actuators: a
+    servo's gains are pd.* (ctrl = (kp y + kd dy/dt) / gear), a torque motor is left as the model has it (the
+    controller computes the PD, ``robot/actuation.py``)."""
     path, spec, desc = _spec(cfg)
-    spec.option.timestep = timestep
+    if timestep is not None:
+        spec.option.timestep = timestep
     names = {j.name for j in spec.joints}
     missing = [n for n in desc.qpos_names if n not in names]
     if missing:
         raise BipedError(f"robot model {path} has no joint '{missing[0]}'")
-    _apply_boom(spec, cfg, desc)
+    if cfg.root == "boom":
+        _apply_boom(spec, cfg, desc)
     kp, kd = desc.gains(pd or PDConfig())
-    joint = {j.name: i for i, j in enumerate(desc.joints)}
-    for act in spec.actuators:
-        i = joint.get(act.name)
-        if i is None:  # not one of the legs' servos
+    for i, jname in enumerate(desc.joint_names):
+        act = spec_actuator(spec, jname)
+        if act is None or act.biastype != mujoco.mjtBias.mjBIAS_AFFINE:  # none (missing_parts says so) or a motor
             continue
         g = cfg.knee_gear if desc.kinds[i] == "knee" else 1.0
         act.gear[0] = g
         act.gainprm[0] = 1.0
         act.biasprm[:3] = (0.0, -kp[i] / g**2, -kd[i] / g**2)
         act.forcerange[:] = (-cfg.motor_torque_limit_nm, cfg.motor_torque_limit_nm)
-    for g in spec.geoms:
-        if g.name in desc.feet or g.name == "floor":
+    feet = [spec.geom(f) for f in desc.feet if spec.geom(f) is not None]
+    ground = [g for g in spec.worldbody.geoms  # the ground, by any name: world geoms the feet collide with
+              if any(g.contype & f.conaffinity or g.conaffinity & f.contype for f in feet)]
+    for g in feet + ground:
+        if cfg.foot_friction is not None:
             g.friction[0] = cfg.foot_friction
+        if cfg.contact_timeconst_s is not None:
             g.solref[:] = (cfg.contact_timeconst_s, 1.0)
-            set_contact_dmin(g, cfg)
+        set_contact_dmin(g, cfg)
     if terrain is not None and (terrain.kind != "flat" or terrain.surface != "default"):
         from bipedcli.robot import terrain as ground
 
@@ -149,6 +194,18 @@ def build_model(cfg: RobotConfig, timestep: float = 0.001, pd: PDConfig | None =
     if missing:
         raise BipedError(f"robot model {path} lacks what the controller needs: {', '.join(missing)}")
     return model
+
+
+@functools.lru_cache(maxsize=16)
+def _weight(robot_json: str) -> float:
+    model = build_model(RobotConfig.model_validate_json(robot_json), None)
+    return float(model.body_subtreemass[0] * -model.opt.gravity[2])
+
+
+def robot_weight_n(cfg: RobotConfig) -> float:
+    """The robot's weight (N; the world body's subtree mass, boom armature being weightless): the push sweep's
+    forces in body weights."""
+    return _weight(cfg.model_dump_json())
 
 
 def set_contact_dmin(geom, cfg: RobotConfig) -> None:
@@ -211,15 +268,27 @@ class Biped:
         self.qvel_x, self.qvel_z, self.qvel_pitch = (int(a) for a in self.qvel_adr[:3])
         self.joint_qpos = [int(a) for a in self.qpos_adr[3:]]
         self.joint_qvel = [int(a) for a in self.qvel_adr[3:]]
-        self.actuator_ids = [m.actuator(n).id for n in desc.joint_names]
-        self.gear = np.array([m.actuator_gear[i, 0] for i in self.actuator_ids])
-        self.torque_limit = np.array([m.actuator_forcerange[i, 1] for i in self.actuator_ids]) * self.gear
-        # ctrl = (kp y + kd dy/dt) / g: the servo's gains seen from the controller
-        self.ctrl_kp = -m.actuator_biasprm[self.actuator_ids, 1] * self.gear
-        self.ctrl_kd = -m.actuator_biasprm[self.actuator_ids, 2] * self.gear
-        # the PD gains at the joint, tau = kp (y - q) + kd (dy/dt - dq/dt): set from pd.* by build_model
-        self.joint_kp = self.ctrl_kp * self.gear
-        self.joint_kd = self.ctrl_kd * self.gear
+        # the legs' actuators: MuJoCo servos or torque motors, the joints' signs and zeros (robot/actuation.py)
+        try:
+            self.act = Actuation.of(m, desc)
+        except BipedError as exc:
+            raise BipedError(f"robot model: {exc}".replace("robot model: robot model", "robot model")) from None
+        self.actuator_ids = list(self.act.actuator_ids)
+        self.motor = self.act.motor
+        self.zero_root_z = float(m.qpos0[self.qpos_z])  # a slide's ref (Walker2d's rootz: 1.25)
+        if self.motor:  # the controller computes the PD (gains from the config, WalkSimulation)
+            self.gear = np.array(self.act.scale)
+            self.torque_limit = np.array(self.act.torque_limit)
+            self.ctrl_kp = self.ctrl_kd = self.joint_kp = self.joint_kd = None
+        else:
+            self.gear = np.array([m.actuator_gear[i, 0] for i in self.actuator_ids])
+            self.torque_limit = np.array([m.actuator_forcerange[i, 1] for i in self.actuator_ids]) * self.gear
+            # ctrl = (kp y + kd dy/dt) / g: the servo's gains seen from the controller
+            self.ctrl_kp = -m.actuator_biasprm[self.actuator_ids, 1] * self.gear
+            self.ctrl_kd = -m.actuator_biasprm[self.actuator_ids, 2] * self.gear
+            # the PD gains at the joint, tau = kp (y - q) + kd (dy/dt - dq/dt): set from pd.* by build_model
+            self.joint_kp = self.ctrl_kp * self.gear
+            self.joint_kd = self.ctrl_kd * self.gear
         self.touch_adr = [int(m.sensor_adr[m.sensor(n).id]) for n in desc.feet]
         self.foot_site = [m.site(n).id for n in desc.feet]
         self.torso_body = m.body(desc.torso).id
@@ -248,13 +317,14 @@ class Biped:
         return self.data.sensordata[self.touch_adr].copy()
 
     def set_posture(self, *angles: float, pitch: float = 0.0) -> None:
-        """Place the robot at rest in this posture (one angle per joint, the description's order) with its
-        lowest foot on the ground."""
+        """Place the robot at rest in this posture (one angle per joint, the description's order, the paper's
+        convention: robot/actuation.py) with its lowest foot on the ground."""
         d = self.data
         d.qpos[:] = 0.0
         d.qvel[:] = 0.0
         d.qpos[self.qpos_pitch] = pitch
-        d.qpos[self.joint_qpos] = angles
+        identity = all(s == 1.0 for s in self.act.sign) and all(z == 0.0 for z in self.act.zero)
+        d.qpos[self.joint_qpos] = angles if identity else self.act.to_model(angles)
         mujoco.mj_kinematics(self.model, d)
         d.qpos[self.qpos_z] = -min(self.sole_heights())
         mujoco.mj_forward(self.model, d)

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config, TerrainConfig
 from bipedcli.settings.robot_section import RobotConfig
 
@@ -64,6 +65,9 @@ SURFACES: dict[str, Surface] = {
 def surface_of(terrain: TerrainConfig, robot: RobotConfig) -> tuple[float, float]:
     """(friction, solref time constant) of the feet and the ground."""
     if terrain.surface == "default":
+        if robot.foot_friction is None or robot.contact_timeconst_s is None:
+            raise BipedError("terrain.surface default takes robot.foot_friction and robot.contact_timeconst_s, which "
+                             "are null (the model's own contact): give them, or another terrain.surface")
         return robot.foot_friction, robot.contact_timeconst_s
     s = SURFACES[terrain.surface]
     return s.friction, s.timeconst_s

@@ -265,6 +265,10 @@ class FirstStepConfig(_Strict):
     rear_ankle_rad: Float | None = Field(None, ge=-1.0, le=1.0, description="a robot with ankles: the rear ankle, held "
                                          "until the swing; null = the sole flat (initial and shifted posture)",
         json_schema_extra={"assumption": "the paper's robot has no ankles: the rear ankle of the first step (default: the sole flat on the ground)"})
+    torso_pitch_rad: Float = Field(0.0, ge=-0.8, le=0.8, description="the torso's pitch in the initial posture "
+                                   "(positive = forward lean)",
+        json_schema_extra={"assumption": "the paper's first step is not given: its robot starts upright (0); Walker2d's hips "
+                           "cannot flex ahead of its torso, so it starts leaning back"})
     timeout_s: Float = Field(1.0, le=10, ge=0.01, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})
 
@@ -272,7 +276,8 @@ class FirstStepConfig(_Strict):
 class SimConfig(_Strict):
     duration_s: Float = Field(20.0, ge=0.01, le=3600, description="simulated time (s)",
         json_schema_extra={"assumption": "the paper shows 100 steps (Fig. 5), not a simulated time"})
-    timestep_s: Float = Field(0.001, ge=1e-4, le=0.01, description="physics step (paper: 1 ms)",
+    timestep_s: Float | None = Field(0.001, ge=1e-4, le=0.01, description="physics step (paper: 1 ms); null = the "
+                                     "model's own (its integrator is always the model's)",
         json_schema_extra={"paper": "Sec. 5: the integration step (MuJoCo's implicitfast integrator here, the paper's Runge-Kutta)", "paper_value": "TIMESTEP_S"})
     log_every: Int = Field(5, ge=1, le=1000, description="log one row every this many steps",
         json_schema_extra={"assumption": "the paper does not give a logging rate (output only, the walk is the same)"})

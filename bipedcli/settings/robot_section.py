@@ -62,16 +62,28 @@ class RobotConfig(_Strict):
                              "'L: hip=J knee=J foot=F; R: ...' (see robot/description.py); null = the model's "
                              "bipedcli.legs text, else joints <kind>_l / <kind>_r and feet foot_l / foot_r",
         json_schema_extra={"paper": "Sec. 2: each leg of the 5-link biped has a hip and a knee (the model's names for them)"})
+    root: Literal["boom", "free"] = Field("boom", description="boom: the root joints are the tether boom of "
+        "robot.boom (its masses, bearing, pitch spring) and the torso's mass distribution is robot.torso's; free: the "
+        "model's root joints and torso as the model has them (a robot without a boom: Gymnasium's Walker2d)",
+        json_schema_extra={"paper": "Sec. 2: a tether boom holds the robot in the sagittal plane (free: a model without one)"})
+    signs: dict[str, float] | None = Field(None, description="each joint's sign against the paper's convention "
+        "(hip and knee flexion, ankle dorsiflexion positive), by kind or joint name: {knee: -1}; null = the model's "
+        "bipedcli.signs text, else 1 (robot/actuation.py)",
+        json_schema_extra={"paper": "Sec. 5, Fig. 2: the paper's joint angles (hip and knee flexion positive)"})
+    zeros: dict[str, float] | None = Field(None, description="each joint's model angle (rad) at the paper's 0, by kind "
+        "or joint name; null = the model's bipedcli.zeros text, else 0",
+        json_schema_extra={"paper": "Sec. 5, Fig. 2: the paper's joint angles (0 = the leg straight under the torso)"})
     boom: BoomConfig = BoomConfig()
     torso: TorsoConfig = TorsoConfig()
     knee_gear: Float = Field(2.0, le=100, ge=0.1, description="knee transmission ratio (paper: 2.0)",
         json_schema_extra={"paper": "Sec. 2: the knees' wire transmission ratio", "paper_value": "KNEE_GEAR"})
     motor_torque_limit_nm: Float = Field(1.5, le=100, ge=0.01, description="motor torque limit (paper's experiment: 1.5 Nm)",
         json_schema_extra={"paper": "Sec. 6: the real robot's torque command limit (applied in our simulation as well)", "paper_value": "TORQUE_LIMIT_NM"})
-    foot_friction: Float = Field(1.0, le=10, ge=0.01, description="foot-floor friction coefficient; paper: not given",
+    foot_friction: Float | None = Field(1.0, le=10, ge=0.01, description="foot-floor friction coefficient (null = the "
+                                        "model's own); paper: not given",
         json_schema_extra={"assumption": "the paper does not give the friction between foot and floor"})
-    contact_timeconst_s: Float = Field(0.004, ge=0.0005, le=0.1, description="MuJoCo contact stiffness as a time constant "
-                                       "(paper: linear spring-damper, constants not given)",
+    contact_timeconst_s: Float | None = Field(0.004, ge=0.0005, le=0.1, description="MuJoCo contact stiffness as a time "
+                                              "constant (null = the model's own; paper: linear spring-damper, constants not given)",
         json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants; MuJoCo's soft contact stands in"})
     contact_dmin: Float | None = Field(None, ge=0.0001, le=0.9999, description="MuJoCo contact impedance at zero "
                                        "penetration (solimp's dmin) of the feet and the ground; it rises to 0.95 over "

@@ -30,7 +30,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define BIPED_SOURCE_HASH "5b1ce7c1a80d3c2a1f80bc5b31099888bd6eafc46787801bdf51239faee7f5f4"
+#define BIPED_SOURCE_HASH "ec1d3770b83584eb0fdd103d9358346c560c14f5babe84a9a93a4e3c40cff3ea"
 
 #define NJ_MAX 8   /* joints at most (BipedParams.nj of them: the robot description's order, leg by leg) */
 #define NLEG_MAX 2 /* legs at most (BipedParams.nleg: left, right) */
@@ -52,6 +52,10 @@ typedef void (*mj_step_fn)(const void *m, void *d);
     /* the servo: ctrl = ctrl_kp y + ctrl_kd dy/dt; joint torques kp, kd, limit (the log) */     \
     X(double, ctrl_kp, [NJ_MAX]) X(double, ctrl_kd, [NJ_MAX]) X(double, kp, [NJ_MAX])            \
     X(double, kd, [NJ_MAX]) X(double, limit, [NJ_MAX])                                           \
+    /* torque motors (motor 1): the PD here, ctrl = sign tau / scale clipped to ctrl_lo..ctrl_hi;    \
+       every joint: q in the paper's convention = sign (q_model - zero) (robot/actuation.py) */       \
+    X(long, motor, ) X(double, sign, [NJ_MAX]) X(double, zero, [NJ_MAX]) X(double, scale, [NJ_MAX]) \
+    X(double, ctrl_lo, [NJ_MAX]) X(double, ctrl_hi, [NJ_MAX])                                    \
     /* heel-strike detector, fall */                                                             \
     X(double, on_thr, ) X(double, off_thr, ) X(double, min_air, ) X(double, refractory, )        \
     X(long, must_lead, ) X(double, z_off, ) X(double, fall_h, ) X(double, fall_p, )              \
@@ -181,9 +185,21 @@ static void detect(const BipedParams *P, BipedState *S, double t) {
     }
 }
 
+/* robot.actuation.motor_ctrl: a torque motor's ctrl from the paper's PD at the joint */
+static double motor_ctrl(const BipedParams *P, int i, double y, double yd) {
+    const double q = P->qpos[P->qpos_joint[i]], v = P->qvel[P->qvel_joint[i]];
+    const double u = P->kp[i] * (y - P->sign[i] * (q - P->zero[i])) + P->kd[i] * (yd - P->sign[i] * v);
+    const double c = P->sign[i] * u / P->scale[i];
+    return c > P->ctrl_hi[i] ? P->ctrl_hi[i] : (c < P->ctrl_lo[i] ? P->ctrl_lo[i] : c);
+}
+
 /* WalkSimulation._servo */
 static void servo(const BipedParams *P, const double *target, const double *target_v) {
     int i;
+    if (P->motor) {
+        for (i = 0; i < P->nj; i++) P->ctrl[P->actuator[i]] = motor_ctrl(P, i, target[i], target_v[i]);
+        return;
+    }
     for (i = 0; i < P->nj; i++) P->ctrl[P->actuator[i]] = P->ctrl_kp[i] * target[i] + P->ctrl_kd[i] * target_v[i];
 }
 
@@ -199,10 +215,15 @@ static void log_row(const BipedParams *P, BipedState *S, double t) {
     row[c++] = S->omega;
     for (i = 0; i < nj; i++) row[c++] = S->phi[i];
     for (i = 0; i < nj; i++) row[c++] = S->y[i];
-    for (i = 0; i < nj; i++) row[c++] = q[P->qpos_joint[i]];
+    for (i = 0; i < nj; i++) row[c++] = P->sign[i] * (q[P->qpos_joint[i]] - P->zero[i]);
     for (i = 0; i < nj; i++) {
-        const double u = P->kp[i] * (S->y[i] - q[P->qpos_joint[i]]) + P->kd[i] * (S->yd[i] - P->qvel[P->qvel_joint[i]]);
+        const double qp = P->sign[i] * (q[P->qpos_joint[i]] - P->zero[i]);
+        const double u = P->kp[i] * (S->y[i] - qp) + P->kd[i] * (S->yd[i] - P->sign[i] * P->qvel[P->qvel_joint[i]]);
         const double lo = u < P->limit[i] ? u : P->limit[i]; /* Python's min(limit, u) */
+        if (P->motor) { /* the torque sent, at the joint in the paper's convention */
+            row[c++] = P->sign[i] * P->ctrl[P->actuator[i]] * P->scale[i];
+            continue;
+        }
         row[c++] = lo > -P->limit[i] ? lo : -P->limit[i];     /* max(-limit, .) */
     }
     for (i = 0; i < P->nleg; i++) row[c++] = P->sensordata[P->touch[i]];

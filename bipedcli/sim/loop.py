@@ -30,7 +30,7 @@ import math
 import os
 import re
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -43,9 +43,12 @@ from bipedcli.core.phase_reset import RIGHT, reset_phase
 from bipedcli.core.weights import WeightFile
 from bipedcli.infra.errors import BipedError
 from bipedcli.robot.description import default_description
+from bipedcli.robot.actuation import motor_ctrl
+from bipedcli.robot.limits import range_excess
 from bipedcli.robot.model import Biped, build_model
 from bipedcli.robot.terrain import Terrain, feature_summary
-from bipedcli.settings.config import Config, HeelStrikeConfig
+from bipedcli.settings.config import Config
+from bipedcli.sim.detector import Detector, Strike
 
 STATE_SIG = mujoco.mjtState.mjSTATE_INTEGRATION
 NJ_MAX, NLEG_MAX = 8, 2  # the C kernel's array sizes (its NJ_MAX, NLEG_MAX)
@@ -77,6 +80,8 @@ KernelParams = _mirror("BipedParams", [
     ("stand", _d * NJ_MAX), ("ym_per_r", _d * NJ_MAX),
     ("ctrl_kp", _d * NJ_MAX), ("ctrl_kd", _d * NJ_MAX), ("kp", _d * NJ_MAX), ("kd", _d * NJ_MAX),
     ("limit", _d * NJ_MAX),
+    ("motor", _l), ("sign", _d * NJ_MAX), ("zero", _d * NJ_MAX), ("scale", _d * NJ_MAX), ("ctrl_lo", _d * NJ_MAX),
+    ("ctrl_hi", _d * NJ_MAX),
     ("on_thr", _d), ("off_thr", _d), ("min_air", _d), ("refractory", _d), ("must_lead", _l),
     ("z_off", _d), ("fall_h", _d), ("fall_p", _d), ("n_ground", _l), ("ground_x", _dp), ("ground_z", _dp),
     ("qpos_x", _l), ("qpos_z", _l), ("qpos_pitch", _l), ("qpos_joint", _l * NJ_MAX),
@@ -190,60 +195,7 @@ def torso_speed(log: np.ndarray, columns=None) -> np.ndarray:
     return np.hypot(vx, vz)
 
 
-# --------------------------------------------------------------------------- events
-@dataclass
-class Strike:
-    time_s: float
-    leg: str
-    step_period_s: float | None
-    omega_after: float
-    phi_ref_before: float
-    x_m: float
-
-
-@dataclass
-class Detector:
-    """Heel strike from touch force: hysteresis, air time, refractory time, leading foot.
-
-    ``off_time`` is NaN for a foot never seen off the ground (no strike before it lifts).
-    """
-
-    cfg: HeelStrikeConfig
-    contact: list = field(default_factory=lambda: [True, True])
-    off_time: list = field(default_factory=lambda: [math.nan, math.nan])
-    last_time: float = -1e9
-    last_leg: int = -1
-
-    def update(self, t: float, force: tuple[float, float], foot_x, on_strike) -> None:
-        """One sample of both feet's touch force at time t.
-
-        ``foot_x(leg)``: the foot's forward position. A confirmed strike calls
-        ``on_strike(leg, t, x, period)`` (period: since the other leg's strike, or None);
-        if it returns True the strike counts (for the refractory time and the next period).
-        """
-        hs = self.cfg
-        for leg in (0, 1):
-            f = force[leg]
-            if self.contact[leg]:
-                if f < hs.off_threshold_n:
-                    self.contact[leg] = False
-                    self.off_time[leg] = t
-            elif f > hs.on_threshold_n:
-                self.contact[leg] = True
-                if t - self.off_time[leg] >= hs.min_air_s and t - self.last_time >= hs.refractory_s:
-                    x = foot_x(leg)
-                    if not hs.must_lead or x > foot_x(1 - leg):
-                        period = t - self.last_time if self.last_leg >= 0 and self.last_leg != leg else None
-                        if on_strike(leg, t, x, period):
-                            self.last_time, self.last_leg = t, leg
-
-    def get_state(self) -> tuple:
-        return list(self.contact), list(self.off_time), self.last_time, self.last_leg
-
-    def set_state(self, s: tuple) -> None:
-        c, o, self.last_time, self.last_leg = s
-        self.contact, self.off_time = list(c), list(o)
-
+# --------------------------------------------------------------------------- events (sim/detector.py)
 
 @dataclass
 class _Run:
@@ -287,6 +239,9 @@ class _Kernel:
         P.g[:nj] = [a.ctypes.data_as(_dp) for a in self.tables]
         P.ctrl_kp[:nj], P.ctrl_kd[:nj] = sim.servo_kp, sim.servo_kd
         P.kp[:nj], P.kd[:nj], P.limit[:nj] = c.kp, c.kd, c.limit
+        a = bot.act  # torque motors (the PD computed here) or servos; the joints' signs and zeros
+        P.motor, P.sign[:nj], P.zero[:nj], P.scale[:nj] = int(bot.motor), a.sign, a.zero, a.scale
+        P.ctrl_lo[:nj], P.ctrl_hi[:nj] = a.ctrl_lo, a.ctrl_hi
         hs = cfg.heel_strike
         P.on_thr, P.off_thr, P.min_air, P.refractory = (hs.on_threshold_n, hs.off_threshold_n, hs.min_air_s,
                                                         hs.refractory_s)
@@ -379,6 +334,7 @@ class WalkSimulation:
 
     def __init__(self, cfg: Config, weights: WeightFile, seed: int | None = None, step: str | None = None):
         self.cfg = cfg
+        # sim.timestep_s null: the model's own step (its integrator is always the model's)
         self.bot = Biped(build_model(cfg.robot, cfg.sim.timestep_s, cfg.pd, terrain=cfg.terrain))
         self.desc = self.bot.desc
         self.columns = list(self.desc.log_columns)
@@ -386,22 +342,26 @@ class WalkSimulation:
         self.terrain = Terrain.of(cfg.terrain)
         self.m, self.d = self.bot.model, self.bot.data
         self.dt = float(self.m.opt.timestep)
-        self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt, layout=self.desc,
-                                  gains=(self.bot.joint_kp, self.bot.joint_kd))
+        # the PD gains: a servo's as the model's actuators apply them; torque motors: pd.* by kind (robot/actuation.py)
+        self.motor = self.bot.motor
+        gains = self.desc.gains(cfg.pd) if self.motor else (self.bot.joint_kp, self.bot.joint_kd)
+        self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt, layout=self.desc, gains=gains)
         self.handover_phase = math.pi + cfg.cpg.reset_offset_rad
         self.script = FirstStep(cfg.first_step, self.ctrl.desired_at(self.handover_phase), layout=self.desc)
         self.push_body, self.push_axis = self.bot.torso_body, 0  # the push: a force along x on the torso
-        # the PD servo in the actuators: ctrl = (kp y + kd dy/dt) / gear (see models/biped5.xml)
-        self.servo_kp = [float(x) for x in self.bot.ctrl_kp]
-        self.servo_kd = [float(x) for x in self.bot.ctrl_kd]
+        # the PD servo in the actuators: ctrl = (kp y + kd dy/dt) / gear (see models/biped5.xml); motors: _servo
+        self.servo_kp = [float(x) for x in self.bot.ctrl_kp] if not self.motor else [0.0] * self.ctrl.nj
+        self.servo_kd = [float(x) for x in self.bot.ctrl_kd] if not self.motor else [0.0] * self.ctrl.nj
+        self._frames = list(zip(self.bot.act.sign, self.bot.act.zero, self.bot.joint_qpos, self.bot.joint_qvel))
         seed = cfg.seed if seed is None else seed
         posture = list(self.script.initial)
         if seed:
             rng = np.random.default_rng(seed)
             posture = (np.array(posture) + cfg.sim.init_noise_rad * rng.standard_normal(len(posture))).tolist()
             posture = [max(q, 0.0) if k == "knee" else q for q, k in zip(posture, self.desc.kinds)]
-        self.bot.set_posture(*posture)
-        self.z0 = float(self.m.body_pos[self.bot.torso_body][2])
+        self.bot.set_posture(*posture, pitch=cfg.first_step.torso_pitch_rad)
+        self.limit_warnings = self._limit_warnings()
+        self.z0 = float(self.m.body_pos[self.bot.torso_body][2]) - self.bot.zero_root_z  # rootz's ref (Walker2d's)
         self.cpg_on = False
         self.t_cpg = None
         self.x_cpg = None
@@ -418,6 +378,16 @@ class WalkSimulation:
         self.stop_at = cfg.sim.stop_at_s
         self.stop_requested = False
         self.stop_strike: Strike | None = None  # the heel strike at which the CPG began to stop
+
+    def _limit_warnings(self) -> list[str]:
+        """The CPG's limit cycle (y_m + r0 Y(phi)) and the first step against the model's joint ranges."""
+        c = self.ctrl
+        cyc = np.array([[c.y_m[i] + c.r0 * c.tables.y[k].min(), c.y_m[i] + c.r0 * c.tables.y[k].max()]
+                        for i, k in enumerate(c.kinds)])
+        keys = self.script.keys
+        first = np.stack([keys.min(axis=0), keys.max(axis=0)], axis=1)
+        return (range_excess(self.m, self.bot, cyc, "the learned trajectory")
+                + range_excess(self.m, self.bot, first, "the first step"))
 
     @property
     def step_impl(self) -> str:
@@ -606,8 +576,16 @@ class WalkSimulation:
             raise BipedError("internal: a shortened step did not advance the simulation as expected")
 
     def _servo(self, target, target_v) -> None:
-        """The servo references: ctrl = (kp y + kd dy/dt) / gear; the actuators close the PD loop."""
+        """The servo references: ctrl = (kp y + kd dy/dt) / gear; the actuators close the PD loop. Torque motors:
+        the PD here, ctrl = sign tau / gear clipped to the ctrlrange (robot/actuation.motor_ctrl)."""
         u = self.d.ctrl
+        if self.motor:
+            q, v, c, act = self.d.qpos, self.d.qvel, self.ctrl, self.bot.act
+            for i, a in enumerate(self.bot.actuator_ids):
+                s, z, qa, va = self._frames[i]
+                u[a] = motor_ctrl(c.kp[i], c.kd[i], s, z, act.scale[i], act.ctrl_lo[i], act.ctrl_hi[i],
+                                  target[i], target_v[i], float(q[qa]), float(v[va]))
+            return
         for i, a in enumerate(self.bot.actuator_ids):
             u[a] = self.servo_kp[i] * target[i] + self.servo_kd[i] * target_v[i]
 
@@ -643,8 +621,11 @@ class WalkSimulation:
             phi_ref, phases = c.phi_ref, c.phi
         else:
             phi_ref, phases = math.nan, (math.nan,) * c.nj
-        qj = [q[i] for i in bot.joint_qpos]
-        tau = c.torques(target, target_v, qj, [v[i] for i in bot.joint_qvel])
+        qj = [s * (q[qa] - z) for s, z, qa, _ in self._frames]  # the paper's convention (robot/actuation.py)
+        if self.motor:  # the torque sent, at the joint in the paper's convention
+            tau = [s * self.d.ctrl[a] * sc for (s, *_), a, sc in zip(self._frames, bot.actuator_ids, bot.act.scale)]
+        else:
+            tau = c.torques(target, target_v, qj, [s * v[va] for s, _, _, va in self._frames])
         push = r.push[2] if r.pushing else 0.0
         r.log[r.n_rows] = (t, self.cpg_on, phi_ref, c.omega_ref, *phases, *target, *qj, *tau, *force,
                            *self.det.contact, q[bot.qpos_x], q[bot.qpos_z] + self.z0,

@@ -37,6 +37,7 @@ import numpy as np
 
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments.sweep import make_snapshot
+from bipedcli.robot.model import sim_timestep
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 
@@ -140,7 +141,7 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
         return {"decay_per_stride": None, "why": "no frequency adaptation: omega_ref does not move"}
     snap = make_snapshot(cfg, weights)
     omega = float(snap["ctrl"][2])  # CPGController.get_state: (phi, phi_ref, omega_ref, ...)
-    quantum = cfg.cpg.adaptation_gain * omega ** 2 / math.pi * cfg.sim.timestep_s
+    quantum = cfg.cpg.adaptation_gain * omega ** 2 / math.pi * sim_timestep(cfg)
     tiny = _deviations(cfg, weights, snap, TINY_PUSH_N, strides)
     noise = float(tiny.max()) if tiny is not None and tiny.size else 0.0  # what nothing at all grows to
     floor = max(FLOOR_QUANTA * quantum, NOISE_MARGIN * noise)

@@ -27,6 +27,7 @@ from bipedcli.experiments.stability.options import (
 from bipedcli.experiments.stability.walker import Fell, Walker
 from bipedcli.graphics.plots import outside_legend, plt, to_png
 from bipedcli.infra.errors import BipedError
+from bipedcli.robot.model import sim_timestep
 from bipedcli.settings.config import Config
 
 # =========================================================================== Floquet multipliers
@@ -247,7 +248,7 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
         "unaligned_touchdowns": local.unaligned,
         "unaligned_contacts": local.unaligned_contacts,
         "settings": acfg.model_dump(),
-        "timestep_s": cfg.sim.timestep_s,
+        "timestep_s": sim_timestep(cfg),
         "wall_time_s": timing["total_s"], "timing": timing,
         "workers": "executor" if executor is not None else runner.workers,
     }
