@@ -1,0 +1,196 @@
+"""Gymnasium's Walker2d through the pipeline (issue 27): a model read in place from an installed package, torque
+motors (the paper's PD computed by the controller, in the Python loop and the C kernel alike), joint signs, feet
+that are geoms only, the model's own integrator and step, a free root, and a second outside walker.
+
+Gymnasium is in the test extra; the tests that need it skip only if it is really not installed."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from bipedcli.infra.errors import BipedError
+from bipedcli.robot import model_source
+from bipedcli.robot.actuation import motor_ctrl
+from bipedcli.robot.feet import contact_normal_force
+from bipedcli.robot.model import Biped, build_model, model_path, robot_inputs
+from bipedcli.settings.config import load_config
+
+WALKER = "gymnasium:envs/mujoco/assets/walker2d_v5.xml"
+needs_gymnasium = pytest.mark.skipif(model_source.package_dir("gymnasium") is None, reason="gymnasium not installed")
+
+
+def walker(*sets):
+    return load_config("walker2d.yaml", list(sets))
+
+
+@pytest.fixture(scope="module")
+def weights():
+    from bipedcli.runs.stages import weights_and_inputs
+
+    return weights_and_inputs(None, walker())[0]
+
+
+# --------------------------------------------------------------------------- the model from its package
+@needs_gymnasium
+def test_a_package_model_is_read_in_place_from_the_installed_package():
+    path = model_path(WALKER)
+    assert path.is_file() and path.name == "walker2d_v5.xml"
+    assert model_source.package_dir("gymnasium").resolve() in path.parents  # not a copy of ours
+    repo = model_path(None).parents[1]
+    assert repo not in path.parents
+    info = robot_inputs(walker())
+    assert info["robot_model_package"] == "gymnasium" and info["robot_model_package_version"]
+    assert len(info["robot_model_sha256"]) == 64
+    assert info["timestep_s"] == 0.002 and info["integrator"] == "RK4" and info["timestep_source"] == "the model's"
+    over = robot_inputs(walker("sim.timestep_s=0.001"))
+    assert over["timestep_s"] == 0.001 and "override" in over["timestep_source"]
+
+
+def test_a_package_that_is_not_installed_is_one_line_with_the_pip_command(monkeypatch):
+    with pytest.raises(BipedError, match=r"not installed \(pip install nosuchpkg_xyz\)"):
+        model_path("nosuchpkg_xyz:models/a.xml")
+    monkeypatch.setattr(model_source, "package_dir", lambda name: None)
+    with pytest.raises(BipedError) as exc:
+        model_path(WALKER)
+    assert "pip install bipedcli[gymnasium]" in str(exc.value) and "\n" not in str(exc.value)
+
+
+@needs_gymnasium
+def test_a_path_that_leaves_the_package_or_is_absent_is_refused():
+    with pytest.raises(BipedError, match="leaves the package"):
+        model_path("gymnasium:../../etc/passwd")
+    with pytest.raises(BipedError, match="no such file"):
+        model_path("gymnasium:envs/mujoco/assets/nothing.xml")
+
+
+# --------------------------------------------------------------------------- what the model brings
+@needs_gymnasium
+def test_walker2d_is_built_as_it_is_torque_motors_free_root_own_step():
+    cfg = walker()
+    raw = mujoco.MjModel.from_xml_path(str(model_path(WALKER)))
+    bot = Biped(build_model(cfg.robot, cfg.sim.timestep_s, cfg.pd))
+    m = bot.model
+    assert m.opt.timestep == 0.002 and m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    assert bot.motor and list(bot.gear) == [100.0] * 6 and list(bot.torque_limit) == [100.0] * 6
+    # no boom: the root joints' armature and the torso's inertia are the file's
+    for j in ("rootx", "rootz", "rooty"):
+        assert m.dof_armature[m.joint(j).dofadr[0]] == raw.dof_armature[raw.joint(j).dofadr[0]]
+    t = m.body("torso").id
+    assert np.array_equal(m.body_inertia[t], raw.body_inertia[t]) and m.body_mass[t] == raw.body_mass[t]
+    assert 20 < m.body_subtreemass[0] < 30  # ~24 kg, density-based masses
+    # the model's own actuators and contact untouched
+    assert np.array_equal(m.actuator_gear, raw.actuator_gear) and np.array_equal(m.actuator_ctrlrange, raw.actuator_ctrlrange)
+    assert m.geom_friction[m.geom("foot_geom").id][0] == raw.geom_friction[raw.geom("foot_geom").id][0]
+    # knees flex negative in the model: sign -1; the rest +1
+    assert bot.act.sign == [1.0, -1.0, 1.0] * 2 and bot.act.zero == [0.0] * 6
+
+
+def test_motor_ctrl_is_the_papers_pd_through_sign_and_gear_clipped():
+    # tau = kp (y - sign (q - zero)) + kd (yd - sign v); ctrl = sign tau / gear
+    c = motor_ctrl(200.0, 10.0, -1.0, 0.0, 100.0, -1.0, 1.0, 0.3, 0.0, -0.25, 0.0)
+    assert c == pytest.approx(-1.0 * 200.0 * (0.3 - 0.25) / 100.0)
+    assert motor_ctrl(1000.0, 0.0, 1.0, 0.0, 100.0, -1.0, 1.0, 1.0, 0.0, 0.0, 0.0) == 1.0  # clipped
+    assert motor_ctrl(1000.0, 0.0, 1.0, 0.0, 100.0, -0.5, 1.0, -1.0, 0.0, 0.0, 0.0) == -0.5
+    assert math.isnan(motor_ctrl(1.0, 0.0, 1.0, 0.0, 1.0, -1.0, 1.0, math.nan, 0.0, 0.0, 0.0))
+
+
+@needs_gymnasium
+def test_feet_without_sensors_get_a_touch_that_equals_their_ground_contacts(weights):
+    from bipedcli.sim.loop import WalkSimulation
+
+    sim = WalkSimulation(walker(), weights, seed=0, step="python")
+    m, d = sim.m, sim.d
+    raw = mujoco.MjModel.from_xml_path(str(model_path(WALKER)))
+    assert raw.nsensor == 0 and m.nsensor == 2  # added in the spec, not in the file
+    seen = 0
+    for _ in range(40):
+        sim.run(0.02, log_every=0, stop_on_fall=False)
+        mujoco.mj_forward(m, d)  # sensors and contacts of this state
+        for foot, adr in zip(sim.desc.feet, sim.bot.touch_adr):
+            want = contact_normal_force(m, d, foot)
+            assert d.sensordata[adr] == pytest.approx(want, rel=1e-9, abs=1e-9)
+            seen += want > 1.0
+    assert seen > 10  # the feet were on the ground for much of it
+
+
+@needs_gymnasium
+def test_torque_motors_the_c_kernel_and_the_python_loop_are_bit_identical(weights):
+    from bipedcli.sim.loop import KERNEL, WalkSimulation
+
+    if KERNEL is None:
+        pytest.skip("the C kernel is not built")
+    logs = []
+    for step in ("python", "c"):
+        sim = WalkSimulation(walker(), weights, seed=2, step=step)
+        sim.run(4.0, log_every=1, stop_on_fall=False)
+        logs.append((sim.log_array(), [s.time_s for s in sim.strikes], sim.d.qpos.copy()))
+    (a, sa, qa), (b, sb, qb) = logs
+    assert sim.cpg_on and len(sa) >= 2
+    assert np.array_equal(a, b, equal_nan=True) and sa == sb and np.array_equal(qa, qb)
+    cols = sim.columns
+    tau = a[:, [cols.index(f"tau_{lab}") for lab in sim.desc.labels]]
+    assert np.nanmax(np.abs(tau)) <= 100.0 + 1e-9  # the motors' ctrlrange x gear honoured
+    assert np.all(np.abs(sim.d.ctrl) <= 1.0)
+
+
+@needs_gymnasium
+def test_the_log_is_in_the_papers_convention(weights):
+    from bipedcli.sim.loop import WalkSimulation
+
+    sim = WalkSimulation(walker(), weights, seed=0)
+    sim.run(0.5, log_every=1)
+    cols, log = sim.columns, sim.log_array()
+    knee = sim.desc.joint_names[1]
+    q_model = sim.d.qpos[sim.m.jnt_qposadr[sim.m.joint(knee).id]]
+    assert q_model <= 1e-6  # Walker2d's knee flexes negative ...
+    assert log[-1, cols.index("q_L_KNEE")] >= -0.05  # ... the log's knee flexion positive
+
+
+@needs_gymnasium
+def test_a_trajectory_beyond_a_joint_limit_is_a_warning_naming_the_joint(weights):
+    from bipedcli.sim.loop import WalkSimulation
+
+    sim = WalkSimulation(walker("cpg.hip_offset_rad=0.4"), weights, seed=0)
+    hips = [w for w in sim.limit_warnings if "learned trajectory" in w and "thigh" in w]
+    assert hips and "above its +0.000 rad limit" in hips[0] and "deg" in hips[0]
+    assert not [w for w in WalkSimulation(walker(), weights, seed=0).limit_warnings if "learned" in w and "thigh" in w]
+
+
+# --------------------------------------------------------------------------- it walks
+@needs_gymnasium
+def test_walker2d_walks_a_few_seconds_forward(weights):
+    from bipedcli.sim.loop import WalkSimulation
+
+    sim = WalkSimulation(walker(), weights, seed=1)
+    sim.run(8.0, log_every=0)
+    assert not sim.fell, sim.fall_reason
+    assert len(sim.strikes) >= 6 and sim.forward_speed() > 0.1
+
+
+@pytest.mark.slow
+@needs_gymnasium
+@pytest.mark.parametrize("seed", range(1, 11))
+def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
+    from bipedcli.sim.loop import WalkSimulation
+
+    sim = WalkSimulation(walker(), weights, seed=seed)
+    sim.run(60.0, log_every=0)
+    assert not sim.fell, f"seed {seed}: {sim.fall_reason} at {sim.fall_time} s"
+    assert sim.forward_speed() > 0.1
+
+
+# --------------------------------------------------------------------------- other outside models
+@needs_gymnasium
+def test_a_one_legged_model_stops_with_one_line_naming_what_it_lacks():
+    with pytest.raises(BipedError) as exc:
+        build_model(load_config(None, ["robot.model=gymnasium:envs/mujoco/assets/hopper.xml", "robot.root=free",
+                                       "robot.legs='L: hip=thigh_joint knee=leg_joint ankle=foot_joint foot=foot_geom'"]).robot)
+    assert "1 leg(s) given, the controller needs 2" in str(exc.value) and "\n" not in str(exc.value)
+
+
+@needs_gymnasium
+def test_a_model_with_servo_actuators_and_signs_is_refused_in_one_line():
+    with pytest.raises(BipedError, match="signs and zeros need torque motors"):
+        Biped(build_model(load_config(None, ["robot.signs={knee: -1}"]).robot))
