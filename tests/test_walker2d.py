@@ -190,7 +190,18 @@ def test_a_one_legged_model_stops_with_one_line_naming_what_it_lacks():
     assert "1 leg(s) given, the controller needs 2" in str(exc.value) and "\n" not in str(exc.value)
 
 
-@needs_gymnasium
 def test_a_model_with_servo_actuators_and_signs_is_refused_in_one_line():
     with pytest.raises(BipedError, match="signs and zeros need torque motors"):
         Biped(build_model(load_config(None, ["robot.signs={knee: -1}"]).robot))
+
+
+@pytest.mark.skipif(model_source.package_dir("dm_control") is None, reason="dm_control not installed")
+def test_dm_controls_walker_runs_through_the_cli_and_ends_in_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from bipedcli.cli.app import app
+
+    res = CliRunner().invoke(app, ["walk", "--config", "dm_walker.yaml", "--duration", "3", "--out", str(tmp_path / "w")])
+    assert res.exit_code == 0, res.output
+    assert ("FELL" in res.output and "at t =" in res.output) or "walked" in res.output.lower()
+    assert "Traceback" not in res.output

@@ -427,15 +427,21 @@ def skeleton(model: mujoco.MjModel, qpos: np.ndarray) -> np.ndarray:
     for leg in desc.legs:
         chain += [(0, int(model.jnt_bodyid[model.joint(j.name).id])) for j in leg.joints[1:]]
         chain.append((1, model.site(leg.foot).id))
-    top = np.array([0.0, 0.0, 0.1])
+    # the hip: where the first leg body hangs from the torso (the 5-link's: the torso's origin; Walker2d's: 0.2 m
+    # below its torso's centre), in the sagittal plane; the torso's top: its capsules' upper end (at least 0.1 m)
+    first = int(model.jnt_bodyid[model.joint(desc.joint_names[0]).id])
+    hip_at = model.body_pos[first] * np.array([1.0, 0.0, 1.0]) if model.body_parentid[first] == torso else np.zeros(3)
+    caps = [g for g in range(model.ngeom) if model.geom_bodyid[g] == torso
+            and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE]
+    top = np.array([0.0, 0.0, max([0.1] + [float(model.geom_pos[g][2] + model.geom_size[g][1]) for g in caps])])
     sole = soles(model)
     out = np.empty((qpos.shape[0], 2 + len(chain) + 2 * len(sole), 3))
     for i, q in enumerate(qpos):
         d.qpos[adr] = q
         mujoco.mj_kinematics(model, d)
-        hip = d.xpos[torso]
-        out[i, 0] = hip + d.xmat[torso].reshape(3, 3) @ top
-        out[i, 1] = hip
+        rot = d.xmat[torso].reshape(3, 3)
+        out[i, 0] = d.xpos[torso] + rot @ top
+        out[i, 1] = d.xpos[torso] + rot @ hip_at
         for k, (site, idx) in enumerate(chain):
             out[i, 2 + k] = d.site_xpos[idx] if site else d.xpos[idx]
         for k, (g, heel, toe) in enumerate(sole):
