@@ -17,6 +17,8 @@
 # Keys not listed are the defaults (configs/default.yaml): eq 17 without offset, eq 18 with K = 0.5.
 # NOT YET A GAIT: from seeds 1-10 over 60 s, seed 1 walks (109 steps, 1.05 m/s), the others fall after 1-37 s
 # (seeds 3, 4, 8, 9, 10 within the first 2 s); the OpenSim subject01 .mot's weights fall at 1.2 s from every seed.
+seed: 1                      # the one seed from which this config walks 60 s (see above): the walk, the sweep's
+                             # warm-up and the analyses start from it (seed 0's unperturbed start falls at 8.7 s)
 robot:
   model: gymnasium:envs/mujoco/assets/walker2d_v5.xml
   root: free                 # no boom: the model's own root joints and torso (no boom masses, no bearing)
