@@ -12,13 +12,13 @@
 # and by how much), and the legs reach ahead of the body only with the torso leaning back. leg_joint < 0 bends
 # the knee (sign -1); foot_joint > 0 lifts the toe (dorsiflexion, sign +1).
 # Every value below is ours (the paper has neither this robot nor any of them), found on 2026-12-23 by a random
-# search (about 5,000 walks: mutations of the best, 20 s from seeds 1-2, then 30 s from seeds 1-6) with the
+# search (about 5,000 walks: mutations of the best, 20 s from seeds 1-2, then 30-40 s from seeds 1-10) with the
 # bundled demonstration's weights; the values are the search's to the last digit (the start is that sensitive).
 # Keys not listed are the defaults (configs/default.yaml): eq 17 without offset, eq 18 with K = 0.5.
-# NOT YET A GAIT: from seeds 1-10 over 60 s, seed 1 walks (109 steps, 1.05 m/s), the others fall after 1-37 s
-# (seeds 3, 4, 8, 9, 10 within the first 2 s); the OpenSim subject01 .mot's weights fall at 1.2 s from every seed.
-seed: 1                      # the one seed from which this config walks 60 s (see above): the walk, the sweep's
-                             # warm-up and the analyses start from it (seed 0's unperturbed start falls at 8.7 s)
+# NOT YET A GAIT: from seeds 1-10 over 60 s, seeds 1 and 2 walk (116 steps, 0.99 m/s), the others fall after
+# 0.9-40 s (seeds 3, 4, 8 within the first 2 s); the OpenSim subject01 .mot's weights fall at 0.9-2.3 s from every seed.
+seed: 1                      # a seed from which this config walks 60 s (see above): the walk, the sweep's
+                             # warm-up and the analyses start from it (seed 0's unperturbed start falls)
 robot:
   model: gymnasium:envs/mujoco/assets/walker2d_v5.xml
   root: free                 # no boom: the model's own root joints and torso (no boom masses, no bearing)
@@ -35,8 +35,8 @@ heel_strike:                 # thresholds scaled from the 5-link's (1.8 N and 0.
                              # the air and dead times searched (a 1 m leg's heel bounces longer than a 0.2 m one's)
   on_threshold_n: 15.0
   off_threshold_n: 2.0
-  min_air_s: 0.06766086978120348
-  refractory_s: 0.16553487543224862
+  min_air_s: 0.05985092050819326
+  refractory_s: 0.14441691145658286
 sweep:                       # the push range scales with the robot: 20 N is 0.8 of the 5-link's weight; here
   force_max_n: 200.0         # 200 N = 0.86 body weights (the sweep's summary gives both)
   coarse_step_n: 20.0
@@ -44,31 +44,31 @@ sweep:                       # the push range scales with the robot: 20 N is 0.8
 pd:                          # torque motors: the controller's PD, tau = kp (y - q) + kd (dy/dt - dq/dt), clipped
                              # at the motors' 100 N m (searched: stiff hips, a knee that rests on its limit, a
                              # compliant ankle)
-  kp_hip: 731.1011647789288
-  kd_hip: 3.4054653821110477
-  kp_knee: 206.79673906434323
-  kd_knee: 3.7255452390485724
-  kp_ankle: 15.344488290529238
-  kd_ankle: 10.0
+  kp_hip: 900.865944405015
+  kd_hip: 3.9235712093127812
+  kp_knee: 197.5295458743559
+  kd_knee: 3.8926488435708584
+  kp_ankle: 18.03527540930423
+  kd_ankle: 9.671698065506945
 cpg:
-  omega0_rad_s: 6.411336423689645   # searched; the demonstration's own is 5.3 rad/s (1.19 s); eq 18 adapts it to
+  omega0_rad_s: 6.051495350203951   # searched; the demonstration's own is 5.3 rad/s (1.19 s); eq 18 adapts it to
                              # this robot's own step period (about 0.5 s at 1 m/s; not the 5-link's 0.387 s)
-  amplitude_r0: 1.3119231663701447 # longer strides than the paper's r0 0.7 (the legs reach ahead only so far)
-  hip_offset_rad: -0.3238969634874086       # the hip range ends at 0: the trajectory below it (searched)
-  knee_offset_rad: 0.0769673157481311 # the stance knee rests on its 0 limit (the start warns of it: by design)
+  amplitude_r0: 1.3124908262427397 # longer strides than the paper's r0 0.7 (the legs reach ahead only so far)
+  hip_offset_rad: -0.322542332955057       # the hip range ends at 0: the trajectory below it (searched)
+  knee_offset_rad: 0.07812630142757658 # the stance knee rests on its 0 limit (the start warns of it: by design)
   ankle_offset_rad: 0.3
-  reference_gain: 2.155995036505139
-  coupling_gain: 2.4823645592216446
+  reference_gain: 2.5223396030766914
+  coupling_gain: 1.9310708648864954
 first_step:                  # the torso leans back so that the front leg can stand ahead (hips <= 0)
-  torso_pitch_rad: -0.3063916728804145
-  front_hip_rad: -0.27161757729198166
-  front_knee_rad: 0.32338130372297386
-  rear_hip_rad: -0.7459029682572192
-  rear_knee_rad: 0.02018078060224851
-  shift_front_hip_rad: -0.5575255375482185
-  shift_rear_hip_rad: -0.252090198300622
-  shift_rear_knee_rad: 0.4233866109553772
-  shift_s: 0.18676311809354143
-  swing_s: 0.24103637559473662
-  swing_knee_rad: 0.447606758796504
-  settle_s: 0.05
+  torso_pitch_rad: -0.28865972518995253
+  front_hip_rad: -0.2613820552868885
+  front_knee_rad: 0.2797592757690415
+  rear_hip_rad: -0.7757747158653571
+  rear_knee_rad: 0.04555581529484257
+  shift_front_hip_rad: -0.6
+  shift_rear_hip_rad: -0.244985688499438
+  shift_rear_knee_rad: 0.36533930561404104
+  shift_s: 0.1583050221129951
+  swing_s: 0.24713453174794536
+  swing_knee_rad: 0.40144119947302803
+  settle_s: 0.06545817604787085

@@ -173,8 +173,8 @@ def test_walker2d_walks_a_few_seconds_forward(weights):
 
 @pytest.mark.slow
 @needs_gymnasium
-@pytest.mark.xfail(reason="issue 27 not met: configs/walker2d.yaml walks 60 s from seed 1 only (the others fall "
-                   "within 1-40 s, several in the first step); see the README's Walker2d section", strict=False)
+@pytest.mark.xfail(reason="issue 27 not met: configs/walker2d.yaml walks 60 s from seeds 1 and 2 only (the others fall "
+                   "within 0.9-40 s, three in the first step); see the README's Walker2d section", strict=False)
 @pytest.mark.parametrize("seed", range(1, 11))
 def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
     from bipedcli.sim.loop import WalkSimulation

@@ -203,7 +203,13 @@ class _Chain:
         cfg, out, acfg = self.cfg, self.out, self.acfg
         prc_dir, gsn_dir = out / "prc", out / "gsn"
         swept = sweep_dir if (sweep_dir / "summary.json").is_file() else None
-        force, _ = push_force(acfg, swept)
+        try:
+            force, _ = push_force(acfg, swept)
+        except BipedError as exc:  # no push to take from this sweep (the gait fell at 0 N somewhere): said, not the end
+            for name, folder in (("prc", prc_dir), ("gsn", gsn_dir)):
+                if name in self.stages:
+                    self._say(name, f"not computed: {exc}", folder)
+            return
         if "prc" in self.stages:
             self.optional("prc", prc_dir, analysis_fingerprint("prc", cfg, weights, acfg, force), PRC_FILES,
                      lambda fp: prc_stage(cfg, weights, prc_dir, executor=self.pool, acfg=acfg, sweep_dir=swept,
