@@ -306,6 +306,10 @@ class FirstStepConfig(_Strict):
     lean_gain: Float = Field(1.0, ge=0, le=2, description="mode trajectory, boom pitch not locked: the initial torso pitch as "
                              "this fraction of the pitch that puts both thighs symmetric about the vertical (1 = symmetric)",
         json_schema_extra={"assumption": "the paper's first step is not given: the initial lean of the torso"})
+    torso_pitch_rad: Float = Field(0.0, ge=-0.8, le=0.8, description="the torso's pitch in the initial posture "
+                                   "(positive = forward lean)",
+        json_schema_extra={"assumption": "the paper's first step is not given: its robot starts upright (0); Walker2d's hips "
+                           "cannot flex ahead of its torso, so it starts leaning back"})
     timeout_s: Float = Field(1.0, le=10, ge=0.01, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})
 
@@ -313,7 +317,8 @@ class FirstStepConfig(_Strict):
 class SimConfig(_Strict):
     duration_s: Float = Field(20.0, ge=0.01, le=3600, description="simulated time (s)",
         json_schema_extra={"assumption": "the paper shows 100 steps (Fig. 5), not a simulated time"})
-    timestep_s: Float = Field(0.001, ge=1e-4, le=0.01, description="physics step (paper: 1 ms)",
+    timestep_s: Float | None = Field(0.001, ge=1e-4, le=0.01, description="physics step (paper: 1 ms); null = the "
+                                     "model's own (its integrator is always the model's)",
         json_schema_extra={"paper": "Sec. 5: the integration step (MuJoCo's implicitfast integrator here, the paper's Runge-Kutta)", "paper_value": "TIMESTEP_S"})
     log_every: Int = Field(5, ge=1, le=1000, description="log one row every this many steps",
         json_schema_extra={"assumption": "the paper does not give a logging rate (output only, the walk is the same)"})
