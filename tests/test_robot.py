@@ -79,10 +79,11 @@ def test_missing_actuators_are_all_named(tmp_path):
 
 @pytest.mark.slow
 def test_missing_parts_through_the_cli_are_a_clean_error(tmp_path):
-    cfg = _model_without(tmp_path, r'(?s)<sensor>.*?</sensor>')
+    # a foot without a touch sensor gets one at build time (issue 27): a foot without its geom is what is missing
+    cfg = _model_without(tmp_path, r'(?s)<sensor>.*?</sensor>', r'<site name="foot_l"[^>]*/>', r'<geom name="foot_l"[^>]*/>')
     res = runner.invoke(app, ["walk", "--duration", "1", "--set", f"robot.model={cfg.model}",
                               "--out", str(tmp_path / "o")])
-    assert res.exit_code == 2 and "touch sensor 'foot_l'" in res.output and "Traceback" not in res.output
+    assert res.exit_code == 2 and "geom 'foot_l'" in res.output and "Traceback" not in res.output
 
 
 def test_biped_refuses_a_compiled_model_without_sensors(tmp_path):
