@@ -3,7 +3,7 @@
 The controller works in the paper's joint convention (hip and knee flexion positive, ankle dorsiflexion
 positive, 0 = the leg straight under the torso). A model's joint angle q relates to it by a sign and a zero
 position per joint, ``q_paper = sign (q - zero)``: from the model's custom text ``bipedcli.signs`` /
-``bipedcli.zeros`` (``"knee=-1 hip_l=1"``: by kind or by joint name, the name winning), which
+``bipedcli.zeros`` (``"knee=-1 thigh_joint=1"``: by kind or by joint name, the name winning), which
 ``robot.signs`` / ``robot.zeros`` of the config write at build time; default sign 1, zero 0.
 
 Two kinds of actuator (told apart by the model's own, per joint):
