@@ -66,8 +66,10 @@ from bipedcli.settings.config import Config
 
 GAINS = (0.2, 0.5, 0.8)  # the paper's K of Fig. 5
 FULL = ["sim.duration_s=150"]  # K = 0.2 needs about 250 steps to converge
-#: --quick: 40 s walks, a 0.5 rad push grid searched to 0.25 N, and cheaper analyses (below)
-QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25"]
+#: --quick: 40 s walks, a 0.5 rad push grid searched to 0.25 N, the stumble on that grid scanned in 2 N steps and
+#: searched to 0.25 N, and cheaper analyses (below)
+QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25", "stumble.coarse_step_n=2",
+         "stumble.resolution_n=0.25"]
 #: the analyses' settings under --quick: the PRC on a 1 rad grid over 8 strides, Newton to 1e-8, the Jacobian at
 #: eps only (not its check at eps2), the PRC's pushes without their half-force twins (no linearity check)
 QUICK_ANALYZE = {"prc_phase_step_rad": 1.0, "prc_strides": 8, "newton_tol": 1e-8, "selfcheck_strides": 3,
