@@ -18,9 +18,8 @@ from bipedcli.cli.common import (
     app,
     check_out_early,
     check_scheduler,
-    dask_client,
+    run_sweep_like,
     sim_progress,
-    sweep_progress,
     user_errors,
 )
 from bipedcli.settings.config import check_stop_within, load_config
@@ -204,15 +203,8 @@ def perturb_sweep(
         check_scheduler(scheduler)
     w, inputs = weights_and_inputs(weights, cfg)
     n_workers = workers or os.cpu_count() or 1
-    client = dask_client(scheduler)
-    prog, update = sweep_progress(quiet)
-    try:
-        with prog:
-            summary = sweep_stage(cfg, w, inputs, out, executor=client.get_executor() if client else None,
-                                  workers=n_workers, progress=update, label=f"dask {scheduler}" if client else None)
-    finally:
-        if client is not None:
-            client.close()
+    summary = run_sweep_like(scheduler, quiet, lambda ex, update, label: sweep_stage(
+        cfg, w, inputs, out, executor=ex, workers=n_workers, progress=update, label=label))
     say(f"sweep    {summary['series']} series, {summary['trials_run']} trials computed now "
         f"({summary['trials_total']} pushes in the table), {summary['wall_time_s']:.1f} s wall")
     survives = summary.get("unpushed_survives") or {}

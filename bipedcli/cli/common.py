@@ -179,6 +179,19 @@ def check_scheduler(address: str) -> str:
     return address.strip()
 
 
+def run_sweep_like(scheduler: str | None, quiet: bool, run):
+    """A sweep-like stage on --scheduler's Dask cluster (or the stage's own process pool) with the sweep's
+    progress bar: ``run(executor, progress, label)``'s value; the client is closed whatever happens."""
+    client = dask_client(scheduler)
+    prog, update = sweep_progress(quiet)
+    try:
+        with prog:
+            return run(client.get_executor() if client else None, update, f"dask {scheduler}" if client else None)
+    finally:
+        if client is not None:
+            client.close()
+
+
 def dask_client(scheduler: str | None):
     """A Dask client for --scheduler (with at least one worker), else None (the sweep makes its own process pool).
 

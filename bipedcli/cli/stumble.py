@@ -16,8 +16,7 @@ from bipedcli.cli.common import (
     SetOpt,
     check_out_early,
     check_scheduler,
-    dask_client,
-    sweep_progress,
+    run_sweep_like,
     user_errors,
 )
 from bipedcli.settings.config import load_config
@@ -64,16 +63,9 @@ def perturb_stumble(
     if push is not None and not (push / "sweep.parquet").is_file():
         raise BipedError(f"--push {push}: no push sweep there (no sweep.parquet; run `biped perturb sweep --out {push}`)")
     w, inputs = weights_and_inputs(weights, cfg)
-    client = dask_client(scheduler)
-    prog, update = sweep_progress(quiet)
-    try:
-        with prog:
-            summary = stumble_stage(cfg, w, inputs, out, executor=client.get_executor() if client else None,
-                                    workers=workers or os.cpu_count() or 1, progress=update,
-                                    label=f"dask {scheduler}" if client else None, push_dir=push)
-    finally:
-        if client is not None:
-            client.close()
+    summary = run_sweep_like(scheduler, quiet, lambda ex, update, label: stumble_stage(
+        cfg, w, inputs, out, executor=ex, workers=workers or os.cpu_count() or 1, progress=update, label=label,
+        push_dir=push))
     say(f"stumble  {summary['series']} series, {summary['trials_run']} trials computed now "
         f"({summary['trials_total']} stumbles in the table), {summary['wall_time_s']:.1f} s wall")
     survives = summary.get("unpushed_survives") or {}
