@@ -37,6 +37,7 @@ from bipedcli.infra.outputs import (
     stage_guard,
     terminate_on_signals,
 )
+from bipedcli.infra.jobs import Inline, Session, run_map
 from bipedcli.infra.pool import release, started_pool
 from bipedcli.runs.analyses import (
     analysis_fingerprint,
@@ -185,14 +186,17 @@ class _Chain:
                     continue
             todo.append((label, folder, fp, ck))
         t0 = time.perf_counter()
-        futures = [self.pool.submit(walk_task, ck.model_dump_json(), weights.model_dump_json(), "report")
-                   if len(todo) > 1 else None for _, _, _, ck in todo]
-        for (label, folder, fp, ck), fut in zip(todo, futures):
-            files, summary = fut.result() if fut is not None else walk_task(ck.model_dump_json(),
-                                                                            weights.model_dump_json(), "report")
+
+        def written(k: int, value) -> None:  # each walk written (as a set, under its lock) as it arrives
+            label, folder, fp, ck = todo[k]
+            files, summary = value
             with stage_guard(folder, fp, expect=WALK_FILES):
                 write_walk(ck, inputs, folder, files, summary, fp)
             self._say(f"walk {label}", f"computed in {time.perf_counter() - t0:.1f} s", folder)
+
+        calls = [(ck.model_dump_json(), weights.model_dump_json(), "report") for _, _, _, ck in todo]
+        with Session(self.pool if len(todo) > 1 else Inline()) as session:  # one walk: in this thread
+            run_map(walk_task, calls, session, each=written)
 
     def sweep(self, weights: WeightFile, inputs: dict) -> Path:
         cfg, sweep_dir = self.cfg, self.out / "sweep"

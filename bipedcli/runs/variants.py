@@ -24,7 +24,7 @@ from bipedcli.experiments.conditions import load_set
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.outputs import check_out, folder_lock, refuse_links, terminate_on_signals, to_json, write_set
 from bipedcli.infra.paths import CONFIGS
-from bipedcli.infra.pool import process_pool, release
+from bipedcli.infra.jobs import Session, run_map
 from bipedcli.robot.model import dump_with_model
 from bipedcli.runs.robustness import run_robustness
 from bipedcli.runs.stages import SWEEP_FILES, SWEEP_KNOWN, sweep_stage, walk_task, weights_and_inputs
@@ -38,13 +38,14 @@ FILES = ["variant.json", "config.yaml"]
 ROBUSTNESS = "robustness"  # OUT/<variant>/robustness: the robustness set's quick settings (biped robustness --quick)
 
 
-def _walks(pool, cfg: Config, weights_json: str, seeds: list[int]) -> list:
-    futures = []
+def _walk_calls(cfg: Config, weights_json: str, seeds: list[int]) -> list[tuple]:
+    """The walks of a variant from ``seeds`` as ``walk_task`` calls (summaries only)."""
+    calls = []
     for seed in seeds:
         c = cfg.model_copy(deep=True)
         c.seed = seed
-        futures.append(pool.submit(walk_task, c.model_dump_json(), weights_json, "summary"))
-    return futures
+        calls.append((c.model_dump_json(), weights_json, "summary"))
+    return calls
 
 
 def _gait(summaries: list[dict]) -> dict:
@@ -101,19 +102,21 @@ def run_variants(out: Path, seeds: list[int], quick: bool = False, workers: int 
 
 def _run(out: Path, plans: list, seeds: list[int], quick: bool, workers: int, echo, robustness: bool,
          robustness_set) -> dict[str, dict]:
-    pool, ok, results, walks = process_pool(workers), False, {}, {}
-    try:
-        learned, learned_by = {}, {}  # variants whose learning sections agree share one learning
-        for name, _, _, _, cfg in plans:  # every variant's walks queued first: the pool stays busy
+    results: dict[str, dict] = {}
+    with Session(workers=workers) as session:  # the run's pool, released in one place
+        pool, learned, learned_by, calls = session.executor, {}, {}, []
+        for name, _, _, _, cfg in plans:  # variants whose learning sections agree share one learning
             key = cfg.model_dump_json(include=set(LEARN_SECTIONS))
             if key not in learned:
                 learned[key] = weights_and_inputs(None, cfg)
             learned_by[name] = weights, _ = learned[key]
-            walks[name] = _walks(pool, cfg, weights.model_dump_json(), seeds)
+            calls += _walk_calls(cfg, weights.model_dump_json(), seeds)
+        summaries = iter(run_map(walk_task, calls, session))  # every variant's walks at once: the pool stays busy
+        walks = {p[0]: [next(summaries)[1] | {"seed": s} for s in seeds] for p in plans}
         for name, config, sets, parts, cfg in plans:
             t0 = time.perf_counter()
             weights, inputs = learned_by[name]
-            gait = _gait([f.result()[1] | {"seed": s} for f, s in zip(walks[name], seeds)])
+            gait = _gait(walks[name])
             echo(f"{name:<8} walks from {gait['walked']} of {gait['of']} seeds")
             sweep_dir, sweep = out / name / "sweep", None
             try:
@@ -140,7 +143,4 @@ def _run(out: Path, plans: list, seeds: list[int], quick: bool, workers: int, ec
             d = s["D"]
             echo(f"{name:<8} D = {'n/a' if d is None else f'{d:.3f}'} over {s['n_terms']} of 7 numbers"
                  + (f"; sweep not computed: {swept}" if swept else ""))
-        ok = True
-    finally:
-        release(pool, [f for fs in walks.values() for f in fs] if not ok else [], True, ok)
     return results
