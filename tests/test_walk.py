@@ -322,7 +322,7 @@ def test_c_kernel_equals_the_python_loop_through_a_fall(weights, monkeypatch, st
 
 def test_a_stale_or_mismatched_kernel_is_refused(tmp_path, monkeypatch):
     """The .so carries the hash of its source: another source (a stale build) falls back to Python with a warning."""
-    import bipedcli.sim.loop as simulation
+    import bipedcli.sim.kernel as simulation
 
     if simulation.KERNEL is None:
         pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
@@ -343,7 +343,7 @@ def test_the_kernel_source_carries_its_own_hash():
     """_cpgloop.c's BIPED_SOURCE_HASH is the sha256 of the file with that string blanked (update it when editing)."""
     import re
 
-    import bipedcli.sim.loop as simulation
+    import bipedcli.sim.kernel as simulation
 
     src = simulation.KERNEL_SOURCE.read_bytes()
     written = re.search(rb'#define BIPED_SOURCE_HASH "([0-9a-f]*)"', src).group(1).decode()
