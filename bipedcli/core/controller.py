@@ -11,10 +11,17 @@ Per control step (dt):
 
 Heel strikes call ``heel_strike`` (eq 17-20, see ``phase_reset``). ``step`` uses
 plain floats and the math module; the C kernel (``_cpgloop.c``) mirrors it.
+
+The controller's state (phases, phi_ref, omega_ref, r, the DMPs' y, z, dy/dt, the stop's
+posture) is one C structure, ``CPGState``: the C kernel reads and writes it in place
+(no copy per call), the Python update reads and writes the same memory, and a snapshot
+is a copy of it.
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -31,6 +38,59 @@ TABLE_SIZE = 2048
 #: a stop ends standing in double support with the hips this far either side of their offset y_m (front leg
 #: flexed): measured, +-0.2 to 0.3 rad all come to rest from 10 of 10 seeds; feet together (0) tips over
 STOP_HIP_SPLIT_RAD = 0.25
+#: the joints a state buffer holds at least (the C kernel's NJ_MAX, sim/_cpgloop.c): a robot with more
+#: joints gets a larger buffer, which the kernel refuses (it then runs in Python)
+NJ_MAX = 8
+
+
+class CPGState(ctypes.Structure):
+    """The controller's state as one C structure (``state_type(n)``: its fields for n joints).
+
+    Equal when bit-equal; a copy (``copy``) is a snapshot."""
+
+    def __eq__(self, other) -> bool:
+        return type(other) is type(self) and bytes(self) == bytes(other)
+
+    __hash__ = None
+
+    def copy(self) -> "CPGState":
+        return type(self).from_buffer_copy(self)
+
+    def __reduce__(self):  # pickled (a snapshot sent to a worker) by its size and bytes
+        return _state_from_bytes, (len(self.phi), bytes(self))
+
+
+def _state_from_bytes(n: int, data: bytes) -> "CPGState":
+    return state_type(n).from_buffer_copy(data)
+
+
+@functools.lru_cache(maxsize=None)
+def state_type(n: int) -> type:
+    """The CPGState structure with arrays of ``n`` joints (the C kernel's CpgState for n = NJ_MAX)."""
+    d, lg, a = ctypes.c_double, ctypes.c_long, ctypes.c_double * n
+    return type("CpgState", (CPGState,), {"_fields_": [
+        ("phi", a), ("phi_ref", d), ("omega_ref", d), ("r", d), ("y", a), ("z", a), ("yd", a),
+        ("stopping", lg), ("r0", d), ("stand", a), ("ym_per_r", a), ("n_updates", lg)]})
+
+
+def _scalar(name: str, kind=float) -> property:
+    def get(self):
+        return kind(getattr(self.state, name))
+
+    def put(self, value) -> None:
+        setattr(self.state, name, value)
+
+    return property(get, put, doc=f"the state's {name} (in the state buffer)")
+
+
+def _joints(name: str) -> property:
+    def get(self) -> np.ndarray:
+        return self._views[name]
+
+    def put(self, values) -> None:
+        getattr(self.state, name)[:self.nj] = [float(v) for v in values]
+
+    return property(get, put, doc=f"the state's {name}, one per joint: a numpy view of the state buffer")
 
 
 @dataclass(frozen=True)
@@ -94,6 +154,10 @@ def offset_of(kind: str, c, weights: WeightFile) -> float:
 class CPGController:
     """State and update of the CPG (a limb oscillator per joint + phi_ref) and the PD loop.
 
+    The state lives in ``state`` (a ``CPGState``, shared with the C kernel): ``phi``, ``y``, ``z``,
+    ``yd``, ``stand``, ``ym_per_r`` are numpy views of it (one value per joint, writable in place),
+    ``phi_ref``, ``omega_ref``, ``r``, ``r0``, ``stopping``, ``n_updates`` its scalars.
+
     ``layout``: the joints' kinds and legs, the coupling and offsets (a ``JointLayout``, or the robot's
     description); offsets y_m and primitives (the weight file's) go by kind, and so do the gains
     (pd.kp_<kind>, ...) unless ``gains`` gives the servo's.
@@ -115,7 +179,6 @@ class CPGController:
         self.y_m = [offset_of(k, c, weights) for k in self.kinds]
         self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
         self.mu = weights.mu
-        self.r0 = c.amplitude_r0
         # the PD gains at each joint: the servo's as the model's actuators apply them (``gains``: robot.Biped's
         # joint_kp, joint_kd), else the config's by kind (pd.kp_<kind>, pd.kd_<kind>)
         if gains is None:
@@ -130,47 +193,53 @@ class CPGController:
         self.g = [self.tables.g[k] for k in self.kinds]
         self.g_arrays = [np.array(g, float) for g in self.g]  # the same tables for the C kernel
         self.table_n = TABLE_SIZE
-        # state
-        self.phi = [0.0] * NJ
-        self.phi_ref = 0.0
+        # state: one buffer (shared with the C kernel), zero-filled
+        self.state = state_type(max(NJ, NJ_MAX))()
+        self._views = {k: np.ctypeslib.as_array(getattr(self.state, k))[:NJ]
+                       for k in ("phi", "y", "z", "yd", "stand", "ym_per_r")}
+        self.r0 = c.amplitude_r0
         self.omega_ref = c.omega0_rad_s
         self.r = self.r0
-        self.y = list(self.y_m)
-        self.z = [0.0] * NJ
-        self.yd = [0.0] * NJ
-        self.n_updates = 0
+        self.y = self.y_m
         self.phase_reset = c.phase_reset
         self.adaptation = c.adaptation
         self.reset_offset = c.reset_offset_rad
         # stopping (``begin_stop``): r0 -> 0 and the offsets y_m follow r to a standing posture
-        self.stopping = False
-        self.stand = list(self.y_m)
-        self.ym_per_r = [0.0] * NJ
+        self.stand = self.y_m
 
     # ------------------------------------------------------------------ state
+    phi, y, z, yd, stand, ym_per_r = (_joints(k) for k in ("phi", "y", "z", "yd", "stand", "ym_per_r"))
+    phi_ref, omega_ref, r, r0 = (_scalar(k) for k in ("phi_ref", "omega_ref", "r", "r0"))
+    stopping, n_updates = _scalar("stopping", bool), _scalar("n_updates", int)
+
     def start(self, phi_ref: float) -> None:
         """Switch the CPG on at phi_ref with every oscillator and DMP on its limit cycle."""
         self.phi_ref = phi_ref
+        phi, y, z, yd = [], [], [], []
+        w, r, r0 = self.omega_ref, self.r, self.r0
         for i in range(self.nj):
-            self.phi[i] = phi_ref + self.offsets[i]
-            y, z = self.tables.steady_state(self.kinds[i], self.phi[i], self.r0, self.y_m[i])
-            self.y[i], self.z[i] = float(y), float(z)  # plain floats: the 1 kHz update is scalar Python
-            self.yd[i] = self.omega_ref * (z + self.r * self._g(i, self.phi[i]))
-        self.r = self.r0
+            phi.append(p := phi_ref + self.offsets[i])
+            yi, zi = self.tables.steady_state(self.kinds[i], p, r0, self.y_m[i])
+            y.append(float(yi))
+            z.append(float(zi))
+            yd.append(w * (zi + r * self._g(i, p)))
+        self.phi, self.y, self.z, self.yd = phi, y, z, yd
+        self.r = r0
 
     def desired_at(self, phi_ref: float) -> list[float]:
         """Joint angles of the CPG's limit cycle at phi_ref (the first step's hand-over posture)."""
         return [self.tables.steady_state(self.kinds[i], phi_ref + self.offsets[i], self.r0, self.y_m[i])[0]
                 for i in range(self.nj)]
 
-    def get_state(self) -> tuple:
-        return (tuple(self.phi), self.phi_ref, self.omega_ref, self.r, tuple(self.y), tuple(self.z),
-                tuple(self.yd), self.n_updates, self.stopping, self.r0, tuple(self.stand), tuple(self.ym_per_r))
+    def get_state(self) -> CPGState:
+        """A copy of the state buffer (a snapshot; its fields by name, e.g. ``.omega_ref``)."""
+        return self.state.copy()
 
-    def set_state(self, s: tuple) -> None:
-        phi, self.phi_ref, self.omega_ref, self.r, y, z, yd, self.n_updates, self.stopping, self.r0, st, per = s
-        self.phi, self.y, self.z, self.yd = list(phi), list(y), list(z), list(yd)
-        self.stand, self.ym_per_r = list(st), list(per)
+    def set_state(self, s: CPGState) -> None:
+        """The state buffer set to the snapshot ``s`` (in place: the kernel keeps pointing at it)."""
+        if type(s) is not type(self.state):
+            raise TypeError(f"a state of {type(self.state).__name__}, not {type(s).__name__}")
+        ctypes.memmove(ctypes.addressof(self.state), ctypes.addressof(s), ctypes.sizeof(s))
 
     def standing_posture(self, front: int) -> list[float]:
         """Double support: hips at y_m +- STOP_HIP_SPLIT_RAD, ``front`` leg (0 left, 1 right) ahead; the other
@@ -223,29 +292,30 @@ class CPGController:
     def step(self) -> None:
         """Advance the CPG and DMPs by dt: the desired angles y and velocities yd (tracked by the PD servo).
 
-        The C kernel (``_cpgloop.c``, ``cpg_step``) does the same operations in the same order.
+        The C kernel (``_cpgloop.c``, ``cpg_step``) does the same operations in the same order, on the
+        same state buffer; here its values are read into plain floats and written back.
         """
-        dt, w = self.dt, self.omega_ref
+        S, NJ = self.state, self.nj
+        dt, w = self.dt, S.omega_ref
         dtw, dtk, dtr = dt * w, dt * self.kappa, dt * self.k_ref
-        phi, pr = self.phi, self.phi_ref
+        phi, pr = S.phi[:NJ], S.phi_ref
         sin = math.sin
         # eq 10-11: sum_j C_ij sin(phi_j - phi_i), each pair's sine once (sin(phi_i - phi_j) = -that)
-        NJ = self.nj
         coupling = [0.0] * NJ
         for i, j, cij, cji in self._pairs:
             v = sin(phi[j] - phi[i])
             coupling[i] += cij * v
             coupling[j] += cji * -v
-        self.phi_ref = pr + dt * w
+        S.phi_ref = pr + dt * w
         # eq 2 (one shared amplitude: all four canonical systems have the same r dynamics)
-        r = self.r
-        self.r = r = r + dtw * (-self.mu * (r - self.r0))
-        y, z, yd = self.y, self.z, self.yd
+        r = S.r
+        S.r = r = r + dtw * (-self.mu * (r - S.r0))
+        y, z, yd = S.y[:NJ], S.z[:NJ], [0.0] * NJ
         bz = self.beta_z
         dtwaz = dtw * self.alpha_z
         g = self._g
         # the offsets: the walking ones, or while stopping those that follow r (the C kernel: the same)
-        ym = self.y_m if not self.stopping else [self.stand[i] + r * self.ym_per_r[i] for i in range(NJ)]
+        ym = self.y_m if not S.stopping else [S.stand[i] + r * S.ym_per_r[i] for i in range(NJ)]
         new = [0.0] * NJ
         for i in range(NJ):
             # eq 10 with the reference coupling k_ref sin(phi_ref + psi_i - phi_i)
@@ -257,7 +327,7 @@ class CPGController:
             z[i] = zi + dtwaz * (bz * ym[i] - bz * y[i] - zi)
             y[i] += dt * ydot
             yd[i] = ydot
-        self.phi = new
+        S.phi[:NJ], S.y[:NJ], S.z[:NJ], S.yd[:NJ] = new, y, z, yd
 
     def torques(self, target, target_vel, q, v) -> tuple[float, ...]:
         """The PD servo's joint torques kp (y - q) + kd (dy/dt - dq/dt), clipped (what the actuators apply)."""

@@ -13,12 +13,15 @@
  * in the same order (compiled without contraction, -ffp-contract=off; libm's sin; Python's
  * float % as pymod), so that a test finds the two bit-identical.
  *
- * The boundary: BipedParams (constant during a run() call) and BipedState (in and out),
- * mirrored field by field by ctypes structures in sim/loop.py. The robot's sizes (its joints,
+ * The boundary: BipedParams (constant during a run() call), the controller's and the detector's
+ * state (CpgState, DetectorState: the buffers CPGController.state and Detector.state themselves, read
+ * and written in place through pointers in BipedParams, never copied) and BipedState (the run()
+ * call's counters and what a return reports), mirrored field by field by ctypes structures
+ * (core/controller.py, sim/detector.py, sim/kernel.py). The robot's sizes (its joints,
  * legs and log columns, from bipedcli.robot.description) and the pushed body are run-time
  * fields of BipedParams, within the arrays' NJ_MAX and NLEG_MAX. biped_layout() gives
  * every field's name, offset and size, biped_source_hash() the sha256 of this file with
- * the hash string below blanked; sim/loop.py refuses a library whose layout or hash
+ * the hash string below blanked; sim/kernel.py refuses a library whose layout or hash
  * differs from the source (a stale build) and falls back to the Python loop.
  * No MuJoCo header is needed: mj_step comes as a function pointer, the model and data as
  * addresses, the arrays as pointers into mjData and indices derived from names.
@@ -30,7 +33,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define BIPED_SOURCE_HASH "ec1d3770b83584eb0fdd103d9358346c560c14f5babe84a9a93a4e3c40cff3ea"
+#define BIPED_SOURCE_HASH "4516a0ee66a161b2f330d3d6d8fb1b565e0433fb2b3c6fd25cea746bf04c5f36"
 
 #define NJ_MAX 8   /* joints at most (BipedParams.nj of them: the robot description's order, leg by leg) */
 #define NLEG_MAX 2 /* legs at most (BipedParams.nleg: left, right) */
@@ -38,17 +41,33 @@
 
 typedef void (*mj_step_fn)(const void *m, void *d);
 
-/* X(type, name, dims): the fields of each structure, in order (simulation.py mirrors them) */
+/* X(type, name, dims): the fields of each structure, in order (the ctypes mirrors: see above) */
+/* the controller's state (core/controller.py state_type(NJ_MAX)): CPG, DMPs, the stop's posture */
+#define CPG_FIELDS(X)                                                                            \
+    X(double, phi, [NJ_MAX]) X(double, phi_ref, ) X(double, omega_ref, ) X(double, r, )          \
+    X(double, y, [NJ_MAX]) X(double, z, [NJ_MAX]) X(double, yd, [NJ_MAX]) X(long, stopping, )   \
+    /* stopping (CPGController.begin_stop): the offsets y_m = stand + r ym_per_r, r0 = 0 */       \
+    X(double, r0, ) X(double, stand, [NJ_MAX]) X(double, ym_per_r, [NJ_MAX]) X(long, n_updates, )
+
+/* the detector's state (sim/detector.py DetectorState; off_time NaN: never off the ground) */
+#define DET_FIELDS(X)                                                                            \
+    X(long, contact, [NLEG_MAX]) X(double, off_time, [NLEG_MAX]) X(double, last_time, )          \
+    X(long, last_leg, )
+
+#define DECLARE(type, name, dims) type name dims;
+typedef struct { CPG_FIELDS(DECLARE) } CpgState;
+typedef struct { DET_FIELDS(DECLARE) } DetectorState;
+
 #define PARAM_FIELDS(X)                                                                          \
     /* the CPG and the DMPs (controller.CPGController) */                                        \
-    X(double, dt, ) X(double, kappa, ) X(double, k_ref, ) X(double, mu, ) X(double, r0, )        \
+    X(double, dt, ) X(double, kappa, ) X(double, k_ref, ) X(double, mu, )                        \
     X(double, alpha_z, ) X(double, beta_z, ) X(double, table_scale, )                            \
     /* the robot (robot.description): joints, legs, columns of a logged row (loop's log columns) */ \
     X(long, nj, ) X(long, nleg, ) X(long, ncol, )                                                \
     X(double, coupling, [NJ_MAX][NJ_MAX]) X(double, offset, [NJ_MAX]) X(double, y_m, [NJ_MAX])   \
     X(const double *, g, [NJ_MAX])                                                               \
-    /* stopping (CPGController.begin_stop): the offsets y_m = stand + r ym_per_r, r0 = 0 */       \
-    X(double, stand, [NJ_MAX]) X(double, ym_per_r, [NJ_MAX])                                     \
+    /* the state buffers, read and written in place */                                          \
+    X(CpgState *, cpg, ) X(DetectorState *, det, )                                                    \
     /* the servo: ctrl = ctrl_kp y + ctrl_kd dy/dt; joint torques kp, kd, limit (the log) */     \
     X(double, ctrl_kp, [NJ_MAX]) X(double, ctrl_kd, [NJ_MAX]) X(double, kp, [NJ_MAX])            \
     X(double, kd, [NJ_MAX]) X(double, limit, [NJ_MAX])                                           \
@@ -79,20 +98,12 @@ typedef void (*mj_step_fn)(const void *m, void *d);
     X(long, tick_every, )
 
 #define STATE_FIELDS(X)                                                                          \
-    /* CPG and DMPs */                                                                           \
-    X(double, phi, [NJ_MAX]) X(double, phi_ref, ) X(double, omega, ) X(double, r, )              \
-    X(double, y, [NJ_MAX]) X(double, z, [NJ_MAX]) X(double, yd, [NJ_MAX]) X(double, t, )         \
-    X(long, stopping, )                                                                          \
-    /* detector (off_time NaN: never off the ground) */                                          \
-    X(long, contact, [NLEG_MAX]) X(double, off_time, [NLEG_MAX]) X(double, last_time, )          \
-    X(long, last_leg, )                                                                          \
-    /* this run() call */                                                                        \
-    X(long, pushing, ) X(long, k, ) X(long, resume, ) X(long, n_rows, )                          \
+    /* this run() call: the simulation's time, its counters */                                   \
+    X(double, t, ) X(long, pushing, ) X(long, k, ) X(long, resume, ) X(long, n_rows, )          \
     /* out: the heel strikes of the iteration, the fall */                                       \
     X(long, n_strikes, ) X(long, strike_leg, [NLEG_MAX]) X(double, strike_x, [NLEG_MAX])         \
     X(double, strike_period, [NLEG_MAX]) X(long, fall, )
 
-#define DECLARE(type, name, dims) type name dims;
 typedef struct { PARAM_FIELDS(DECLARE) } BipedParams;
 typedef struct { STATE_FIELDS(DECLARE) } BipedState;
 
@@ -119,8 +130,8 @@ static double lookup(const double *g, double phi, double scale) {
 }
 
 /* CPGController.step */
-static void cpg_step(const BipedParams *P, BipedState *S) {
-    const double dt = P->dt, w = S->omega;
+static void cpg_step(const BipedParams *P, CpgState *S) {
+    const double dt = P->dt, w = S->omega_ref;
     const double dtw = dt * w, dtk = dt * P->kappa, dtr = dt * P->k_ref;
     const double pr = S->phi_ref;
     const long nj = P->nj;
@@ -137,7 +148,7 @@ static void cpg_step(const BipedParams *P, BipedState *S) {
     S->phi_ref = pr + dt * w;
     /* eq 2 */
     r = S->r;
-    S->r = r = r + dtw * (-P->mu * (r - P->r0));
+    S->r = r = r + dtw * (-P->mu * (r - S->r0));
     dtwaz = dtw * P->alpha_z;
     for (i = 0; i < nj; i++) {
         /* eq 10 with the reference coupling k_ref sin(phi_ref + psi_i - phi_i) */
@@ -147,7 +158,7 @@ static void cpg_step(const BipedParams *P, BipedState *S) {
         const double zi = S->z[i];
         const double ydot = w * (zi + f);
         /* the offset: the walking one, or while stopping the one that follows r */
-        const double ym = S->stopping ? P->stand[i] + r * P->ym_per_r[i] : P->y_m[i];
+        const double ym = S->stopping ? S->stand[i] + r * S->ym_per_r[i] : P->y_m[i];
         S->phi[i] = p;
         S->z[i] = zi + dtwaz * (P->beta_z * ym - P->beta_z * S->y[i] - zi);
         S->y[i] += dt * ydot;
@@ -159,26 +170,27 @@ static double foot_x(const BipedParams *P, int leg) { return P->site_xpos[3 * P-
 
 /* Detector.update, with every confirmed strike accepted (the CPG is on) */
 static void detect(const BipedParams *P, BipedState *S, double t) {
+    DetectorState *D = P->det;
     int leg;
     S->n_strikes = 0;
     for (leg = 0; leg < P->nleg; leg++) {
         const double force = P->sensordata[P->touch[leg]];
-        if (S->contact[leg]) {
+        if (D->contact[leg]) {
             if (force < P->off_thr) {
-                S->contact[leg] = 0;
-                S->off_time[leg] = t;
+                D->contact[leg] = 0;
+                D->off_time[leg] = t;
             }
         } else if (force > P->on_thr) {
-            S->contact[leg] = 1;
-            if (t - S->off_time[leg] >= P->min_air && t - S->last_time >= P->refractory) {
+            D->contact[leg] = 1;
+            if (t - D->off_time[leg] >= P->min_air && t - D->last_time >= P->refractory) {
                 const double x = foot_x(P, leg);
                 if (!P->must_lead || x > foot_x(P, 1 - leg)) {
                     const long n = S->n_strikes++;
                     S->strike_leg[n] = leg;
                     S->strike_x[n] = x;
-                    S->strike_period[n] = (S->last_leg >= 0 && S->last_leg != leg) ? t - S->last_time : NAN;
-                    S->last_time = t;
-                    S->last_leg = leg;
+                    S->strike_period[n] = (D->last_leg >= 0 && D->last_leg != leg) ? t - D->last_time : NAN;
+                    D->last_time = t;
+                    D->last_leg = leg;
                 }
             }
         }
@@ -205,20 +217,21 @@ static void servo(const BipedParams *P, const double *target, const double *targ
 
 /* WalkSimulation._log (CPGController.torques for the torques) */
 static void log_row(const BipedParams *P, BipedState *S, double t) {
+    const CpgState *C = P->cpg;
     double *row = P->log + S->n_rows * P->ncol;
     const double *q = P->qpos;
     const long nj = P->nj;
     int i, c = 0;
     row[c++] = t;
     row[c++] = 1.0;
-    row[c++] = S->phi_ref;
-    row[c++] = S->omega;
-    for (i = 0; i < nj; i++) row[c++] = S->phi[i];
-    for (i = 0; i < nj; i++) row[c++] = S->y[i];
+    row[c++] = C->phi_ref;
+    row[c++] = C->omega_ref;
+    for (i = 0; i < nj; i++) row[c++] = C->phi[i];
+    for (i = 0; i < nj; i++) row[c++] = C->y[i];
     for (i = 0; i < nj; i++) row[c++] = P->sign[i] * (q[P->qpos_joint[i]] - P->zero[i]);
     for (i = 0; i < nj; i++) {
         const double qp = P->sign[i] * (q[P->qpos_joint[i]] - P->zero[i]);
-        const double u = P->kp[i] * (S->y[i] - qp) + P->kd[i] * (S->yd[i] - P->sign[i] * P->qvel[P->qvel_joint[i]]);
+        const double u = P->kp[i] * (C->y[i] - qp) + P->kd[i] * (C->yd[i] - P->sign[i] * P->qvel[P->qvel_joint[i]]);
         const double lo = u < P->limit[i] ? u : P->limit[i]; /* Python's min(limit, u) */
         if (P->motor) { /* the torque sent, at the joint in the paper's convention */
             row[c++] = P->sign[i] * P->ctrl[P->actuator[i]] * P->scale[i];
@@ -227,7 +240,7 @@ static void log_row(const BipedParams *P, BipedState *S, double t) {
         row[c++] = lo > -P->limit[i] ? lo : -P->limit[i];     /* max(-limit, .) */
     }
     for (i = 0; i < P->nleg; i++) row[c++] = P->sensordata[P->touch[i]];
-    for (i = 0; i < P->nleg; i++) row[c++] = S->contact[i] ? 1.0 : 0.0;
+    for (i = 0; i < P->nleg; i++) row[c++] = P->det->contact[i] ? 1.0 : 0.0;
     row[c++] = q[P->qpos_x];
     row[c++] = q[P->qpos_z] + P->z_off;
     row[c++] = q[P->qpos_pitch];
@@ -275,7 +288,7 @@ int biped_run(const BipedParams *P, BipedState *S) {
         return BAD_CALL;
     /* the robot's sizes: within the arrays, and a logged row as log_row writes it */
     if (P->nj < 1 || P->nj > NJ_MAX || P->nleg != NLEG_MAX || P->ncol != 4 + 4 * P->nj + 2 * P->nleg + 4 ||
-        P->push_axis < 0 || P->push_axis > 5)
+        P->push_axis < 0 || P->push_axis > 5 || !P->cpg || !P->det || (P->log_every && !P->log))
         return BAD_CALL;
     while (S->k < P->n_steps) {
         const double t = S->t;
@@ -287,8 +300,8 @@ int biped_run(const BipedParams *P, BipedState *S) {
             }
         }
         S->resume = 0;
-        cpg_step(P, S);
-        servo(P, S->y, S->yd);
+        cpg_step(P, P->cpg);
+        servo(P, P->cpg->y, P->cpg->yd);
         if (P->push_end > 0) {
             const long now = P->push_start <= t && t < P->push_end;
             if (now != S->pushing) {
@@ -304,7 +317,7 @@ int biped_run(const BipedParams *P, BipedState *S) {
             S->fall = fall_reason(P);
             if (S->fall) return FALL;
         }
-        if (P->has_stop && S->phi_ref >= P->stop_phase) return STOP;
+        if (P->has_stop && P->cpg->phi_ref >= P->stop_phase) return STOP;
         if (P->tick_every && (S->k - 1) % P->tick_every == 0) return TICK;
     }
     return DONE;
@@ -315,6 +328,10 @@ int biped_run(const BipedParams *P, BipedState *S) {
     n += snprintf(buf + n, sizeof buf - n, #name ":%zu:%zu;", offsetof(BipedParams, name), sizeof(((BipedParams *)0)->name));
 #define LAYOUT_S(type, name, dims) \
     n += snprintf(buf + n, sizeof buf - n, #name ":%zu:%zu;", offsetof(BipedState, name), sizeof(((BipedState *)0)->name));
+#define LAYOUT_C(type, name, dims) \
+    n += snprintf(buf + n, sizeof buf - n, #name ":%zu:%zu;", offsetof(CpgState, name), sizeof(((CpgState *)0)->name));
+#define LAYOUT_D(type, name, dims) \
+    n += snprintf(buf + n, sizeof buf - n, #name ":%zu:%zu;", offsetof(DetectorState, name), sizeof(((DetectorState *)0)->name));
 
 const char *biped_layout(void) {
     static char buf[8192];
@@ -323,6 +340,10 @@ const char *biped_layout(void) {
     PARAM_FIELDS(LAYOUT_P)
     n += snprintf(buf + n, sizeof buf - n, "BipedState:%zu;", sizeof(BipedState));
     STATE_FIELDS(LAYOUT_S)
+    n += snprintf(buf + n, sizeof buf - n, "CpgState:%zu;", sizeof(CpgState));
+    CPG_FIELDS(LAYOUT_C)
+    n += snprintf(buf + n, sizeof buf - n, "DetectorState:%zu;", sizeof(DetectorState));
+    DET_FIELDS(LAYOUT_D)
     n += snprintf(buf + n, sizeof buf - n, "NJ_MAX:%d;NLEG_MAX:%d;", NJ_MAX, NLEG_MAX);
     return buf;
 }

@@ -1,10 +1,13 @@
 """The C kernel of the closed loop (``_cpgloop.c``): its boundary, its loading and one simulation's use of it.
 
 The kernel runs ``WalkSimulation``'s iterations while the CPG is on (see sim/loop.py): the same
-floating-point operations in the same order as the readable loop. Parameters and state cross by
-ctypes structures that mirror the C ones (``KernelParams``, ``KernelState``); the library's field
-layout (``_layout``) and source hash (``kernel_source_hash``) are checked when it is loaded
-(``_load_kernel``); ``KERNEL`` is the loaded kernel or None (the pure-Python loop).
+floating-point operations in the same order as the readable loop. Its boundary is ctypes structures
+that mirror the C ones: ``KernelParams`` (built once per simulation; per run() call only that call's
+settings), the controller's and the detector's own state buffers (``CPGController.state``,
+``Detector.state``: the kernel reads and writes them in place through pointers, nothing is copied)
+and ``KernelState`` (the call's counters: time, step, rows, and what a return reports). The
+library's field layout (``_layout``) and source hash (``kernel_source_hash``) are checked when it is
+loaded (``_load_kernel``); ``KERNEL`` is the loaded kernel or None (the pure-Python loop).
 """
 
 from __future__ import annotations
@@ -21,10 +24,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from bipedcli.core.controller import NJ_MAX, state_type
 from bipedcli.core.dmp import TWO_PI
 from bipedcli.infra.errors import BipedError
+from bipedcli.sim.detector import DetectorState
 
-NJ_MAX, NLEG_MAX = 8, 2  # the C kernel's array sizes (its NJ_MAX, NLEG_MAX)
+NLEG_MAX = 2  # the C kernel's legs (its NLEG_MAX; its NJ_MAX is core.controller's)
 # MuJoCo's warnings of an unstable simulation (it then resets mjData and carries on)
 UNSTABLE_WARNINGS = tuple(int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                                            mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL))
@@ -37,12 +42,13 @@ def _mirror(name: str, fields: list) -> type:
 
 
 _d, _l, _dp = ctypes.c_double, ctypes.c_long, ctypes.POINTER(ctypes.c_double)
-#: the C structures BipedParams and BipedState of _cpgloop.c, field by field (checked by _layout)
+#: the C structures BipedParams and BipedState of _cpgloop.c, field by field (checked by _layout, with the
+#: state buffers CpgState = core.controller.state_type(NJ_MAX) and DetectorState = sim.detector.DetectorState)
 KernelParams = _mirror("BipedParams", [
-    ("dt", _d), ("kappa", _d), ("k_ref", _d), ("mu", _d), ("r0", _d), ("alpha_z", _d), ("beta_z", _d),
+    ("dt", _d), ("kappa", _d), ("k_ref", _d), ("mu", _d), ("alpha_z", _d), ("beta_z", _d),
     ("table_scale", _d), ("nj", _l), ("nleg", _l), ("ncol", _l),
     ("coupling", _d * NJ_MAX * NJ_MAX), ("offset", _d * NJ_MAX), ("y_m", _d * NJ_MAX), ("g", _dp * NJ_MAX),
-    ("stand", _d * NJ_MAX), ("ym_per_r", _d * NJ_MAX),
+    ("cpg", ctypes.c_void_p), ("det", ctypes.c_void_p),
     ("ctrl_kp", _d * NJ_MAX), ("ctrl_kd", _d * NJ_MAX), ("kp", _d * NJ_MAX), ("kd", _d * NJ_MAX),
     ("limit", _d * NJ_MAX),
     ("motor", _l), ("sign", _d * NJ_MAX), ("zero", _d * NJ_MAX), ("scale", _d * NJ_MAX), ("ctrl_lo", _d * NJ_MAX),
@@ -56,14 +62,11 @@ KernelParams = _mirror("BipedParams", [
     ("qpos", _dp), ("qvel", _dp), ("sensordata", _dp), ("site_xpos", _dp), ("ctrl", _dp),
     ("xfrc_applied", _dp), ("warning_count", ctypes.POINTER(ctypes.c_int) * len(UNSTABLE_WARNINGS)),
     ("n_steps", _l), ("push_start", _d), ("push_end", _d), ("push_force", _d), ("has_stop", _l),
-    ("stop_phase", _d), ("log_every", _l), ("log", _dp), ("log_capacity", _l), ("check_fall", _l),
+    ("stop_phase", _d), ("log_every", _l), ("log", ctypes.c_void_p), ("log_capacity", _l), ("check_fall", _l),
     ("warnings_before", _l), ("tick_every", _l),
 ])
 KernelState = _mirror("BipedState", [
-    ("phi", _d * NJ_MAX), ("phi_ref", _d), ("omega", _d), ("r", _d), ("y", _d * NJ_MAX), ("z", _d * NJ_MAX),
-    ("yd", _d * NJ_MAX), ("t", _d), ("stopping", _l),
-    ("contact", _l * NLEG_MAX), ("off_time", _d * NLEG_MAX), ("last_time", _d), ("last_leg", _l),
-    ("pushing", _l), ("k", _l), ("resume", _l), ("n_rows", _l),
+    ("t", _d), ("pushing", _l), ("k", _l), ("resume", _l), ("n_rows", _l),
     ("n_strikes", _l), ("strike_leg", _l * NLEG_MAX), ("strike_x", _d * NLEG_MAX),
     ("strike_period", _d * NLEG_MAX),
     ("fall", _l),
@@ -81,7 +84,7 @@ def kernel_source_hash(source: bytes) -> str:
 def _layout() -> str:
     """The layout string biped_layout() of the C library must return."""
     out = []
-    for cls in (KernelParams, KernelState):
+    for cls in (KernelParams, KernelState, state_type(NJ_MAX), DetectorState):
         out.append(f"{cls.__name__}:{ctypes.sizeof(cls)};")
         out += [f"{name}:{getattr(cls, name).offset}:{getattr(cls, name).size};" for name, _ in cls._fields_]
     out.append(f"NJ_MAX:{NJ_MAX};NLEG_MAX:{NLEG_MAX};")
@@ -139,7 +142,8 @@ KERNEL = _load_kernel()
 
 # --------------------------------------------------------------------------- one simulation's kernel
 class _Kernel:
-    """The C kernel for one simulation: its parameters (built once) and a state buffer."""
+    """The C kernel for one simulation: its parameters (built once), pointing at the controller's and the
+    detector's state buffers, and the call's counters (``S``)."""
 
     def __init__(self, sim):
         c, bot, d, m, cfg = sim.ctrl, sim.bot, sim.d, sim.m, sim.cfg
@@ -150,7 +154,7 @@ class _Kernel:
             raise BipedError(f"the C kernel takes up to {NJ_MAX} joints on {NLEG_MAX} legs; this robot has "
                              f"{nj} on {len(bot.desc.legs)} (run it with step='python')")
         P = self.P = KernelParams()
-        P.dt, P.kappa, P.k_ref, P.mu, P.r0 = c.dt, c.kappa, c.k_ref, c.mu, c.r0
+        P.dt, P.kappa, P.k_ref, P.mu = c.dt, c.kappa, c.k_ref, c.mu
         P.alpha_z, P.beta_z, P.table_scale = c.alpha_z, c.beta_z, c.table_n / TWO_PI
         P.nj, P.nleg, P.ncol = nj, len(bot.desc.legs), len(sim.columns)
         for i in range(nj):
@@ -186,44 +190,36 @@ class _Kernel:
         number = d.warning.number
         P.warning_count[:] = [ctypes.cast(number.ctypes.data + w * number.strides[0], ctypes.POINTER(ctypes.c_int))
                               for w in UNSTABLE_WARNINGS]
+        self._point(sim)
         self.S = KernelState()
         self.P_ref, self.S_ref = ctypes.byref(P), ctypes.byref(self.S)
 
-    def begin(self, r) -> None:
+    def _point(self, sim) -> None:
+        """The state buffers the kernel reads and writes: the controller's and the detector's own."""
+        self._cpg, self._det = sim.ctrl.state, sim.det.state
+        self.P.cpg, self.P.det = ctypes.addressof(self._cpg), ctypes.addressof(self._det)
+
+    def begin(self, sim, r) -> None:
+        """This run() call's settings (the log: its rows' buffer, none for an empty one)."""
         P = self.P
+        if sim.ctrl.state is not self._cpg or sim.det.state is not self._det:
+            self._point(sim)
         P.n_steps, (P.push_start, P.push_end, P.push_force) = r.n_steps, r.push
         P.has_stop, P.stop_phase = r.stop_phase is not None, r.stop_phase or 0.0
-        P.log_every, P.log, P.log_capacity = r.log_every, r.log.ctypes.data_as(_dp), r.log.shape[0]
+        P.log_every, P.log_capacity = r.log_every, r.log.shape[0]
+        P.log = r.log.__array_interface__["data"][0] if r.log.shape[0] else None
         P.warnings_before, P.tick_every = r.warnings_before, r.report_every if r.progress is not None else 0
 
-    def load(self, sim, r) -> None:
-        """State into the kernel: the controller's, the detector's and the run's."""
-        c, det, S = sim.ctrl, sim.det, self.S
-        nj = self.nj
-        S.phi[:nj], S.phi_ref, S.omega, S.r = c.phi, c.phi_ref, c.omega_ref, c.r
-        S.y[:nj], S.z[:nj], S.yd[:nj], S.t = c.y, c.z, c.yd, sim.d.time
-        S.stopping, self.P.r0, self.P.stand[:nj], self.P.ym_per_r[:nj] = c.stopping, c.r0, c.stand, c.ym_per_r
-        S.contact[:], S.off_time[:], S.last_time, S.last_leg = det.contact, det.off_time, det.last_time, det.last_leg
-        S.pushing, S.k, S.resume, S.n_rows = r.pushing, r.k, r.resume, r.n_rows
-        self.P.check_fall = not sim.fell
-
-    def store(self, sim, r) -> None:
-        c, det, S = sim.ctrl, sim.det, self.S
-        nj = self.nj
-        c.phi, c.phi_ref, c.r = S.phi[:nj], S.phi_ref, S.r
-        c.y, c.z, c.yd = S.y[:nj], S.z[:nj], S.yd[:nj]
-        det.contact, det.off_time = [bool(x) for x in S.contact], S.off_time[:]
-        det.last_time, det.last_leg = S.last_time, S.last_leg
-        r.pushing, r.k, r.resume, r.n_rows = bool(S.pushing), S.k, bool(S.resume), S.n_rows
-
     def run(self, sim, r) -> None:
-        """Iterations in C until the run ends or the CPG would need Python."""
-        S = self.S
-        self.begin(r)
+        """Iterations in C until the run ends or the CPG would need Python. The controller's and the
+        detector's state stay in their buffers; only the call's counters go in and out."""
+        S, P = self.S, self.P
+        self.begin(sim, r)
         while True:
-            self.load(sim, r)
+            S.t, S.pushing, S.k, S.resume, S.n_rows = sim.d.time, r.pushing, r.k, r.resume, r.n_rows
+            P.check_fall = not sim.fell
             code = self.fn(self.P_ref, self.S_ref)
-            self.store(sim, r)
+            r.pushing, r.k, r.resume, r.n_rows = bool(S.pushing), S.k, bool(S.resume), S.n_rows
             if code == K_STRIKE:
                 for i in range(S.n_strikes):
                     period = S.strike_period[i]

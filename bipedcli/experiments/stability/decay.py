@@ -165,7 +165,7 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
     if not (cfg.cpg.phase_reset and cfg.cpg.adaptation):
         return {"decay_per_stride": None, "why": "no frequency adaptation: omega_ref does not move"}
     snap = make_snapshot(cfg, weights)
-    omega = float(snap["ctrl"][2])  # CPGController.get_state: (phi, phi_ref, omega_ref, ...)
+    omega = float(snap["ctrl"].omega_ref)  # CPGController.get_state: a copy of its state buffer
     quantum = cfg.cpg.adaptation_gain * omega ** 2 / math.pi * sim_timestep(cfg)
     tiny = _deviations(cfg, weights, snap, TINY_PUSH_N, strides)
     noise = float(tiny.max()) if tiny is not None and tiny.size else 0.0  # what nothing at all grows to
