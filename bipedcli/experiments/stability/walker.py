@@ -89,6 +89,7 @@ class Walker:
 
         m, bot = self.m, self.sim.bot
         self.feet = [m.geom(n).id for n in bot.desc.feet]
+        self._leg_of = {f: leg for leg, f in reversed(list(enumerate(self.feet)))}  # as feet.index(f)
         self.radius = [float(m.geom_size[g, 0]) for g in self.feet]
         # the ground: static geoms a foot can touch (the distance to them is the touchdown's clock)
         f = self.feet[0]
@@ -244,16 +245,24 @@ class Walker:
         mujoco.mj_kinematics(self._pm, s)
         mujoco.mj_collision(self._pm, s)
         found: dict = {}
-        con = s.contact  # the contacts' fields as arrays (iterating the contacts one by one costs 0.3 ms a call)
-        for g1, g2, pos, dist in zip(con.geom1.tolist(), con.geom2.tolist(), con.pos, con.dist.tolist()):
-            f, g = (g1, g2) if (g1, g2) in self._onset else (g2, g1)
-            if (f, g) in self._onset:
-                local = float(s.geom_xmat[f].reshape(3, 3)[:, 0] @ (pos - s.geom_xpos[f]))
-                found.setdefault((self.feet.index(f), g), []).append((local, dist - self._onset[(f, g)]))
+        con, onset, frames = s.contact, self._onset, {}  # the contacts' fields as lists (numpy is slow on 3-vectors)
+        fields = (con.geom1.tolist(), con.geom2.tolist(), con.pos.tolist(), con.dist.tolist()) if s.ncon else ()
+        for g1, g2, pos, dist in zip(*fields):
+            f, g = (g1, g2) if (g1, g2) in onset else (g2, g1)
+            if (f, g) in onset:
+                if f not in frames:
+                    frames[f] = (s.geom_xpos[f].tolist(), s.geom_xmat[f].tolist())
+                (x0, x1, x2), (a0, _, _, a1, _, _, a2, _, _) = frames[f]
+                # along the foot geom's x axis (its frame's first column), summed as numpy's 3-vector dot product
+                local = (pos[0] - x0) * a0 + (pos[1] - x1) * a1 + (pos[2] - x2) * a2
+                found.setdefault((self._leg_of[f], g), []).append((local, dist - onset[(f, g)]))
+        old_of: dict = {}  # before's points by foot and ground: (position, id)
+        for k, v in (before or {}).items():
+            old_of.setdefault((v[0], v[1]), []).append((v[2], k))
         out = {}
         for (leg, g), pts in found.items():
             pts.sort()
-            old = sorted((v[2], k) for k, v in (before or {}).items() if v[0] == leg and v[1] == g)
+            old = sorted(old_of.get((leg, g), ()))
             tol = 0.5 * min(b[0] - a[0] for a, b in zip(old, old[1:])) if len(old) > 1 else math.inf
             taken: set = set()
             for local, dist in pts:  # the nearest point of before within half their spacing, else a new one
