@@ -125,7 +125,9 @@ def test_nan_target_diverges_and_is_a_fall(weights, path):
     sim.run(3.0)
     assert sim.cpg_on and not sim.fell
     t = sim.time
-    sim.ctrl.y[1] = math.nan  # a non-finite desired angle
+    y = list(sim.ctrl.y)
+    y[1] = math.nan  # a non-finite desired angle
+    sim.ctrl.y = y
     sim.run(2.0)
     assert sim.fell and sim.fall_reason == "diverged" and sim.fall_time == pytest.approx(t + sim.dt)
 

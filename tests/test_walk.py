@@ -360,3 +360,30 @@ def test_pure_python_switch_and_the_kernel_in_use():
     env = {**os.environ, "BIPEDCLI_PURE_PYTHON": "1"}
     out = subprocess.run([sys.executable, "-W", "error", "-c", code], env=env, capture_output=True, text=True)
     assert out.stdout.strip() == "True", out.stderr
+
+
+def test_the_kernel_reads_and_writes_the_controllers_own_state_buffer(weights):
+    """One state buffer: the C kernel points at CPGController.state and Detector.state and changes them in place;
+    a snapshot is a copy of them (equal when bit-equal, picklable for the workers), a restore writes into them."""
+    import ctypes
+    import pickle
+
+    import bipedcli.sim.loop as simulation
+
+    if simulation.KERNEL is None:
+        pytest.skip("the C kernel was not built on this machine (pure-Python loop in use)")
+    sim = WalkSimulation(load_config(), weights, step="c")
+    sim.run(3.0)
+    assert sim.cpg_on and sim._kernel is not None
+    cpg, det = sim.ctrl.state, sim.det.state
+    assert sim._kernel.P.cpg == ctypes.addressof(cpg) and sim._kernel.P.det == ctypes.addressof(det)
+    snap = sim.snapshot()
+    phi_ref, last = cpg.phi_ref, det.last_time
+    sim.run(1.0)
+    assert sim.ctrl.state is cpg and sim.det.state is det  # the same buffers, changed by the kernel
+    assert cpg.phi_ref > phi_ref + 5.0 and det.last_time > last and sim.ctrl.phi_ref == cpg.phi_ref
+    assert sim.ctrl.get_state() != snap["ctrl"]
+    sim.restore(pickle.loads(pickle.dumps(snap)))  # as a worker gets it
+    assert sim.ctrl.state is cpg and sim.ctrl.get_state() == snap["ctrl"] and sim.det.get_state() == snap["det"]
+    with pytest.raises(TypeError):
+        sim.ctrl.set_state(sim.det.get_state())

@@ -23,6 +23,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import math
+import struct
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -84,13 +85,14 @@ def _scalar(name: str, kind=float) -> property:
 
 
 def _joints(name: str) -> property:
-    def get(self) -> np.ndarray:
-        return self._views[name]
+    def get(self) -> tuple[float, ...]:
+        return self._vector.unpack_from(self._bytes, self._offsets[name])
 
     def put(self, values) -> None:
-        getattr(self.state, name)[:self.nj] = [float(v) for v in values]
+        self._views[name][:] = [float(v) for v in values]
 
-    return property(get, put, doc=f"the state's {name}, one per joint: a numpy view of the state buffer")
+    return property(get, put, doc=f"the state's {name}, one float per joint: read as a tuple (a copy: set the whole "
+                                  "field to change it), written into the state buffer")
 
 
 @dataclass(frozen=True)
@@ -155,8 +157,8 @@ class CPGController:
     """State and update of the CPG (a limb oscillator per joint + phi_ref) and the PD loop.
 
     The state lives in ``state`` (a ``CPGState``, shared with the C kernel): ``phi``, ``y``, ``z``,
-    ``yd``, ``stand``, ``ym_per_r`` are numpy views of it (one value per joint, writable in place),
-    ``phi_ref``, ``omega_ref``, ``r``, ``r0``, ``stopping``, ``n_updates`` its scalars.
+    ``yd``, ``stand``, ``ym_per_r`` read it as tuples (one float per joint; assign the whole field to
+    change one), ``phi_ref``, ``omega_ref``, ``r``, ``r0``, ``stopping``, ``n_updates`` are its scalars.
 
     ``layout``: the joints' kinds and legs, the coupling and offsets (a ``JointLayout``, or the robot's
     description); offsets y_m and primitives (the weight file's) go by kind, and so do the gains
@@ -195,8 +197,17 @@ class CPGController:
         self.table_n = TABLE_SIZE
         # state: one buffer (shared with the C kernel), zero-filled
         self.state = state_type(max(NJ, NJ_MAX))()
-        self._views = {k: np.ctypeslib.as_array(getattr(self.state, k))[:NJ]
+        # each per-joint field's first NJ values as a ctypes array over the buffer (len NJ, items plain floats)
+        self._views = {k: (ctypes.c_double * NJ).from_buffer(self.state, getattr(type(self.state), k).offset)
                        for k in ("phi", "y", "z", "yd", "stand", "ym_per_r")}
+        self._bytes = memoryview(self.state).cast("B")  # the buffer's bytes (struct reads and writes them fastest)
+        self._offsets = {k: getattr(type(self.state), k).offset for k in self._views}
+        self._vector = struct.Struct(f"={NJ}d")  # one per-joint field, read at its offset
+        # what ``step`` reads and writes, the buffer's first fields (phi, phi_ref, omega_ref, r, y, z, yd), at once
+        gap = f"{8 * (len(self.state.phi) - NJ)}x"  # the unused joints' room (zeros, never written)
+        self._core = struct.Struct(f"={NJ}d{gap}3d{NJ}d{gap}{NJ}d{gap}{NJ}d{gap}")
+        if self._core.size != type(self.state).stopping.offset:
+            raise RuntimeError("internal: the CPG state's layout is not the one step() reads")
         self.r0 = c.amplitude_r0
         self.omega_ref = c.omega0_rad_s
         self.r = self.r0
@@ -295,10 +306,11 @@ class CPGController:
         The C kernel (``_cpgloop.c``, ``cpg_step``) does the same operations in the same order, on the
         same state buffer; here its values are read into plain floats and written back.
         """
-        S, NJ = self.state, self.nj
-        dt, w = self.dt, S.omega_ref
+        S, NJ, views = self.state, self.nj, self._views
+        vals = self._core.unpack_from(self._bytes)  # phi, phi_ref, omega_ref, r, y, z, yd
+        phi, (pr, w, r) = vals[:NJ], vals[NJ:NJ + 3]
+        dt = self.dt
         dtw, dtk, dtr = dt * w, dt * self.kappa, dt * self.k_ref
-        phi, pr = S.phi[:NJ], S.phi_ref
         sin = math.sin
         # eq 10-11: sum_j C_ij sin(phi_j - phi_i), each pair's sine once (sin(phi_i - phi_j) = -that)
         coupling = [0.0] * NJ
@@ -306,16 +318,15 @@ class CPGController:
             v = sin(phi[j] - phi[i])
             coupling[i] += cij * v
             coupling[j] += cji * -v
-        S.phi_ref = pr + dt * w
+        phi_ref = pr + dt * w
         # eq 2 (one shared amplitude: all four canonical systems have the same r dynamics)
-        r = S.r
-        S.r = r = r + dtw * (-self.mu * (r - S.r0))
-        y, z, yd = S.y[:NJ], S.z[:NJ], [0.0] * NJ
+        r = r + dtw * (-self.mu * (r - S.r0))
+        y, z, yd = list(vals[NJ + 3:2 * NJ + 3]), list(vals[2 * NJ + 3:3 * NJ + 3]), [0.0] * NJ
         bz = self.beta_z
         dtwaz = dtw * self.alpha_z
         g = self._g
         # the offsets: the walking ones, or while stopping those that follow r (the C kernel: the same)
-        ym = self.y_m if not S.stopping else [S.stand[i] + r * S.ym_per_r[i] for i in range(NJ)]
+        ym = self.y_m if not S.stopping else [views["stand"][i] + r * views["ym_per_r"][i] for i in range(NJ)]
         new = [0.0] * NJ
         for i in range(NJ):
             # eq 10 with the reference coupling k_ref sin(phi_ref + psi_i - phi_i)
@@ -327,7 +338,7 @@ class CPGController:
             z[i] = zi + dtwaz * (bz * ym[i] - bz * y[i] - zi)
             y[i] += dt * ydot
             yd[i] = ydot
-        S.phi[:NJ], S.y[:NJ], S.z[:NJ], S.yd[:NJ] = new, y, z, yd
+        self._core.pack_into(self._bytes, 0, *new, phi_ref, w, r, *y, *z, *yd)
 
     def torques(self, target, target_vel, q, v) -> tuple[float, ...]:
         """The PD servo's joint torques kp (y - q) + kd (dy/dt - dq/dt), clipped (what the actuators apply)."""
