@@ -104,6 +104,9 @@ class Walker:
         for g in self.feet:
             self._pm.geom_margin[g] += self.POINT_MARGIN_M
         self._pd = mujoco.MjData(self._pm)
+        # the arrays _points reads each step, as views made once (mjData's arrays stay where they are)
+        self._qpos_views = (self._pd.qpos, self.d.qpos)
+        self._frame_views = (self._pd.geom_xpos, self._pd.geom_xmat)
         # a contact acts below the pair's margin - gap (each the larger of the two geoms', as MuJoCo's)
         self._onset = {(f, g): float(max(m.geom_margin[f], m.geom_margin[g]) - max(m.geom_gap[f], m.geom_gap[g]))
                        for f in self.feet for g in self.ground}
@@ -241,17 +244,19 @@ class Walker:
         distance above the onset)}; a point keeps the id of the nearest one of ``before`` (its foot and
         ground, the points' order kept), a new point takes a new id."""
         s = self._pd
-        s.qpos[:] = self.d.qpos
+        q, q_sim = self._qpos_views
+        q[:] = q_sim
         mujoco.mj_kinematics(self._pm, s)
         mujoco.mj_collision(self._pm, s)
         found: dict = {}
         con, onset, frames = s.contact, self._onset, {}  # the contacts' fields as lists (numpy is slow on 3-vectors)
         fields = (con.geom1.tolist(), con.geom2.tolist(), con.pos.tolist(), con.dist.tolist()) if s.ncon else ()
+        xpos, xmat = self._frame_views
         for g1, g2, pos, dist in zip(*fields):
             f, g = (g1, g2) if (g1, g2) in onset else (g2, g1)
             if (f, g) in onset:
                 if f not in frames:
-                    frames[f] = (s.geom_xpos[f].tolist(), s.geom_xmat[f].tolist())
+                    frames[f] = (xpos[f].tolist(), xmat[f].tolist())
                 (x0, x1, x2), (a0, _, _, a1, _, _, a2, _, _) = frames[f]
                 # along the foot geom's x axis (its frame's first column), summed as numpy's 3-vector dot product
                 local = (pos[0] - x0) * a0 + (pos[1] - x1) * a1 + (pos[2] - x2) * a2
