@@ -10,6 +10,36 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# --------------------------------------------------------------------------- the order xdist hands modules out in
+# CPU seconds of each module in the full suite on the 2-core machine (2026-12-23, getrusage of the test process and
+# its reaped children per test, summed per module; `pytest -n auto --dist loadfile` under load). Only the order
+# matters: with --dist loadfile a worker takes whole modules, heaviest first, so a long module never starts last
+# while the other worker idles (longest-processing-time-first list scheduling). A module not named here weighs 0
+# and comes last; a weight that is off only changes the order, never what runs.
+MODULE_CPU_S = {
+    "test_sweep": 84, "test_study": 82, "test_reproduce": 79, "test_terrain": 40, "test_calibrate": 39,
+    "test_study_analyses": 39, "test_analyze": 38, "test_first_contact": 37, "test_report": 33,
+    "test_first_step": 28, "test_reliability3": 26, "test_learn_cli": 24, "test_bundled_studies": 23,
+    "test_experiment": 21, "test_cli_options": 20, "test_biped7": 20, "test_walk": 17, "test_robustness": 16,
+    "test_outputs": 16, "test_variants": 15, "test_floquet": 14, "test_period": 12, "test_demonstration": 12,
+    "test_c3d": 10, "test_stumble": 10, "test_reliability2": 9, "test_stop": 7, "test_ankle": 7, "test_config": 6,
+    "test_api": 6, "test_recording": 4, "test_walker2d": 4, "test_lwr": 2, "test_robot": 2, "test_viewer": 1,
+    "test_cpg": 1,
+}
+
+
+def pytest_configure(config):
+    # xdist's own reordering (modules with the most tests first) would undo the order of pytest_collection_modifyitems
+    if hasattr(config.option, "loadscopereorder"):
+        config.option.loadscopereorder = False
+
+
+def pytest_collection_modifyitems(config, items):
+    """In an xdist worker: the modules heaviest first (MODULE_CPU_S); a stable sort, so each module's tests stay
+    together and in their order. A run in one process keeps pytest's order."""
+    if hasattr(config, "workerinput"):
+        items.sort(key=lambda item: -MODULE_CPU_S.get(Path(str(item.fspath)).stem, 0))
+
 ROOT = Path(__file__).resolve().parent.parent
 SHARED_DATA = ROOT.parent / "shared" / "data"
 BUNDLED_DEMO = ROOT / "demos" / "moore2015_subject7_rawdata.txt"
