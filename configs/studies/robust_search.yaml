@@ -36,6 +36,49 @@
 #   variant's gait locked walks 253/300, the locked search's best 271/300 (seesaw, stop, hardware, every margin
 #   10/10; noise 0.005 rad/s) but its step period is set by the CPG, not the mechanics: the final period depends on K
 #   (0.41 s at K 0.2, 0.39 at 0.5, 0.37 at 0.8), so Fig. 5's K 0.2 and 0.8 miss the 3% band, and .mot walks 4/10.
+#
+# Round 2 (measured 2026-12-23 on branch robust2; scripts outside the package; one process; full set = 250 walks of
+# `biped robustness --normative none --workers 1 --config X`; D coarse = `biped perturb sweep --set
+# sweep.phase_step_rad=0.5`, which reads 0.258 on the defaults against 0.25 at 0.1 rad):
+# WHY the free boom falls (one walk's time series each, robust_free.yaml):
+# - The stop: at the heel strike after sim.stop_at_s the amplitude r decays (1/(mu omega) = 0.12 s) to the standing
+#   posture (hips y_m +-0.25 about the torso, knees y_m). That posture puts both feet level only at the gait's lean
+#   (pitch -0.29 rad); the robot rests on the front foot alone (the rear foot never touches again), vaults FORWARD
+#   over it with the walking speed (0.3 m/s; the boom's x mass adds kinetic energy, not weight) and falls with the
+#   torso pitched forward (+0.7 rad) about 1 s after the stop: not the gait's backward fall. Patched stops (outside
+#   the package) all fall 1.2-1.9 s after a stop at 10 s: a hip split of 0.35, 0.45, 0.55 rad (seeds 1-3); a slow
+#   amplitude decay of 0.5 and 1 s with eq 17 still resetting (seed 1: the swing clearance vanishes while the body
+#   still moves, the feet scuff, it trips forward); the swinging leg ending in front (seeds 1-2). Our reading: a free
+#   torso comes to rest only with a posture placed in the world frame (a balance controller), a part the paper does
+#   not have (its future work: walking termination); the stop logic is not a bug and was left as it is.
+# - The seesaw: our plate is the paper's (centre 7 mm high, 2 mm thick; 0.6 m long: 1.3 deg), not harsher. At
+#   terrain.feature_x_m 1 m the gait has not yet converged (omega 6.1 of 8.1 rad/s on the plate), but converged (4 m,
+#   omega 7.93) it falls too, and with a 1.2 m plate (0.67 deg) and with K 0.2: on the plate's rising half the steps
+#   lengthen (0.44-0.54 s), the robot stalls, walks backward and the torso falls back. The same on plain ground:
+#   robust_free and the defaults fall on a 0.5 deg uphill slope (terrain.kind slope at 4 m, seed 0); the defaults
+#   walk 0.5 deg downhill, robust_free 1 deg downhill (speeding up to omega 10.4); the locked boom walks +-0.5 deg.
+#   Our reading: the free-boom gaits have no margin in their energy balance; what takes energy slows the step and the
+#   torso leaning back falls backward (measured for the slope and the plate; alpha 0.8 and com_x +-1 cm fit the
+#   pattern - round 1: omega drifts to 6 or 16 rad/s - but were not traced here).
+# What was searched (screen of 20: default 40 s and K 0.2 60 s / K 0.8 30 s entrained, csv, .mot, stop at 10 s,
+# seesaw, hardware, com x/z +-1 cm, boom x0.75, hip gains x0.9, knee gains x1.1, friction 0.8/1.2, contact 3/6 ms,
+# seed 6):
+# - From robust_free with the new levers (half of the mutations on them): com_z down to -0.10 (the schema's bound),
+#   inertia to 0.05, foot radius to 0.10, first_step.mode trajectory (step_s, lean_gain), first_step.torso_pitch_rad,
+#   heel-strike thresholds, hip/knee damping, coupling/reference gain, hip offset: 56 candidates, best 15/20
+#   (robust_free 14/20); its full set 75 % (robust_free re-measured 77 %): the same five walls, no gain.
+# - A low torso com (com_z -0.03 .. -0.10, 287 candidates): with hip offset 0 .. 0.1 such gaits walk 40 s but entrain
+#   to a fast cycle (0.26-0.29 s, omega 10.8-12.2 rad/s: outside 3 %); torso inertia 0.04 brings 0.405 s but falls at
+#   2.6 s; the best entrained point (com_z -0.03, hip offset 0.1, hip kp 6, knee kp 12) 13/20 with the same walls.
+# - first_step.mode trajectory on robust_free and on the defaults: falls backward at 1.1 s (pitch -1.2) before the CPG.
+# - Round foot on the defaults: radius 0.025 11/20 (D coarse 0.273), 0.03 9/20 (0.268), 0.04 7/20 (0.316).
+# - The defaults rounded to two significant digits: 10/20 but a different set (csv and .mot fall), D coarse 0.273.
+# - The first step alone on the defaults (125 candidates; the pushes fork from the same converged gait, so D stays):
+#   best 12/20 on the screen's seeds, 48 % of the full set (defaults 52 %): it fits the screen's seeds, not the basin.
+# - The hip gain trades too: robust_free with hip kp 6 13/20, D coarse 0.59 (robust_free 0.76); hip kp 7.5 8/20.
+# Result: no free-boom point better than robust_free.yaml (77 %, D 0.75); no point with D <= 0.25 above the
+# defaults (52 %, D 0.25). The seesaw, the stop, the hardware settings and com_x +-1 cm stay 0/10 for every free-boom
+# point found in two rounds (about 1400 candidates).
 name: robust_search
 description: issue-26 random stage - free boom pitch, alpha = 0, the silent parameters drawn over round-valued bounds, 60 s walks from seed 1
 base:
