@@ -57,9 +57,15 @@
 #   lengthen (0.44-0.54 s), the robot stalls, walks backward and the torso falls back. The same on plain ground:
 #   robust_free and the defaults fall on a 0.5 deg uphill slope (terrain.kind slope at 4 m, seed 0); the defaults
 #   walk 0.5 deg downhill, robust_free 1 deg downhill (speeding up to omega 10.4); the locked boom walks +-0.5 deg.
-#   Our reading: the free-boom gaits have no margin in their energy balance; what takes energy slows the step and the
-#   torso leaning back falls backward (measured for the slope and the plate; alpha 0.8 and com_x +-1 cm fit the
-#   pattern - round 1: omega drifts to 6 or 16 rad/s - but were not traced here).
+# - com_x +-1 cm, moved on the converged gait (robust_free, seed 1, at 20 s; body_ipos changed in place): +1 cm
+#   shortens the steps (0.39 -> 0.37 -> 0.25 -> 0.20 s), eq 19 follows (omega 8.0 -> 8.3 -> 11.0 -> 14.4 rad/s), the
+#   torso pitches forward (+0.9 rad) and falls 1.2 s later; -1 cm lengthens them (0.41, 0.53 s; omega 7.8 -> 6.3),
+#   the torso leans back to -0.52 rad and falls 2.1 s later. The torso's pitch and the step period run away together
+#   within 2-3 steps, the adaptation following: the free torso (com 5 mm below the hip) has no passive restoring
+#   torque, and its lean sets the step. Our reading: what slows the step (uphill, the plate, a com behind) makes the
+#   torso lean back further and slows it more; the same runaway, which the locked boom cuts by holding the pitch.
+# - Hip offset -0.2 .. 0.1 with com_x 0.014 on robust_free: every one falls on the 0.5 deg slope (17.5-18.2 s) and
+#   on the converged seesaw (15.7-16.7 s); com_x 0.005 or 0.025 falls on flat ground (2.0-2.8 s).
 # What was searched (screen of 20: default 40 s and K 0.2 60 s / K 0.8 30 s entrained, csv, .mot, stop at 10 s,
 # seesaw, hardware, com x/z +-1 cm, boom x0.75, hip gains x0.9, knee gains x1.1, friction 0.8/1.2, contact 3/6 ms,
 # seed 6):
