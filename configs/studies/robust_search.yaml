@@ -61,7 +61,7 @@
 #   shortens the steps (0.39 -> 0.37 -> 0.25 -> 0.20 s), eq 19 follows (omega 8.0 -> 8.3 -> 11.0 -> 14.4 rad/s), the
 #   torso pitches forward (+0.9 rad) and falls 1.2 s later; -1 cm lengthens them (0.41, 0.53 s; omega 7.8 -> 6.3),
 #   the torso leans back to -0.52 rad and falls 2.1 s later. The torso's pitch and the step period run away together
-#   within 2-3 steps, the adaptation following: the free torso (com 5 mm below the hip) has no passive restoring
+#   within 2-3 steps, the adaptation following: the free torso (com 5 mm below the hip) has almost no passive restoring
 #   torque, and its lean sets the step. Our reading: what slows the step (uphill, the plate, a com behind) makes the
 #   torso lean back further and slows it more; the same runaway, which the locked boom cuts by holding the pitch.
 # - Hip offset -0.2 .. 0.1 with com_x 0.014 on robust_free: every one falls on the 0.5 deg slope (17.5-18.2 s) and
@@ -76,6 +76,8 @@
 # - A low torso com (com_z -0.03 .. -0.10, 287 candidates): with hip offset 0 .. 0.1 such gaits walk 40 s but entrain
 #   to a fast cycle (0.26-0.29 s, omega 10.8-12.2 rad/s: outside 3 %); torso inertia 0.04 brings 0.405 s but falls at
 #   2.6 s; the best entrained point (com_z -0.03, hip offset 0.1, hip kp 6, knee kp 12) 13/20 with the same walls.
+#   Without the period gate, three such fast walkers (com_z -0.03/-0.05/-0.08; 0.26-0.28 s) walk 9-11/20 and still
+#   fall on the stop, the seesaw, the hardware settings and com_x +1 cm: a pendulum torso is not the cure either.
 # - first_step.mode trajectory on robust_free and on the defaults: falls backward at 1.1 s (pitch -1.2) before the CPG.
 # - Round foot on the defaults: radius 0.025 11/20 (D coarse 0.273), 0.03 9/20 (0.268), 0.04 7/20 (0.316).
 # - The defaults rounded to two significant digits: 10/20 but a different set (csv and .mot fall), D coarse 0.273.
