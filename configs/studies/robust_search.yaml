@@ -83,6 +83,8 @@
 # - The defaults rounded to two significant digits: 10/20 but a different set (csv and .mot fall), D coarse 0.273.
 # - The first step alone on the defaults (125 candidates; the pushes fork from the same converged gait, so D stays):
 #   best 12/20 on the screen's seeds, 48 % of the full set (defaults 52 %): it fits the screen's seeds, not the basin.
+# - More bearing damping on the boom's pitch (0.05, 0.1 = the schema's bound; robust_free has 0.01): 11/20 and 7/20
+#   without the period gate, com_x +-1 cm, stop, seesaw and hardware still fall.
 # - The hip gain trades too: robust_free with hip kp 6 13/20 of the screen, full set 58 % (as configured 8/10,
 #   K 0.2 5/10), D 0.58 at 0.1 rad (forward with resetting 1.6-3.9 N); hip kp 7.5 8/20.
 # Result: no free-boom point better than robust_free.yaml (77 %, D 0.75); no point with D <= 0.25 above the
