@@ -88,8 +88,9 @@
 # - The hip gain trades too: robust_free with hip kp 6 13/20 of the screen, full set 58 % (as configured 8/10,
 #   K 0.2 5/10), D 0.58 at 0.1 rad (forward with resetting 1.6-3.9 N); hip kp 7.5 8/20.
 # Result: no free-boom point better than robust_free.yaml (77 %, D 0.75); no point with D <= 0.25 above the
-# defaults (52 %, D 0.25). The seesaw, the stop, the hardware settings and com_x +-1 cm stay 0/10 for every free-boom
-# point found in two rounds (about 1400 candidates).
+# defaults (52 %, D 0.25). Of round 2's 92 candidates that walked the entrained default walk, none passed the stop,
+# the seesaw, the hardware settings or com_x +-1 cm (seed 1-2 of the screen); round 1: none of about 900 the first
+# three, fewer than 2 % com_x. The free boom is not made robust to the whole set by the silent parameters.
 name: robust_search
 description: issue-26 random stage - free boom pitch, alpha = 0, the silent parameters drawn over round-valued bounds, 60 s walks from seed 1
 base:
