@@ -52,6 +52,38 @@ def test_accessors_read_by_name():
     assert bot.touch_forces().shape == (2,)
 
 
+def test_physics_reads_and_writes_the_state_by_name():
+    """robot/physics.Physics: the torso, a joint by leg and kind, the feet and the forces from outside, each
+    the MJCF's own address (looked up here by the joint's, site's and body's names)."""
+    from bipedcli.robot.physics import Physics
+
+    bot = Biped(build_model(RobotConfig()))
+    m, d = bot.model, bot.data
+    bot.set_posture(0.3, 0.2, -0.25, 0.1, pitch=0.05)
+    d.qvel[m.jnt_dofadr[m.joint("rootx").id]] = 0.7
+    mujoco.mj_forward(m, d)
+    ph = Physics(bot, z0=0.25)
+    adr = {n: m.jnt_qposadr[m.joint(n).id] for n in ("rootx", "rootz", "rooty", "knee_r")}
+    assert ph.torso_x == d.qpos[adr["rootx"]] and ph.torso_pitch == pytest.approx(0.05)
+    assert ph.torso_z == d.qpos[adr["rootz"]] + 0.25 and ph.torso_vx == 0.7
+    assert ph.joint_q("R", "knee") == d.qpos[adr["knee_r"]] == pytest.approx(0.1)
+    assert ph.joint_qd("L", "hip") == d.qvel[m.jnt_dofadr[m.joint("hip_l").id]]
+    with pytest.raises(KeyError, match="no ankle joint on leg L"):
+        ph.joint_q("L", "ankle")
+    assert ph.foot_x(1) == d.site_xpos[m.site("foot_r").id, 0]
+    assert ph.foot_force(0) == d.sensordata[m.sensor_adr[m.sensor("foot_l").id]]
+    shank = ph.foot_body(1)
+    assert shank == m.geom_bodyid[m.geom("foot_r").id] and m.body(shank).name != "torso"
+    ph.set_torso_force(-4.0)
+    ph.apply_wrench(shank, [1, 2, 3, 4, 5, 6])
+    assert d.xfrc_applied[m.body("torso").id].tolist() == [-4.0, 0, 0, 0, 0, 0]
+    assert d.xfrc_applied[shank].tolist() == [1, 2, 3, 4, 5, 6]
+    ph.clear_wrench(shank)
+    assert not d.xfrc_applied[shank].any() and d.xfrc_applied.any()
+    ph.clear_forces()
+    assert not d.xfrc_applied.any()
+
+
 def test_a_foot_without_touch_sensor_gets_one_on_its_site(tmp_path):
     # a foot given as a geom (and site) only: its touch sensor is added at build time (robot/feet.py, issue 27)
     cfg = _model_without(tmp_path, r'<touch name="foot_l"[^>]*/>')

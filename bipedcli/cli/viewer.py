@@ -106,7 +106,7 @@ def _side_camera(viewer, sim) -> None:
     with viewer.lock():
         cam = viewer.cam
         cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        cam.trackbodyid = sim.m.body("torso").id
+        cam.trackbodyid = sim.physics.torso_body
         cam.distance = 1.4
         cam.azimuth = 90.0
         cam.elevation = -8.0

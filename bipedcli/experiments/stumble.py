@@ -6,7 +6,7 @@ sweep's snapshot of the converged gait and walks on until phi_ref reaches the ph
 There the **swinging foot** is chosen (``swing_leg``): the one foot off the ground by the heel-strike
 detector's contact state; if both feet are down or both are up, the leg that the reference phase swings
 (after a heel strike of the left leg, phi_ref - alpha in [0, pi), the right one; else the left). On that
-foot's body (``foot_body``: the body that carries the foot's geom, biped5's shank, biped7's foot) a
+foot's body (``Physics.foot_body``: the body that carries the foot's geom, biped5's shank, biped7's foot) a
 horizontal force **against the walking direction** (-x, N) acts for ``stumble.duration_s`` at the foot's
 site (a wrench on the body: the force and its moment about the body's centre of mass, refreshed every
 ``REFRESH_S`` as the foot moves). Survival is the push's (``sweep.judge_s`` from the stumble's start,
@@ -62,16 +62,11 @@ def swing_leg(sim: WalkSimulation) -> tuple[int, bool, str]:
     return leg, not contact[leg], "reference phase"
 
 
-def foot_body(model: mujoco.MjModel, foot: str) -> int:
-    """The body carrying the foot's geom."""
-    return int(model.geom_bodyid[model.geom(foot).id])
-
-
 def wrench(sim: WalkSimulation, c: Catch) -> np.ndarray:
-    """xfrc_applied's row for the catch: the force at the foot's site, as force + moment about the body's COM."""
-    d = sim.d
+    """The catch's wrench: the force at the foot's site, as force + moment about the body's COM."""
+    ph = sim.physics
     f = np.array([c.force_n, 0.0, 0.0])
-    arm = d.site_xpos[sim.m.site(c.foot).id] - d.xipos[c.body]
+    arm = ph.foot_site_position(c.leg) - ph.body_com(c.body)
     return np.concatenate([f, np.cross(arm, f)])
 
 
@@ -79,8 +74,8 @@ def begin(sim: WalkSimulation, force: float) -> Catch:
     """Choose the swinging foot now and put the stumble's force on its body."""
     leg, in_air, by = swing_leg(sim)
     foot = sim.desc.legs[leg].foot
-    c = Catch(leg, foot, foot_body(sim.m, foot), in_air, by, float(force), sim.time)
-    sim.d.xfrc_applied[c.body] = wrench(sim, c)
+    c = Catch(leg, foot, sim.physics.foot_body(leg), in_air, by, float(force), sim.time)
+    sim.physics.apply_wrench(c.body, wrench(sim, c))
     return c
 
 
@@ -91,10 +86,10 @@ def hold(sim: WalkSimulation, c: Catch, duration: float) -> None:
     done = 0
     while done < n and not sim.fell:
         k = min(chunk, n - done)
-        sim.d.xfrc_applied[c.body] = wrench(sim, c)
+        sim.physics.apply_wrench(c.body, wrench(sim, c))
         sim.run(k * sim.dt)
         done += k
-    sim.d.xfrc_applied[c.body] = 0.0
+    sim.physics.clear_wrench(c.body)
 
 
 def _walk_to(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> None:
@@ -121,9 +116,9 @@ def stumble_trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, fo
     sim.run(max(sw.judge_s - sw.progress_window_s - dur, 0.0))
     if sim.fell:
         return False
-    x1 = float(sim.d.qpos[sim.bot.qpos_x])
+    x1 = sim.physics.torso_x
     sim.run(sw.progress_window_s)
-    return (not sim.fell) and float(sim.d.qpos[sim.bot.qpos_x]) - x1 >= sw.min_progress_m
+    return (not sim.fell) and sim.physics.torso_x - x1 >= sw.min_progress_m
 
 
 def catch_at(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> Catch | None:
@@ -133,7 +128,7 @@ def catch_at(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> C
         return None
     leg, in_air, by = swing_leg(sim)
     foot = sim.desc.legs[leg].foot
-    return Catch(leg, foot, foot_body(sim.m, foot), in_air, by, 0.0, sim.time)
+    return Catch(leg, foot, sim.physics.foot_body(leg), in_air, by, 0.0, sim.time)
 
 
 # --------------------------------------------------------------------------- the sweep

@@ -164,10 +164,10 @@ def trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, force: flo
     sim.run(sw.judge_s - sw.progress_window_s)
     if sim.fell:
         return False
-    x1 = float(sim.d.qpos[sim.bot.qpos_x])
+    x1 = sim.physics.torso_x
     sim.run(sw.progress_window_s)
     sim.push = (0.0, 0.0, 0.0)
-    return (not sim.fell) and float(sim.d.qpos[sim.bot.qpos_x]) - x1 >= sw.min_progress_m
+    return (not sim.fell) and sim.physics.torso_x - x1 >= sw.min_progress_m
 
 
 def bisect(run, lo: float, hi: float, resolution: float) -> tuple[float, float]:

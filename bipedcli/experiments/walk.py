@@ -142,7 +142,7 @@ def walk_result(cfg: Config, sim: WalkSimulation, wall: float) -> WalkResult:
         "omega_change_last_steps": drift,  # relative change of omega over the last 20 steps: ~0 once converged
         "entrainment_error": (abs(math.pi / omega - step_period) / step_period) if step_period else None,
         "mean_speed_m_s": sim.forward_speed(),
-        "distance_m": float(sim.d.qpos[sim.bot.qpos_x]) - (sim.x_cpg or 0.0),
+        "distance_m": sim.physics.torso_x - (sim.x_cpg or 0.0),
         "wall_time_s": wall,
         "sim_steps_per_s": sim_steps / wall if wall > 0 else None,
         "phase_reset": cfg.cpg.phase_reset,

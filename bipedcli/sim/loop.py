@@ -46,6 +46,7 @@ from bipedcli.robot.description import default_description
 from bipedcli.robot.actuation import motor_ctrl
 from bipedcli.robot.limits import range_excess
 from bipedcli.robot.model import Biped, build_model
+from bipedcli.robot.physics import Physics
 from bipedcli.robot.terrain import Terrain, feature_summary
 from bipedcli.settings.config import Config
 from bipedcli.sim.detector import Detector, Strike
@@ -364,6 +365,7 @@ class WalkSimulation:
         self.bot.set_posture(*posture, pitch=self._played[1] if played else cfg.first_step.torso_pitch_rad)
         self.limit_warnings = self._limit_warnings()
         self.z0 = float(self.m.body_pos[self.bot.torso_body][2]) - self.bot.zero_root_z  # rootz's ref (Walker2d's)
+        self.physics = Physics(self.bot, self.z0)  # the robot's state by name (robot/physics.py)
         self.cpg_on = False
         self.t_cpg = None
         self.x_cpg = None
@@ -426,7 +428,7 @@ class WalkSimulation:
         self.det.set_state(snap["det"])
         del self.strikes[snap["n_strikes"]:]
         self.fell, self.fall_time, self.fall_reason = False, None, ""
-        self.d.xfrc_applied[:] = 0.0
+        self.physics.clear_forces()
 
     # ------------------------------------------------------------------ events
     def _on_strike(self, leg: int, t: float, x: float, period: float | None) -> bool:
@@ -507,13 +509,11 @@ class WalkSimulation:
     def _run_python(self, r: _Run, hand_over: bool) -> None:
         """The readable loop (until the run ends; with ``hand_over``, until the CPG is on)."""
         m, d, ctrl, det, bot = self.m, self.d, self.ctrl, self.det, self.bot
-        qpos, qvel, sens, site_xpos = d.qpos, d.qvel, d.sensordata, d.site_xpos
+        qpos, qvel, sens = d.qpos, d.qvel, d.sensordata
         ta, tb = bot.touch_adr
         script_end = self.script.end_s + self.cfg.first_step.timeout_s
 
-        def foot_x(leg: int) -> float:
-            return float(site_xpos[bot.foot_site[leg], 0])
-
+        foot_x = self.physics.foot_x
         q, v = qpos.tolist(), qvel.tolist()
         while r.k < r.n_steps:
             t = d.time
@@ -567,13 +567,13 @@ class WalkSimulation:
             c.step()
             self._servo(c.y, c.yd)
             if p1 > 0 and p0 <= t < p1:
-                d.xfrc_applied[self.push_body, self.push_axis] = force
+                self.physics.set_torso_force(force)
             m.opt.timestep = frac
             mujoco.mj_step(m, d)
         finally:
             m.opt.timestep = dt0
             c.dt = cdt0
-            d.xfrc_applied[self.push_body, self.push_axis] = 0.0
+            self.physics.set_torso_force(0.0)
         if abs(d.time - t - frac) > 1e-12 or abs(c.phi_ref - pr0 - frac * c.omega_ref) > 1e-9:
             raise BipedError("internal: a shortened step did not advance the simulation as expected")
 
@@ -596,7 +596,7 @@ class WalkSimulation:
         if p_end > 0:
             now = p_start <= t < p_end
             if now != r.pushing:
-                self.d.xfrc_applied[self.push_body, self.push_axis] = p_force if now else 0.0
+                self.physics.set_torso_force(p_force if now else 0.0)
                 r.pushing = now
 
     def _fall_reason(self, q: list, v: list, warnings_before: int) -> str:
@@ -646,7 +646,7 @@ class WalkSimulation:
     def terrain_summary(self) -> dict:
         """The terrain and where the robot got to relative to its feature (terrain.feature_summary)."""
 
-        return feature_summary(self.cfg, self.strikes, float(self.d.qpos[self.bot.qpos_x]))
+        return feature_summary(self.cfg, self.strikes, self.physics.torso_x)
 
     def stop_summary(self) -> dict:
         """How a stop (sim.stop_at_s) went, from the logged rows: ``stopped`` (not fallen, torso speed below
@@ -676,4 +676,4 @@ class WalkSimulation:
     def forward_speed(self) -> float:
         if self.t_cpg is None or self.time <= self.t_cpg:
             return 0.0
-        return (float(self.d.qpos[self.bot.qpos_x]) - self.x_cpg) / (self.time - self.t_cpg)
+        return (self.physics.torso_x - self.x_cpg) / (self.time - self.t_cpg)
