@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from bipedcli.experiments.walk import assumptions as walk_assumptions
+from bipedcli.experiments.walk_summary import assumptions as walk_assumptions
 from bipedcli.settings import assumptions, paper
 from bipedcli.settings.assumptions import (
     leaves,

@@ -33,6 +33,7 @@ from bipedcli.experiments import sweep
 from bipedcli.robot.model import build_model
 from bipedcli.settings.config import Config, SweepConfig
 from bipedcli.sim.loop import WalkSimulation
+from bipedcli.sim.records import NO_PUSH, TrialCondition
 
 REFRESH_S = 0.01  # the wrench's moment arm (foot site - body's centre of mass) is recomputed this often
 DIRECTION = "backward"  # against the walking direction: the foot held back
@@ -95,10 +96,8 @@ def hold(sim: WalkSimulation, c: Catch, duration: float) -> None:
 def _walk_to(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> None:
     """From the snapshot to phi_ref = ``phase``, as the push trial gets there (``sweep.trial``)."""
     sim.restore(snap)
-    on = condition == "phase_reset"
-    sim.ctrl.phase_reset = on
-    sim.ctrl.adaptation = on
-    sim.push = (0.0, 0.0, 0.0)
+    TrialCondition.named(condition).apply(sim.ctrl)
+    sim.push = NO_PUSH
     sim.run(2.0 * math.pi / max(sim.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=phase)
 
 

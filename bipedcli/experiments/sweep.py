@@ -47,6 +47,7 @@ from bipedcli.infra.jobs import Session, Task, cached, payload_key, run_jobs
 from bipedcli.robot.model import dump_with_model, robot_weight_n
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
+from bipedcli.sim.records import NO_PUSH, Push, TrialCondition
 
 @dataclass(frozen=True)
 class Series:
@@ -152,21 +153,19 @@ def trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, force: flo
     """One push: does the robot keep walking forward?"""
     sw = cfg.sweep
     sim.restore(snap)
-    on = condition == "phase_reset"
-    sim.ctrl.phase_reset = on
-    sim.ctrl.adaptation = on
-    sim.push = (0.0, 0.0, 0.0)
+    TrialCondition.named(condition).apply(sim.ctrl)
+    sim.push = NO_PUSH
     sim.run(2.0 * math.pi / max(sim.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=phase)
     if sim.fell:
         return False
     t0 = sim.time
-    sim.push = (t0, t0 + sw.push_duration_s, force)
+    sim.push = Push.starting(t0, sw.push_duration_s, force)
     sim.run(sw.judge_s - sw.progress_window_s)
     if sim.fell:
         return False
     x1 = sim.physics.torso_x
     sim.run(sw.progress_window_s)
-    sim.push = (0.0, 0.0, 0.0)
+    sim.push = NO_PUSH
     return (not sim.fell) and sim.physics.torso_x - x1 >= sw.min_progress_m
 
 

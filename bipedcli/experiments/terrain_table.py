@@ -8,7 +8,7 @@ holds this module's outputs (``FILES``): ``terrain_table.json`` (the numbers), `
 A condition is phase resetting on or off plus every other non-terrain key the design varies
 (``condition_of``): walks of one condition differ only in their terrain and seed. A walk "walked" a
 terrain when it did not fall and, where there is a feature, got over it (``crossed_feature``,
-``bipedcli.robot.terrain.feature_summary``); a walk still going when it ended short of that is counted
+``bipedcli.robot.terrain.TerrainSummary``); a walk still going when it ended short of that is counted
 apart ("not over it in time": make ``sim.duration_s`` longer). A terrain counts as walked under a
 condition by the seeds that walk flat ground (default surface) under that condition: a seed that
 falls on flat ground too says nothing about the terrain (it is left out, and named); a study

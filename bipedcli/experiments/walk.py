@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-import math
 import tempfile
 import time
 from dataclasses import dataclass
@@ -24,11 +23,9 @@ from bipedcli.robot.description import (
     joint_labels,
 )
 from bipedcli.robot.model import skeleton
-from bipedcli.settings.assumptions import sections_of, summary
 from bipedcli.settings.config import Config
+from bipedcli.experiments.walk_summary import LAST_STEPS, WalkSummary
 from bipedcli.sim.loop import WalkSimulation, walk_duration
-
-LAST_STEPS = 20
 
 SIDES = {"L": "left", "R": "right"}
 
@@ -84,15 +81,8 @@ class WalkResult:
     sim: WalkSimulation
     timeseries: pd.DataFrame
     steps: pd.DataFrame
-    summary: dict
-
-
-def assumptions(cfg: Config) -> dict:
-    """Where the paper is silent: what this run assumed, ``{key: {"value": v, "assumption": why}}``
-    (read from the config actually used; the texts are the config fields' metadata, see
-    ``bipedcli.settings.assumptions``). The sweep section is not a walk's."""
-
-    return summary(cfg, sections_of("walk"))
+    summary: dict  # summary.json's (``record.to_dict()``)
+    record: WalkSummary | None = None
 
 
 def run_walk(cfg: Config, weights: WeightFile, duration: float | None = None, progress=None) -> WalkResult:
@@ -120,44 +110,8 @@ def walk_result(cfg: Config, sim: WalkSimulation, wall: float) -> WalkResult:
         "phi_ref_before_rad": [s.phi_ref_before for s in sim.strikes],
         "foot_x_m": [s.x_m for s in sim.strikes],
     })
-    periods = sim.step_periods()
-    last = periods[-LAST_STEPS:]
-    step_period = float(last.mean()) if last.size else None
-    cv = float(last.std() / last.mean()) if last.size >= 2 else None
-    omega = sim.ctrl.omega_ref
-    omegas = [st.omega_after for st in sim.strikes]
-    drift = (omegas[-1] - omegas[-LAST_STEPS - 1]) / omegas[-1] if len(omegas) > LAST_STEPS else None
-    sim_steps = int(round(sim.time / sim.dt))
-    summary = {
-        "fell": sim.fell,
-        "fall_time_s": sim.fall_time,
-        "fall_reason": sim.fall_reason or None,
-        "sim_time_s": sim.time,
-        "cpg_start_s": sim.t_cpg,
-        "n_steps": len(sim.strikes),
-        "step_period_s": step_period,
-        "step_period_cv": cv,
-        "omega_final_rad_s": omega,
-        "pi_over_omega_s": math.pi / omega,
-        "omega_change_last_steps": drift,  # relative change of omega over the last 20 steps: ~0 once converged
-        "entrainment_error": (abs(math.pi / omega - step_period) / step_period) if step_period else None,
-        "mean_speed_m_s": sim.forward_speed(),
-        "distance_m": sim.physics.torso_x - (sim.x_cpg or 0.0),
-        "wall_time_s": wall,
-        "sim_steps_per_s": sim_steps / wall if wall > 0 else None,
-        "phase_reset": cfg.cpg.phase_reset,
-        "adaptation": cfg.cpg.adaptation,
-        "adaptation_gain": cfg.cpg.adaptation_gain,
-        "seed": cfg.seed,
-        "assumptions": assumptions(cfg),
-    }
-    if sim.limit_warnings:  # the learned trajectory or the first step beyond a joint's range (robot/limits.py)
-        summary["joint_limit_warnings"] = list(sim.limit_warnings)
-    # the terrain: terrain_kind, feature_start_x_m, feature_end_x_m, crossed_feature, ... (terrain.feature_summary)
-    summary.update(sim.terrain_summary())
-    # a stop (sim.stop_at_s): stopped, stopping_time_s, stopping_distance_m, ... (simulation.stop_summary)
-    summary.update(sim.stop_summary())
-    return WalkResult(sim, ts, steps, summary)
+    record = WalkSummary.of(cfg, sim, wall)
+    return WalkResult(sim, ts, steps, record.to_dict(), record)
 
 
 def parquet_with_units(df: pd.DataFrame, fields: dict[str, tuple[str, str]]) -> bytes:

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import mujoco
 import numpy as np
@@ -202,22 +202,37 @@ def build(spec, t: TerrainConfig, robot: RobotConfig) -> None:
 
 
 # --------------------------------------------------------------------------- results
-def feature_summary(cfg: Config, strikes, torso_x: float) -> dict:
-    """Where the robot got to relative to the feature: summary.json's terrain keys.
+@dataclass
+class TerrainSummary:
+    """Where the robot got to relative to the terrain's feature: summary.json's terrain keys (``to_dict``).
 
     ``crossed_feature``: CROSS_STEPS heel strikes of both feet landed beyond the feature's end (a step: its
-    edge) by CROSS_MARGIN_M;
-    ``steps_on_feature``: heel strikes between its start and end; None on flat ground.
+    edge) by CROSS_MARGIN_M; ``steps_on_feature``: heel strikes between its start and end; the feature's
+    keys None on flat ground.
     """
-    t = cfg.terrain
-    terrain = Terrain.of(t)
-    out = {"terrain_kind": t.kind, "terrain_surface": t.surface, "feature_start_x_m": None,
-           "feature_end_x_m": None, "torso_x_past_feature_m": None, "steps_on_feature": None, "crossed_feature": None}
-    if terrain.feature is None:
+
+    terrain_kind: str
+    terrain_surface: str
+    feature_start_x_m: float | None = None
+    feature_end_x_m: float | None = None
+    torso_x_past_feature_m: float | None = None
+    steps_on_feature: int | None = None
+    crossed_feature: bool | None = None
+
+    @classmethod
+    def of(cls, cfg: Config, strikes, torso_x: float) -> "TerrainSummary":
+        """``strikes``: the walk's heel strikes (``x_m``, ``leg``); ``torso_x``: where the torso is now."""
+        t = cfg.terrain
+        out = cls(t.kind, t.surface)
+        feature = Terrain.of(t).feature
+        if feature is None:
+            return out
+        a, b = feature
+        beyond = [s.leg for s in strikes if s.x_m > b + CROSS_MARGIN_M]
+        out.feature_start_x_m, out.feature_end_x_m, out.torso_x_past_feature_m = a, b, torso_x - b
+        out.steps_on_feature = sum(1 for s in strikes if a <= s.x_m <= b)
+        out.crossed_feature = set(beyond) == {"L", "R"} and len(beyond) >= CROSS_STEPS
         return out
-    a, b = terrain.feature
-    beyond = [s.leg for s in strikes if s.x_m > b + CROSS_MARGIN_M]
-    out.update({"feature_start_x_m": a, "feature_end_x_m": b, "torso_x_past_feature_m": torso_x - b,
-                "steps_on_feature": sum(1 for s in strikes if a <= s.x_m <= b),
-                "crossed_feature": set(beyond) == {"L", "R"} and len(beyond) >= CROSS_STEPS})
-    return out
+
+    def to_dict(self) -> dict:
+        return asdict(self)

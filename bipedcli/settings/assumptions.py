@@ -7,7 +7,7 @@ carries ``json_schema_extra={"assumption": "<one sentence: what the paper does n
 From that one source come:
 
 - ``summary(cfg, sections_of(stage))``: ``{dotted key: {"value": v, "assumption": text}}``
-  for a run's summary.json (``walk.assumptions`` is the walk's);
+  for a run's summary.json (``walk_summary.assumptions`` is the walk's);
 - ``rows(values_by_stage)``: the report's table (``AssumptionRow``: the value each stage used);
 - ``markdown_table()``: the README's table of the defaults
   (``python -m bipedcli.settings.assumptions`` prints it).

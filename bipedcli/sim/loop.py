@@ -47,9 +47,10 @@ from bipedcli.robot.actuation import motor_ctrl
 from bipedcli.robot.limits import range_excess
 from bipedcli.robot.model import Biped, build_model
 from bipedcli.robot.physics import Physics
-from bipedcli.robot.terrain import Terrain, feature_summary
+from bipedcli.robot.terrain import Terrain, TerrainSummary
 from bipedcli.settings.config import Config
 from bipedcli.sim.detector import Detector, Strike
+from bipedcli.sim.records import NO_PUSH, Push, StopSummary
 
 STATE_SIG = mujoco.mjtState.mjSTATE_INTEGRATION
 NJ_MAX, NLEG_MAX = 8, 2  # the C kernel's array sizes (its NJ_MAX, NLEG_MAX)
@@ -374,7 +375,7 @@ class WalkSimulation:
         self.fell = False
         self.fall_time = None
         self.fall_reason = ""
-        self.push = (0.0, 0.0, 0.0)  # start, end, force (N, +x forward)
+        self.push: Push = NO_PUSH  # start, end, force (N, +x forward)
         self._log_blocks: list[np.ndarray] = []  # the logged rows, one array per run() call
         self._kernel: _Kernel | None = None
         self._warning_number = self.d.warning.number  # a view into mjData
@@ -643,35 +644,41 @@ class WalkSimulation:
     def step_periods(self) -> np.ndarray:
         return np.array([s.step_period_s for s in self.strikes if s.step_period_s is not None])
 
+    def terrain_record(self) -> TerrainSummary:
+        """The terrain and where the robot got to relative to its feature (robot/terrain.TerrainSummary)."""
+        return TerrainSummary.of(self.cfg, self.strikes, self.physics.torso_x)
+
     def terrain_summary(self) -> dict:
-        """The terrain and where the robot got to relative to its feature (terrain.feature_summary)."""
+        """summary.json's terrain keys (``terrain_record``)."""
+        return self.terrain_record().to_dict()
 
-        return feature_summary(self.cfg, self.strikes, self.physics.torso_x)
-
-    def stop_summary(self) -> dict:
+    def stop_record(self) -> StopSummary | None:
         """How a stop (sim.stop_at_s) went, from the logged rows: ``stopped`` (not fallen, torso speed below
         REST_SPEED_M_S over the last REST_WINDOW_S), the stopping time (from stop_at_s until the speed stays
-        below REST_SPEED_M_S) and distance (torso x then minus at stop_at_s); {} without a stop."""
+        below REST_SPEED_M_S) and distance (torso x then minus at stop_at_s); None without a stop."""
         if self.stop_at is None:
-            return {}
-        log = self.log_array()
-        out = {"stop_at_s": self.stop_at, "stop_strike_s": self.stop_strike.time_s if self.stop_strike else None,
-               "stop_strike_leg": self.stop_strike.leg if self.stop_strike else None, "stopped": False,
-               "stopping_time_s": None, "stopping_distance_m": None, "final_speed_m_s": None}
+            return None
+        log, strike = self.log_array(), self.stop_strike
+        out = StopSummary(self.stop_at, strike.time_s if strike else None, strike.leg if strike else None)
         if log.shape[0] < 2 or self.time <= self.stop_at:
             return out
         t, x = log[:, 0], log[:, self.columns.index("torso_x")]
         speed = torso_speed(log, self.columns)
         last = t >= t[-1] - REST_WINDOW_S
-        out["final_speed_m_s"] = float(speed[last].max())
-        out["stopped"] = bool(not self.fell and self.stop_strike is not None and t[-1] - self.stop_at >= REST_WINDOW_S
-                              and out["final_speed_m_s"] < REST_SPEED_M_S)
-        if out["stopped"]:
+        out.final_speed_m_s = float(speed[last].max())
+        out.stopped = bool(not self.fell and strike is not None and t[-1] - self.stop_at >= REST_WINDOW_S
+                           and out.final_speed_m_s < REST_SPEED_M_S)
+        if out.stopped:
             moving = np.flatnonzero((speed >= REST_SPEED_M_S) & (t >= self.stop_at))
             i = moving[-1] + 1 if moving.size else int(np.searchsorted(t, self.stop_at))
-            out["stopping_time_s"] = float(t[i] - self.stop_at)
-            out["stopping_distance_m"] = float(x[i] - np.interp(self.stop_at, t, x))
+            out.stopping_time_s = float(t[i] - self.stop_at)
+            out.stopping_distance_m = float(x[i] - np.interp(self.stop_at, t, x))
         return out
+
+    def stop_summary(self) -> dict:
+        """summary.json's stop keys (``stop_record``); {} without a stop."""
+        rec = self.stop_record()
+        return rec.to_dict() if rec is not None else {}
 
     def forward_speed(self) -> float:
         if self.t_cpg is None or self.time <= self.t_cpg:

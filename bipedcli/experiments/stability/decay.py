@@ -54,6 +54,7 @@ from bipedcli.experiments.sweep import make_snapshot
 from bipedcli.robot.model import sim_timestep
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
+from bipedcli.sim.records import NO_PUSH, Push
 
 #: strides walked after a push (at least 15, the issue's); at least FITTED of them above the floor are fitted
 #: (a fast mode, about 0.8 per stride on the free boom, reaches the floor in about 10); the first SKIP are not
@@ -87,9 +88,9 @@ def _deviations(cfg: Config, weights: WeightFile, snap: dict, force_n: float, st
         sim.run(2 * math.pi / sim.ctrl.omega_ref + 0.5, stop_at_phase=PUSH_PHASE_RAD)
         first = len(sim.strikes)  # the left heel strikes after the push's start
         t0 = sim.time
-        sim.push = (t0, t0 + cfg.sweep.push_duration_s, force)
+        sim.push = Push.starting(t0, cfg.sweep.push_duration_s, force)
         sim.run((strides + 3) * 2 * math.pi / sim.ctrl.omega_ref)
-        sim.push = (0.0, 0.0, 0.0)
+        sim.push = NO_PUSH
         if sim.fell:
             return None
         runs.append(_left_omegas(sim, first))
@@ -127,7 +128,7 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float,
     walker.start(snap, cond, tmpl.t_event, tmpl.phi_ref0, tmpl.step_s)
     walker.run_until(phase=float(decay["push_phase_rad"]))
     t0 = sim.time
-    sim.push = (t0, t0 + duration_s, force)
+    sim.push = Push.starting(t0, duration_s, force)
     dev, x0, k0 = [], None, None
     try:
         while len(dev) < strides:
@@ -136,9 +137,9 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float,
             dev.append(float(x[iw] - x_star[iw]))
             if x0 is None and sim.time > t0 + duration_s:
                 x0, k0 = x - x_star, len(dev) - 1
-                sim.push = (0.0, 0.0, 0.0)
+                sim.push = NO_PUSH
     finally:
-        sim.push = (0.0, 0.0, 0.0)
+        sim.push = NO_PUSH
     if x0 is None:
         return {"decay_per_stride": None, "why": "the push did not end within the strides"}
     lin, v = dev[:k0 + 1], x0.copy()

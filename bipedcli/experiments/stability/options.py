@@ -12,9 +12,9 @@ from bipedcli.robot.description import default_description
 from bipedcli.robot.model import describe_config
 from bipedcli.settings.config import Config, parse_override
 from bipedcli.settings.base import Bool, Float, Int
+from bipedcli.sim.records import CONDITIONS, TrialCondition
 
 TWO_PI = 2.0 * math.pi
-CONDITIONS = ("phase_reset", "no_phase_reset")
 DETECTION_LAG_STEPS = 1.5  # touchdown to heel strike: half a step to the grid point, then the sensor's step
 
 
@@ -111,10 +111,10 @@ def left_out(phase_reset: bool, adaptation: bool, joints=None) -> dict[str, str]
 
 
 @dataclass(frozen=True)
-class Condition:
-    name: str
-    phase_reset: bool
-    adaptation: bool
+class Condition(TrialCondition):
+    """A sweep condition (``sim.records.TrialCondition``: its name, resetting, adaptation; ``apply``) as the
+    stride map takes it: the coordinates it keeps (``names``) and leaves out, and why."""
+
     note: str = ""
     joints: tuple = ()  # the robot's joint labels (robot.description); () = the bundled robot's
 

@@ -19,6 +19,7 @@ from bipedcli.experiments.stability.options import (
 from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
+from bipedcli.sim.records import NO_PUSH, Push
 
 
 @dataclass
@@ -175,9 +176,8 @@ class Walker:
         the last step period (None: pi / omega_ref)."""
         sim = self.sim
         sim.restore(snap)
-        sim.ctrl.phase_reset = cond.phase_reset
-        sim.ctrl.adaptation = cond.adaptation
-        sim.push = (0.0, 0.0, 0.0)
+        cond.apply(sim.ctrl)
+        sim.push = NO_PUSH
         self.cond = cond
         self.t_event = t_event
         self.step_est = step_s
@@ -422,10 +422,10 @@ class Walker:
         if force != 0.0:
             self.run_until(phase=phase)
             t0 = self.sim.time
-            self.sim.push = (t0, t0 + duration, float(force))
+            self.sim.push = Push.starting(t0, duration, float(force))
         while sum(e.leg == "L" for e in self.events) < n_strides:
             self.run_until(n_events=1, leg="L")
-        self.sim.push = (0.0, 0.0, 0.0)
+        self.sim.push = NO_PUSH
         return list(self.events), t0
 
     # ---------------------------------------------------------------- the return map

@@ -1,0 +1,47 @@
+"""The loop's typed records (sim/records.py, robot/terrain.TerrainSummary): what they hold and write."""
+
+from types import SimpleNamespace
+
+import pytest
+
+from bipedcli.robot.terrain import CROSS_MARGIN_M, TerrainSummary
+from bipedcli.settings.config import load_config
+from bipedcli.sim.records import NO_PUSH, Push, StopSummary, Strike, TrialCondition
+
+
+def test_a_push_is_the_start_end_force_triple_the_kernel_unpacks():
+    p = Push.starting(1.25, 0.1, -3.0)
+    start, end, force = p
+    assert (start, end, force) == (1.25, 1.25 + 0.1, -3.0) and p.force_n == -3.0
+    assert NO_PUSH == (0.0, 0.0, 0.0) and NO_PUSH.end_s == 0.0
+
+
+def test_a_condition_sets_resetting_and_adaptation_together():
+    ctrl = SimpleNamespace(phase_reset=True, adaptation=True)
+    TrialCondition.named("no_phase_reset").apply(ctrl)
+    assert (ctrl.phase_reset, ctrl.adaptation) == (False, False)
+    TrialCondition.named("phase_reset").apply(ctrl)
+    assert (ctrl.phase_reset, ctrl.adaptation) == (True, True)
+    with pytest.raises(ValueError, match="phase_reset"):
+        TrialCondition.named("reset")
+
+
+def test_the_stop_record_writes_summary_json_s_keys_in_order():
+    d = StopSummary(8.0, 8.2, "L", stopped=True, stopping_time_s=1.5).to_dict()
+    assert list(d) == ["stop_at_s", "stop_strike_s", "stop_strike_leg", "stopped", "stopping_time_s",
+                       "stopping_distance_m", "final_speed_m_s"]
+    assert d["stop_strike_leg"] == "L" and d["stopped"] is True and d["stopping_distance_m"] is None
+
+
+def test_the_terrain_record_counts_the_strikes_on_and_past_the_feature():
+    flat = TerrainSummary.of(load_config(), [], 3.0).to_dict()
+    assert flat["terrain_kind"] == "flat" and flat["crossed_feature"] is None and flat["steps_on_feature"] is None
+    cfg = load_config(overrides=["terrain.kind=step", "terrain.step_height_m=0.004"])
+    rec = TerrainSummary.of(cfg, [], 0.0)
+    a, b = rec.feature_start_x_m, rec.feature_end_x_m
+    strike = lambda x, leg: Strike(0.0, leg, None, 8.0, 0.0, x)  # noqa: E731
+    past = b + CROSS_MARGIN_M + 0.01
+    rec = TerrainSummary.of(cfg, [strike(a, "L"), *(strike(past, leg) for leg in "LRLR")], past + 0.2)
+    assert rec.steps_on_feature == 1 and rec.crossed_feature is True
+    assert rec.torso_x_past_feature_m == pytest.approx(past + 0.2 - b)
+    assert not TerrainSummary.of(cfg, [strike(past, "L")] * 4, past).crossed_feature  # one foot only
