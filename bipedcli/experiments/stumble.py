@@ -12,7 +12,8 @@ site (a wrench on the body: the force and its moment about the body's centre of 
 ``REFRESH_S`` as the foot moves). Survival is the push's (``sweep.judge_s`` from the stumble's start,
 forward progress over the last ``sweep.progress_window_s``); with and without phase resetting as there.
 
-The series machinery is the push sweep's (``experiments.sweep``: ``run_sweep`` with ``trial_fn =
+A trial is a task (``StumbleTrial``, ``sim.task``): its stages (the approach, the hold in REFRESH_S stretches,
+the walk on, the progress window) are the loop's stretches. The series machinery is the push sweep's (``experiments.sweep``: ``run_sweep`` with ``trial_fn =
 stumble_trial``), on ``stumble_config(cfg)``: the push's search keys replaced by ``stumble.*`` and one
 direction, backward (the table's forces are negative: against the walk).
 """
@@ -33,7 +34,8 @@ from bipedcli.experiments import sweep
 from bipedcli.robot.model import build_model
 from bipedcli.settings.config import Config, SweepConfig
 from bipedcli.sim.loop import WalkSimulation
-from bipedcli.sim.records import NO_PUSH, TrialCondition
+from bipedcli.experiments.trials import approach, begin_trial
+from bipedcli.sim.task import Stretch, Task, run_task
 
 REFRESH_S = 0.01  # the wrench's moment arm (foot site - body's centre of mass) is recomputed this often
 DIRECTION = "backward"  # against the walking direction: the foot held back
@@ -80,44 +82,84 @@ def begin(sim: WalkSimulation, force: float) -> Catch:
     return c
 
 
-def hold(sim: WalkSimulation, c: Catch, duration: float) -> None:
-    """Walk on ``duration`` with the force on, its moment arm refreshed every REFRESH_S; then the force off."""
+def holding(sim: WalkSimulation, c: Catch, duration: float):
+    """The stretches of a stumble's hold (a generator): before each, the wrench refreshed (its moment arm, every
+    REFRESH_S), while the robot stands, for ``duration``; once exhausted, the force is off."""
     n = int(round(duration / sim.dt))
     chunk = max(1, int(round(REFRESH_S / sim.dt)))
     done = 0
     while done < n and not sim.fell:
         k = min(chunk, n - done)
         sim.physics.apply_wrench(c.body, wrench(sim, c))
-        sim.run(k * sim.dt)
+        yield Stretch(k * sim.dt)
         done += k
     sim.physics.clear_wrench(c.body)
 
 
-def _walk_to(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> None:
-    """From the snapshot to phi_ref = ``phase``, as the push trial gets there (``sweep.trial``)."""
-    sim.restore(snap)
-    TrialCondition.named(condition).apply(sim.ctrl)
-    sim.push = NO_PUSH
-    sim.run(2.0 * math.pi / max(sim.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=phase)
+def hold(sim: WalkSimulation, c: Catch, duration: float) -> None:
+    """Walk on ``duration`` with the force on, its moment arm refreshed every REFRESH_S; then the force off."""
+    for st in holding(sim, c, duration):
+        sim.run(st.duration_s)
+
+
+class StumbleTrial(Task):
+    """One stumble: from the snapshot under the condition, walk to phi_ref = the phase (as a push trial does),
+    catch the swinging foot (``begin``, ``holding``) for ``stumble.duration_s``, walk on and judge as the push
+    (``result``: True if the robot keeps walking forward)."""
+
+    APPROACH, HOLD, WALK_ON, WINDOW, JUDGED = range(5)
+
+    def __init__(self, snap: dict, cfg: Config, phase: float, force: float, condition: str):
+        self.snap, self.sw, self.dur = snap, cfg.sweep, cfg.stumble.duration_s
+        self.phase, self.force, self.condition = phase, force, condition
+
+    def initialize_episode(self, sim: WalkSimulation) -> None:
+        begin_trial(sim, self.snap, self.condition)
+        self.stage, self.catch, self.hold, self.x1 = self.APPROACH, None, None, None
+
+    def before_step(self, sim: WalkSimulation) -> Stretch | None:
+        sw = self.sw
+        if self.stage == self.APPROACH:
+            return approach(sim, self.phase)
+        if self.stage == self.HOLD:
+            if self.catch is None:
+                self.catch = begin(sim, self.force)
+                self.hold = holding(sim, self.catch, self.dur)
+            st = next(self.hold, None)
+            if st is not None:
+                return st
+            self.stage = self.WALK_ON
+        if self.stage == self.WALK_ON:
+            return Stretch(max(sw.judge_s - sw.progress_window_s - self.dur, 0.0))
+        if self.stage == self.WINDOW:
+            self.x1 = sim.physics.torso_x
+            return Stretch(sw.progress_window_s)
+        return None
+
+    def after_step(self, sim: WalkSimulation) -> None:
+        if self.stage != self.HOLD:  # the hold moves on by itself, once its stretches are done
+            self.stage += 1
+
+    def result(self, sim: WalkSimulation) -> bool:
+        if self.stage == self.HOLD and self.hold is not None:
+            for _ in self.hold:  # fell during the hold: the force off (the generator's end)
+                pass
+        if self.stage < self.JUDGED:
+            return False
+        return (not sim.fell) and sim.physics.torso_x - self.x1 >= self.sw.min_progress_m
 
 
 def stumble_trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, force: float, condition: str) -> bool:
     """One stumble (``sweep.trial``'s signature; ``force`` in N along x, negative: against the walk): does the
-    robot keep walking forward?"""
-    sw, dur = cfg.sweep, cfg.stumble.duration_s
-    _walk_to(sim, snap, phase, condition)
-    if sim.fell:
-        return False
-    c = begin(sim, force)
-    hold(sim, c, dur)
-    if sim.fell:
-        return False
-    sim.run(max(sw.judge_s - sw.progress_window_s - dur, 0.0))
-    if sim.fell:
-        return False
-    x1 = sim.physics.torso_x
-    sim.run(sw.progress_window_s)
-    return (not sim.fell) and sim.physics.torso_x - x1 >= sw.min_progress_m
+    robot keep walking forward? (the ``StumbleTrial`` task)"""
+    return run_task(sim, StumbleTrial(snap, cfg, phase, force, condition))
+
+
+def _walk_to(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> None:
+    """From the snapshot to phi_ref = ``phase``, as a trial gets there (``trials.begin_trial``, ``approach``)."""
+    begin_trial(sim, snap, condition)
+    st = approach(sim, phase)
+    sim.run(st.duration_s, stop_at_phase=st.stop_at_phase)
 
 
 def catch_at(sim: WalkSimulation, snap: dict, phase: float, condition: str) -> Catch | None:

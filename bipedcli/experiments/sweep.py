@@ -32,6 +32,7 @@ import pandas as pd
 
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments import score as sc
+from bipedcli.experiments.trials import PushTrial, Warmup
 from bipedcli.graphics.plots import sweep_figure
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
@@ -47,7 +48,7 @@ from bipedcli.infra.jobs import Session, Task, cached, payload_key, run_jobs
 from bipedcli.robot.model import dump_with_model, robot_weight_n
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
-from bipedcli.sim.records import NO_PUSH, Push, TrialCondition
+from bipedcli.sim.task import run_task
 
 @dataclass(frozen=True)
 class Series:
@@ -79,46 +80,12 @@ def warmup_info(sim: WalkSimulation) -> dict:
             "omega_change_last_20_steps": (abs(om[-1] - om[-21]) / om[-1]) if len(om) > 20 else None}
 
 
-WARMUP_CHUNK_S = 0.5  # after warmup_s, convergence is checked this often
-
-
-def _omega_change(sim: WalkSimulation) -> float | None:
-    om = [s.omega_after for s in sim.strikes]
-    return abs(om[-1] - om[-21]) / abs(om[-1]) if len(om) > 20 and om[-1] else None
-
-
 def make_snapshot(cfg: Config, weights: WeightFile, with_info: bool = False):
-    """Walk from standing until the gait has converged and snapshot it (and, ``with_info``, its ``warmup_info``).
-
-    At least ``sweep.warmup_s``; then, with ``sweep.warmup_tolerance`` set, on in
-    ``WARMUP_CHUNK_S`` pieces until omega's relative change over the last 20 steps is below
-    the tolerance, and an error if that has not happened by ``sweep.warmup_max_s``.
-    """
-
+    """Walk from standing until the gait has converged (the ``trials.Warmup`` task) and snapshot it (and,
+    ``with_info``, its ``warmup_info``)."""
     sw = cfg.sweep
     sim = WalkSimulation(cfg, weights)
-    sim.run(sw.warmup_s)
-
-    def fell():
-        raise BipedError(f"the robot fell during the sweep's warm-up walk (t = {sim.fall_time:.2f} s): "
-                         "nothing to push; check the walk config with `biped walk` first")
-
-    if sim.fell:
-        fell()
-    if sw.warmup_tolerance is not None:
-        while True:
-            ch = _omega_change(sim)
-            if ch is not None and ch < sw.warmup_tolerance:
-                break
-            if sim.time >= sw.warmup_max_s - 1e-9:
-                now = "fewer than 21 steps" if ch is None else f"omega changed {100 * ch:.2f}%"
-                raise BipedError(f"the gait did not converge in the sweep's warm-up: after sweep.warmup_max_s = "
-                                 f"{sw.warmup_max_s:g} s {now} over the last 20 steps (sweep.warmup_tolerance "
-                                 f"{100 * sw.warmup_tolerance:g}%); raise one of them, or set "
-                                 f"sweep.warmup_tolerance: null for a fixed warm-up of sweep.warmup_s")
-            sim.run(min(WARMUP_CHUNK_S, sw.warmup_max_s - sim.time))
-            if sim.fell:
-                fell()
+    run_task(sim, Warmup(cfg))
     if not with_info:
         return sim.snapshot()
     info = warmup_info(sim)
@@ -150,23 +117,8 @@ def _worker_sim(cfg_json: str, weights_json: str, snap: dict) -> tuple[WalkSimul
 
 
 def trial(sim: WalkSimulation, snap: dict, cfg: Config, phase: float, force: float, condition: str) -> bool:
-    """One push: does the robot keep walking forward?"""
-    sw = cfg.sweep
-    sim.restore(snap)
-    TrialCondition.named(condition).apply(sim.ctrl)
-    sim.push = NO_PUSH
-    sim.run(2.0 * math.pi / max(sim.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=phase)
-    if sim.fell:
-        return False
-    t0 = sim.time
-    sim.push = Push.starting(t0, sw.push_duration_s, force)
-    sim.run(sw.judge_s - sw.progress_window_s)
-    if sim.fell:
-        return False
-    x1 = sim.physics.torso_x
-    sim.run(sw.progress_window_s)
-    sim.push = NO_PUSH
-    return (not sim.fell) and sim.physics.torso_x - x1 >= sw.min_progress_m
+    """One push (the ``trials.PushTrial`` task): does the robot keep walking forward?"""
+    return run_task(sim, PushTrial(snap, cfg, phase, force, condition))
 
 
 def bisect(run, lo: float, hi: float, resolution: float) -> tuple[float, float]:

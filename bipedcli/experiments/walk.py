@@ -26,6 +26,7 @@ from bipedcli.robot.model import skeleton
 from bipedcli.settings.config import Config
 from bipedcli.experiments.walk_summary import LAST_STEPS, WalkSummary
 from bipedcli.sim.loop import WalkSimulation, walk_duration
+from bipedcli.sim.task import Walk, run_task
 
 SIDES = {"L": "left", "R": "right"}
 
@@ -89,7 +90,7 @@ def run_walk(cfg: Config, weights: WeightFile, duration: float | None = None, pr
     duration = walk_duration(cfg) if duration is None else duration
     sim = WalkSimulation(cfg, weights)
     t0 = time.perf_counter()
-    sim.run(duration, log_every=cfg.sim.log_every, progress=progress)
+    run_task(sim, Walk(duration, log_every=cfg.sim.log_every, progress=progress))
     return walk_result(cfg, sim, time.perf_counter() - t0)
 
 

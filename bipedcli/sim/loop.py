@@ -383,6 +383,7 @@ class WalkSimulation:
         self.stop_at = cfg.sim.stop_at_s
         self.stop_requested = False
         self.stop_strike: Strike | None = None  # the heel strike at which the CPG began to stop
+        self.task = None  # the task being run (sim/task.run_task): its on_strike hook is called at each strike
 
     def _limit_warnings(self) -> list[str]:
         """The CPG's limit cycle (y_m + r0 Y(phi)) and the first step against the model's joint ranges."""
@@ -448,6 +449,8 @@ class WalkSimulation:
         if self.stop_requested and not ctrl.stopping:
             ctrl.begin_stop(self.standing_posture(leg))
             self.stop_strike = self.strikes[-1]
+        if self.task is not None:
+            self.task.on_strike(self, self.strikes[-1])
         return True
 
     def standing_posture(self, front: int) -> list[float]:
