@@ -9,13 +9,8 @@ from typer.testing import CliRunner
 
 from bipedcli.cli.app import app
 from bipedcli.settings.config import load_config
-from bipedcli.sim.loop import (
-    LOG_COLUMNS,
-    REST_SPEED_M_S,
-    WalkSimulation,
-    torso_speed,
-    walk_duration,
-)
+from bipedcli.sim.loop import LOG_COLUMNS, WalkSimulation, walk_duration
+from bipedcli.sim.stop import REST_SPEED_M_S, torso_speed
 
 runner = CliRunner()
 

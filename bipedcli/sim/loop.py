@@ -51,6 +51,7 @@ from bipedcli.robot.terrain import Terrain, TerrainSummary
 from bipedcli.settings.config import Config
 from bipedcli.sim.detector import Detector, Strike
 from bipedcli.sim.records import NO_PUSH, Push, StopSummary
+from bipedcli.sim.stop import STOP_SETTLE_S, Stop
 
 STATE_SIG = mujoco.mjtState.mjSTATE_INTEGRATION
 NJ_MAX, NLEG_MAX = 8, 2  # the C kernel's array sizes (its NJ_MAX, NLEG_MAX)
@@ -106,10 +107,6 @@ KernelState = _mirror("BipedState", [
     ("fall", _l),
 ])
 K_DONE, K_STRIKE, K_FALL, K_STOP, K_TICK, K_BAD_CALL = range(6)
-#: a stopped robot is at rest when its torso speed stays below REST_SPEED_M_S; judged over the last REST_WINDOW_S
-REST_SPEED_M_S, REST_WINDOW_S = 0.02, 2.0
-#: `biped walk --stop-at S` (without --duration) walks until S + STOP_SETTLE_S: rest comes about 2 s after S
-STOP_SETTLE_S = 6.0
 KERNEL_SOURCE = Path(__file__).with_name("_cpgloop.c")
 _HASH_LINE = re.compile(rb'#define BIPED_SOURCE_HASH "[0-9a-f]*"')
 
@@ -184,17 +181,6 @@ def walk_duration(cfg: Config) -> float:
     if cfg.sim.stop_at_s is not None:
         d = max(d, min(3600.0, cfg.sim.stop_at_s + STOP_SETTLE_S))
     return d
-
-
-def torso_speed(log: np.ndarray, columns=None) -> np.ndarray:
-    """The torso's speed (m/s, x and z) at each logged row (``columns``: the log's, default the bundled robot's)."""
-    columns = list(columns or default_description().log_columns)
-    t = log[:, 0]
-    if t.size < 2:
-        return np.zeros(t.size)
-    vx = np.gradient(log[:, columns.index("torso_x")], t)
-    vz = np.gradient(log[:, columns.index("torso_z")], t)
-    return np.hypot(vx, vz)
 
 
 # --------------------------------------------------------------------------- events (sim/detector.py)
@@ -382,7 +368,7 @@ class WalkSimulation:
         # stopping (sim.stop_at_s): requested at that time, begun by the CPG at the next heel strike
         self.stop_at = cfg.sim.stop_at_s
         self.stop_requested = False
-        self.stop_strike: Strike | None = None  # the heel strike at which the CPG began to stop
+        self.stop = Stop(self.stop_at) if self.stop_at is not None else None  # its hooks: sim/stop.py
         self.task = None  # the task being run (sim/task.run_task): its on_strike hook is called at each strike
 
     def _limit_warnings(self) -> list[str]:
@@ -446,12 +432,16 @@ class WalkSimulation:
         else:
             ctrl.heel_strike(leg, period)
         self.strikes.append(Strike(t, "L" if leg == 0 else "R", period, ctrl.omega_ref, phi_before, x))
-        if self.stop_requested and not ctrl.stopping:
-            ctrl.begin_stop(self.standing_posture(leg))
-            self.stop_strike = self.strikes[-1]
+        if self.stop is not None:
+            self.stop.on_strike(self, self.strikes[-1])
         if self.task is not None:
             self.task.on_strike(self, self.strikes[-1])
         return True
+
+    @property
+    def stop_strike(self) -> Strike | None:
+        """The heel strike at which the CPG began to stop (sim.stop_at_s), or None."""
+        return self.stop.strike if self.stop is not None else None
 
     def standing_posture(self, front: int) -> list[float]:
         """Where a stop ends: double support, the hips split by +-STOP_HIP_SPLIT_RAD about their
@@ -656,27 +646,8 @@ class WalkSimulation:
         return self.terrain_record().to_dict()
 
     def stop_record(self) -> StopSummary | None:
-        """How a stop (sim.stop_at_s) went, from the logged rows: ``stopped`` (not fallen, torso speed below
-        REST_SPEED_M_S over the last REST_WINDOW_S), the stopping time (from stop_at_s until the speed stays
-        below REST_SPEED_M_S) and distance (torso x then minus at stop_at_s); None without a stop."""
-        if self.stop_at is None:
-            return None
-        log, strike = self.log_array(), self.stop_strike
-        out = StopSummary(self.stop_at, strike.time_s if strike else None, strike.leg if strike else None)
-        if log.shape[0] < 2 or self.time <= self.stop_at:
-            return out
-        t, x = log[:, 0], log[:, self.columns.index("torso_x")]
-        speed = torso_speed(log, self.columns)
-        last = t >= t[-1] - REST_WINDOW_S
-        out.final_speed_m_s = float(speed[last].max())
-        out.stopped = bool(not self.fell and strike is not None and t[-1] - self.stop_at >= REST_WINDOW_S
-                           and out.final_speed_m_s < REST_SPEED_M_S)
-        if out.stopped:
-            moving = np.flatnonzero((speed >= REST_SPEED_M_S) & (t >= self.stop_at))
-            i = moving[-1] + 1 if moving.size else int(np.searchsorted(t, self.stop_at))
-            out.stopping_time_s = float(t[i] - self.stop_at)
-            out.stopping_distance_m = float(x[i] - np.interp(self.stop_at, t, x))
-        return out
+        """How a stop (sim.stop_at_s) went (``sim/stop.Stop.result``); None without a stop."""
+        return self.stop.result(self) if self.stop is not None else None
 
     def stop_summary(self) -> dict:
         """summary.json's stop keys (``stop_record``); {} without a stop."""

@@ -1,0 +1,70 @@
+"""Stopping (sim.stop_at_s, `biped walk --stop-at S`) as a task: the CPG brings the robot to rest standing.
+
+The loop requests the stop at ``stop_at_s`` (``WalkSimulation.run`` ends its iterations there and goes on
+with ``stop_requested`` set, in one run: the rows logged are those of an unbroken run); at the next confirmed
+heel strike ``Stop.on_strike`` begins it (``CPGController.begin_stop``: eq 2 with r0 going to 0, the offsets
+moved to a double support with the leg that struck ahead). ``Stop.result`` tells how it went, from the
+logged rows (``sim.records.StopSummary``, summary.json's stop keys).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bipedcli.robot.description import default_description
+from bipedcli.sim.records import StopSummary, Strike
+from bipedcli.sim.task import Task
+
+#: a stopped robot is at rest when its torso speed stays below REST_SPEED_M_S; judged over the last REST_WINDOW_S
+REST_SPEED_M_S, REST_WINDOW_S = 0.02, 2.0
+#: `biped walk --stop-at S` (without --duration) walks until S + STOP_SETTLE_S: rest comes about 2 s after S
+STOP_SETTLE_S = 6.0
+
+
+def torso_speed(log: np.ndarray, columns=None) -> np.ndarray:
+    """The torso's speed (m/s, x and z) at each logged row (``columns``: the log's, default the bundled robot's)."""
+    columns = list(columns or default_description().log_columns)
+    t = log[:, 0]
+    if t.size < 2:
+        return np.zeros(t.size)
+    vx = np.gradient(log[:, columns.index("torso_x")], t)
+    vz = np.gradient(log[:, columns.index("torso_z")], t)
+    return np.hypot(vx, vz)
+
+
+class Stop(Task):
+    """The stop of one walk (the loop holds it as ``WalkSimulation.stop``: its hooks run whatever task is run)."""
+
+    def __init__(self, stop_at_s: float):
+        self.stop_at_s = stop_at_s
+        self.strike: Strike | None = None  # the heel strike at which the CPG began to stop
+
+    def before_step(self, sim):
+        return None  # the loop's own: it runs inside whatever the walk runs
+
+    def on_strike(self, sim, strike: Strike) -> None:
+        """A requested stop begins at the next heel strike, the leg that struck ahead."""
+        if sim.stop_requested and not sim.ctrl.stopping:
+            sim.ctrl.begin_stop(sim.standing_posture(0 if strike.leg == "L" else 1))
+            self.strike = strike
+
+    def result(self, sim) -> StopSummary:
+        """How it went, from the logged rows: ``stopped`` (not fallen, torso speed below REST_SPEED_M_S over the
+        last REST_WINDOW_S), the stopping time (from stop_at_s until the speed stays below REST_SPEED_M_S) and
+        distance (torso x then minus at stop_at_s)."""
+        log, strike, stop_at = sim.log_array(), self.strike, self.stop_at_s
+        out = StopSummary(stop_at, strike.time_s if strike else None, strike.leg if strike else None)
+        if log.shape[0] < 2 or sim.time <= stop_at:
+            return out
+        t, x = log[:, 0], log[:, sim.columns.index("torso_x")]
+        speed = torso_speed(log, sim.columns)
+        last = t >= t[-1] - REST_WINDOW_S
+        out.final_speed_m_s = float(speed[last].max())
+        out.stopped = bool(not sim.fell and strike is not None and t[-1] - stop_at >= REST_WINDOW_S
+                           and out.final_speed_m_s < REST_SPEED_M_S)
+        if out.stopped:
+            moving = np.flatnonzero((speed >= REST_SPEED_M_S) & (t >= stop_at))
+            i = moving[-1] + 1 if moving.size else int(np.searchsorted(t, stop_at))
+            out.stopping_time_s = float(t[i] - stop_at)
+            out.stopping_distance_m = float(x[i] - np.interp(stop_at, t, x))
+        return out
