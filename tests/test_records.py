@@ -45,3 +45,12 @@ def test_the_terrain_record_counts_the_strikes_on_and_past_the_feature():
     assert rec.steps_on_feature == 1 and rec.crossed_feature is True
     assert rec.torso_x_past_feature_m == pytest.approx(past + 0.2 - b)
     assert not TerrainSummary.of(cfg, [strike(past, "L")] * 4, past).crossed_feature  # one foot only
+
+
+def test_a_tables_phase_reset_column_and_the_condition_names_map_both_ways():
+    from bipedcli.sim.records import CONDITIONS, condition_name, resets
+
+    assert [condition_name(resets(c)) for c in CONDITIONS] == list(CONDITIONS)
+    assert resets("phase_reset") is True and resets("no_phase_reset") is False
+    with pytest.raises(ValueError):
+        resets("resetting")

@@ -35,6 +35,7 @@ from bipedcli.robot.model import build_model
 from bipedcli.settings.config import Config, SweepConfig
 from bipedcli.sim.loop import WalkSimulation
 from bipedcli.experiments.trials import approach, begin_trial
+from bipedcli.sim.records import condition_name
 from bipedcli.sim.task import Stretch, Task, run_task
 
 REFRESH_S = 0.01  # the wrench's moment arm (foot site - body's centre of mass) is recomputed this often
@@ -213,7 +214,7 @@ def with_catches(cfg: Config, weights: WeightFile, df, bw: float):
     snap = sweep.make_snapshot(cfg, weights)
     rows = []
     for ph, reset in zip(df["phase_rad"], df["phase_reset"]):
-        c = catch_at(sim, snap, float(ph), "phase_reset" if reset else "no_phase_reset")
+        c = catch_at(sim, snap, float(ph), condition_name(reset))
         rows.append((c.foot if c else None, c.in_air if c else None, c.chosen_by if c else None))
     df = df.copy()
     df["foot"] = [r[0] for r in rows]
@@ -260,7 +261,7 @@ def stumble_summary(cfg: Config, summary: dict, df, bw: float) -> dict:
         sel = df[df["phase_reset"] == reset]
         if len(sel):
             mags = sel["max_force_n"].abs()
-            per["phase_reset" if reset else "no_phase_reset"] = {
+            per[condition_name(reset)] = {
                 "min_n": float(mags.min()), "max_n": float(mags.max()), "mean_n": float(mags.mean()),
                 "min_bw": float(mags.min() / bw), "max_bw": float(mags.max() / bw), "mean_bw": float(mags.mean() / bw),
                 "min_at_phase_rad": sel.loc[mags == mags.min(), "phase_rad"].tolist(),

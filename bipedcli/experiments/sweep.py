@@ -48,6 +48,7 @@ from bipedcli.infra.jobs import Session, Task, cached, payload_key, run_jobs
 from bipedcli.robot.model import dump_with_model, robot_weight_n
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
+from bipedcli.sim.records import resets
 from bipedcli.sim.task import run_task
 
 @dataclass(frozen=True)
@@ -226,7 +227,7 @@ def run_series(cfg_json: str, weights_json: str, snap: dict, series: Series, hin
     f, monotonic, n, tried = search_force(lambda mag: test(sim, snap, cfg, phase, sign * mag, series.condition), cfg,
                                           hint=hint)
     return {"key": series.key, "phase_rad": phase, "phase_from_reset_rad": phase_from_reset(cfg, phase),
-            "direction": series.direction, "phase_reset": series.condition == "phase_reset",
+            "direction": series.direction, "phase_reset": resets(series.condition),
             "max_force_n": sign * f, "monotonic": monotonic, "n_trials": n, "bracket_from_n": hint,
             "tried": [[sign * x, ok] for x, ok in tried]}
 
@@ -292,7 +293,7 @@ def summarise(rows: list[dict], cfg: Config) -> dict:
     rows = sorted(rows, key=lambda r: r["key"])
     for cond in cfg.sweep.conditions:
         for d in cfg.sweep.directions:
-            sel = [r for r in rows if r["direction"] == d and r["phase_reset"] == (cond == "phase_reset")]
+            sel = [r for r in rows if r["direction"] == d and r["phase_reset"] == resets(cond)]
             if not sel:
                 continue
             mags = np.array([abs(r["max_force_n"]) for r in sel])

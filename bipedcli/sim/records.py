@@ -14,7 +14,8 @@ from typing import NamedTuple
 
 from bipedcli.sim.detector import Strike
 
-__all__ = ["NO_PUSH", "CONDITIONS", "Push", "StopSummary", "Strike", "TrialCondition"]
+__all__ = ["NO_PUSH", "CONDITIONS", "WITH_RESET", "WITHOUT_RESET", "Push", "StopSummary", "Strike", "TrialCondition",
+           "condition_name", "resets"]
 
 
 class Push(NamedTuple):
@@ -54,7 +55,17 @@ class TrialCondition:
         ctrl.adaptation = self.adaptation
 
 
-CONDITIONS = ("phase_reset", "no_phase_reset")
+CONDITIONS = WITH_RESET, WITHOUT_RESET = ("phase_reset", "no_phase_reset")
+
+
+def condition_name(phase_reset: bool) -> str:
+    """The condition's name (a table's ``phase_reset`` column: True -> "phase_reset")."""
+    return WITH_RESET if phase_reset else WITHOUT_RESET
+
+
+def resets(name: str) -> bool:
+    """Does the condition ``name`` reset the phase? (ValueError for a name that is not a condition)"""
+    return TrialCondition.named(name).phase_reset
 
 
 @dataclass

@@ -14,6 +14,7 @@ from bipedcli.experiments.stability.options import AnalyzeConfig, Condition
 from bipedcli.experiments.stability.walker import Fell, Template, Walker, first_template
 from bipedcli.experiments.sweep import make_snapshot
 from bipedcli.settings.config import Config
+from bipedcli.sim.records import WITH_RESET, WITHOUT_RESET
 
 
 # =========================================================================== the gaits and their maps
@@ -75,7 +76,7 @@ def find_gaits(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig, runner: Ru
     ``biped walk --no-phase-reset``): then from that walk's own warm-up, at its own frequency.
     """
 
-    pr, nr = Condition.of("phase_reset", cfg), Condition.of("no_phase_reset", cfg)
+    pr, nr = Condition.of(WITH_RESET, cfg), Condition.of(WITHOUT_RESET, cfg)
     own_nr = not cfg.cpg.phase_reset
     cfg_pr = cfg
     if own_nr or (not cfg.cpg.adaptation and not cfg.cpg.anneal):

@@ -125,7 +125,7 @@ class Condition(TrialCondition):
         warm-up) omega_ref drifts too slowly for a periodic orbit: it is frozen (adaptation off)."""
         if name not in CONDITIONS:
             raise ValueError(name)
-        on = name == "phase_reset"
+        on = TrialCondition.named(name).phase_reset
         joints = describe_config(cfg.robot).labels if cfg is not None else ()
         if on and cfg is not None and cfg.cpg.anneal:
             return cls(name, True, False, "frequency adaptation annealed (K = K0 / n): omega_ref frozen at the "

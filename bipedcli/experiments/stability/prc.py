@@ -25,6 +25,7 @@ from bipedcli.graphics.plots import outside_legend, plt, to_png
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import read_text
 from bipedcli.settings.config import Config
+from bipedcli.sim.records import resets
 
 # =========================================================================== phase response and gait sensitivity
 PRC_FILES = ["prc.parquet", "prc.png", "prc.json", "config.yaml"]
@@ -161,7 +162,7 @@ def push_responses(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | None 
             r1 = response(ref, ev1, ta, abs(f) * duration, omega)
             r2 = response(ref, forks[1][0], ta, 0.5 * abs(f) * duration, omega) if len(forks) > 1 else NOT_PUSHED
             extrap[name] = max(extrap.get(name, 0.0), abs(r1["extrapolated"]))
-            rows.append({"phase_rad": ph, "direction": direction, "phase_reset": name == "phase_reset", "force_n": f,
+            rows.append({"phase_rad": ph, "direction": direction, "phase_reset": resets(name), "force_n": f,
                          "phase_shift_rad": r1["phase_shift"], "phase_shift_half_rad": r2["phase_shift"],
                          "phase_shift_next_rad": r1["next"], "phase_shift_next_half_rad": r2["next"],
                          "gsn": r1["gsn"], "gsn_half": r2["gsn"]})
@@ -192,7 +193,7 @@ def prc_summary(df, meta: dict) -> dict:
     """prc.json: per condition the largest phase shifts and the linearity checks."""
     out = {}
     for name in CONDITIONS:
-        sel = df[df["phase_reset"] == (name == "phase_reset")]
+        sel = df[df["phase_reset"] == resets(name)]
         s = sel["phase_shift_rad"].to_numpy()
         if not np.isfinite(s).any():
             out[name] = {"walking": False, "error": meta.get("not_walking", {}).get(name, "every push fell"),
@@ -232,7 +233,7 @@ def gsn_summary(df, meta: dict) -> dict:
     out: dict = {}
     detail = {}
     for name in CONDITIONS:
-        sel = df[df["phase_reset"] == (name == "phase_reset")]
+        sel = df[df["phase_reset"] == resets(name)]
         g = sel["gsn"].to_numpy()
         ok = np.isfinite(g)
         out[name] = float(np.sqrt(np.mean(g[ok] ** 2))) if ok.any() else None
@@ -268,7 +269,7 @@ def prc_figure(df, summary: dict) -> bytes:
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.6))
     colors = {"phase_reset": "tab:blue", "no_phase_reset": "tab:red"}
     for name in CONDITIONS:
-        sel = df[df["phase_reset"] == (name == "phase_reset")]
+        sel = df[df["phase_reset"] == resets(name)]
         for d, ls in (("forward", "-"), ("backward", "--")):
             sd = sel[sel["direction"] == d]
             if not len(sd):

@@ -19,7 +19,7 @@ from bipedcli.experiments.stability.options import (
 from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
-from bipedcli.sim.records import NO_PUSH, Push
+from bipedcli.sim.records import NO_PUSH, WITH_RESET, Push
 
 
 @dataclass
@@ -121,7 +121,7 @@ class Walker:
         self.hist: list[tuple] = []
         self.aligned = [False, False]
         self.unaligned = 0
-        self.cond = Condition.of("phase_reset", cfg)
+        self.cond = Condition.of(WITH_RESET, cfg)
         self.ref0: float | None = None
 
     # ---------------------------------------------------------------- state <-> coordinates
@@ -452,7 +452,7 @@ def _wrap(a: float) -> float:
 def first_template(walker: Walker, snap: dict, cond: Condition | None = None) -> Template:
     """From a walking snapshot: on (under ``cond``, default phase resetting) to the second left
     heel strike and its section."""
-    cond = cond or Condition.of("phase_reset", walker.cfg)
+    cond = cond or Condition.of(WITH_RESET, walker.cfg)
     walker.start(snap, cond, None)
     walker.run_until(n_events=2)  # then the touchdowns are aligned and the period known
     walker.run_until(n_events=1, leg="L")
