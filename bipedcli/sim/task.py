@@ -25,12 +25,16 @@ from bipedcli.sim.records import Strike
 @dataclass(frozen=True)
 class Stretch:
     """The loop's next piece: ``duration_s`` of simulated time, or less if phi_ref reaches ``stop_at_phase``
-    (mod 2 pi, the next time) first; ``log_every`` / ``progress`` as ``WalkSimulation.run`` takes them."""
+    (mod 2 pi, the next time) first; ``log_every`` / ``progress`` as ``WalkSimulation.run`` takes them.
+    A driver with heel-strike events (the stride map's, ``experiments.stability.walker.Walker.advance``)
+    also takes ``n_events`` more heel strikes (the last of ``leg``) as the end, and no duration."""
 
-    duration_s: float
+    duration_s: float | None = None
     stop_at_phase: float | None = None
     log_every: int | None = None
     progress: object = None
+    n_events: int | None = None
+    leg: str | None = None
 
 
 class Task:
@@ -58,8 +62,15 @@ class Task:
         return None
 
 
-def run_task(sim, task: Task):
-    """Drive ``task`` on ``sim`` (a ``WalkSimulation``): its hooks in order, the loop between them."""
+def run_stretch(sim, st: Stretch) -> None:
+    """The loop's own driver: ``WalkSimulation.run`` for the stretch."""
+    sim.run(st.duration_s, log_every=st.log_every, progress=st.progress, stop_at_phase=st.stop_at_phase)
+
+
+def run_task(sim, task: Task, advance=None):
+    """Drive ``task`` on ``sim`` (a ``WalkSimulation``): its hooks in order, the loop between them
+    (``advance(sim, stretch)``: ``run_stretch``, or another driver of the same loop, e.g. the stride map's)."""
+    advance = advance or run_stretch
     prev, sim.task = getattr(sim, "task", None), task
     try:
         task.initialize_episode(sim)
@@ -67,7 +78,7 @@ def run_task(sim, task: Task):
             st = task.before_step(sim)
             if st is None:
                 break
-            sim.run(st.duration_s, log_every=st.log_every, progress=st.progress, stop_at_phase=st.stop_at_phase)
+            advance(sim, st)
             task.after_step(sim)
         return task.result(sim)
     finally:

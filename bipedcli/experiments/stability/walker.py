@@ -16,10 +16,12 @@ from bipedcli.experiments.stability.options import (
     AnalyzeConfig,
     Condition,
 )
+from bipedcli.experiments.stability.stride_tasks import PushFork, StrideMap
 from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
-from bipedcli.sim.records import NO_PUSH, WITH_RESET, Push
+from bipedcli.sim.records import NO_PUSH, WITH_RESET
+from bipedcli.sim.task import Stretch, run_task
 
 
 @dataclass
@@ -415,18 +417,9 @@ class Walker:
                   duration: float, n_strides: int) -> tuple[list[Event], float | None]:
         """From the section with coordinates x: walk to phi_ref = ``phase`` (the next time), push the
         torso with ``force`` N for ``duration`` s (none if force = 0), walk on until ``n_strides``
-        left heel strikes since the start. Returns the events and the push's start time."""
-        snap = self.apply(tmpl, x, cond)
-        self.start(snap, cond, tmpl.t_event, tmpl.phi_ref0, tmpl.step_s)
-        t0 = None
-        if force != 0.0:
-            self.run_until(phase=phase)
-            t0 = self.sim.time
-            self.sim.push = Push.starting(t0, duration, float(force))
-        while sum(e.leg == "L" for e in self.events) < n_strides:
-            self.run_until(n_events=1, leg="L")
-        self.sim.push = NO_PUSH
-        return list(self.events), t0
+        left heel strikes since the start. Returns the events and the push's start time (the ``PushFork`` task)."""
+        task = PushFork(self, tmpl, x, cond, phase, force, duration, n_strides)
+        return run_task(self.sim, task, advance=self.advance)
 
     # ---------------------------------------------------------------- the return map
     def stride(self, tmpl: Template, x: np.ndarray, cond: Condition) -> np.ndarray:
@@ -434,15 +427,15 @@ class Walker:
         return self.strides(tmpl, x, cond, 1)[0]
 
     def strides(self, tmpl: Template, x: np.ndarray, cond: Condition, n: int) -> list[np.ndarray]:
-        """The section coordinates after each of ``n`` strides of one continuous fork from x."""
-        snap = self.apply(tmpl, x, cond)
-        ref0 = float(x[cond.names.index("phi_ref")]) if not cond.phase_reset else None
-        self.start(snap, cond, tmpl.t_event, ref0, tmpl.step_s)
-        out = []
-        for _ in range(n):
-            self.run_until(n_events=1, leg="L")
-            out.append(self.section()[0])
-        return out
+        """The section coordinates after each of ``n`` strides of one continuous fork from x (the ``StrideMap``
+        task)."""
+        return run_task(self.sim, StrideMap(self, tmpl, x, cond, n), advance=self.advance)
+
+    def advance(self, sim, st: Stretch) -> None:
+        """A task's stretch, stepped with the touchdowns aligned (``run_until``): to ``st.n_events`` heel
+        strikes (the last of ``st.leg``) or phi_ref = ``st.stop_at_phase``, or for ``st.duration_s``."""
+        t_end = None if st.duration_s is None else sim.time + st.duration_s
+        self.run_until(t_end=t_end, phase=st.stop_at_phase, n_events=st.n_events, leg=st.leg)
 
 
 def _wrap(a: float) -> float:
