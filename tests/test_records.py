@@ -54,3 +54,18 @@ def test_a_tables_phase_reset_column_and_the_condition_names_map_both_ways():
     assert resets("phase_reset") is True and resets("no_phase_reset") is False
     with pytest.raises(ValueError):
         resets("resetting")
+
+
+def test_the_walk_summary_writes_its_keys_then_the_warnings_terrain_and_stop():
+    from dataclasses import fields
+
+    from bipedcli.experiments.walk_summary import WalkSummary
+
+    own = [f.name for f in fields(WalkSummary)][:-3]
+    rec = WalkSummary(**{k: None for k in own}, terrain=TerrainSummary("flat", "default"))
+    d = rec.to_dict()
+    assert list(d)[:len(own)] == own and own[0] == "fell" and own[-1] == "assumptions"
+    assert "joint_limit_warnings" not in d and "stop_at_s" not in d and list(d)[len(own)] == "terrain_kind"
+    rec.joint_limit_warnings, rec.stop = ["hip beyond its range"], StopSummary(8.0, None, None)
+    d = rec.to_dict()
+    assert list(d)[len(own)] == "joint_limit_warnings" and list(d)[-7:] == list(rec.stop.to_dict())

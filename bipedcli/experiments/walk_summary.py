@@ -82,7 +82,7 @@ class WalkSummary:
     def to_dict(self) -> dict:
         """summary.json's dict, in its order (the warnings only when there are any, the stop's keys only
         with a stop)."""
-        out = {f.name: getattr(self, f.name) for f in fields(self)[:_N_OWN]}
+        out = {name: getattr(self, name) for name in _OWN}
         if self.joint_limit_warnings:
             out["joint_limit_warnings"] = list(self.joint_limit_warnings)
         if self.terrain is not None:
@@ -92,4 +92,5 @@ class WalkSummary:
         return out
 
 
-_N_OWN = [f.name for f in fields(WalkSummary)].index("joint_limit_warnings")
+#: the walk's own keys, in summary.json's order (the warnings, the terrain's and the stop's follow them)
+_OWN = tuple(f.name for f in fields(WalkSummary) if f.name not in ("joint_limit_warnings", "terrain", "stop"))
