@@ -10,9 +10,13 @@ called by the loop), when it ends early (``should_stop``: by default a fall) and
 
 A stretch is the loop's unit, not one physics step: inside it the loop runs its iterations (in C or in
 Python, bit-identical) and returns to Python only at heel strikes, a fall or a stop, so a task's hooks cost
-nothing per step. The tasks of the experiments: ``experiments.sweep.PushTrial`` (a push, its survival),
-``experiments.stumble.StumbleTrial`` (the swing foot caught), ``experiments.sweep.Warmup`` (the walk to
-the converged gait the trials fork from), ``Walk`` here (a walk of a given duration, logged).
+nothing per step. The tasks: ``Walk`` here (a walk of a given duration, logged), ``sim.stop.Stop`` (a
+stop at sim.stop_at_s: the loop holds it and calls its ``on_strike`` whatever task runs),
+``experiments.trials.Warmup`` (the walk to the converged gait the trials fork from) and ``PushTrial`` (a
+push, its survival), ``experiments.stumble.StumbleTrial`` (the swing foot caught), and the stride map's
+``experiments.stability.stride_tasks.StrideMap`` / ``PushFork``, driven by the walker's aligned stepping
+(``run_task(..., advance=walker.advance)``; a heel strike it undoes by restoring a snapshot has been seen by
+``on_strike`` too).
 """
 
 from __future__ import annotations
