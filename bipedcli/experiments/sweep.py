@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 from bipedcli.core.weights import WeightFile
-from bipedcli.experiments import score as sc
+from bipedcli.experiments.sweep_summary import SweepSummary, phase_from_reset
 from bipedcli.experiments.trials import PushTrial, Warmup
 from bipedcli.graphics.plots import sweep_figure
 from bipedcli.infra.errors import BipedError
@@ -45,7 +45,7 @@ from bipedcli.infra.outputs import (
     write_atomic,
 )
 from bipedcli.infra.jobs import Session, Task, cached, payload_key, run_jobs
-from bipedcli.robot.model import dump_with_model, robot_weight_n
+from bipedcli.robot.model import dump_with_model
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
 from bipedcli.sim.records import resets
@@ -208,11 +208,6 @@ def _search_from(run, tried, sw, start: float) -> tuple[float, bool, int, list]:
     return lo, monotonic, len(tried), tried
 
 
-def phase_from_reset(cfg: Config, phase: float) -> float:
-    """The push phase measured from the reset point phi_ref - alpha (the paper's simulation resets without offset)."""
-    return float(round((phase - cfg.cpg.reset_offset_rad) % (2 * math.pi), 10))
-
-
 def run_series(cfg_json: str, weights_json: str, snap: dict, series: Series, hint: float | None = None,
                trial_fn=None) -> dict:
     """Executor task: one (phase, direction, condition) force search. Self-contained and picklable.
@@ -285,31 +280,6 @@ def unpushed_survival(cfg_json: str, weights_json: str, snap: dict, condition: s
     """Does the robot keep walking from the snapshot without any push (sanity check of a condition)?"""
     sim, snap, cfg = _worker_sim(cfg_json, weights_json, snap)
     return trial(sim, snap, cfg, 0.0, 0.0, condition)
-
-
-def summarise(rows: list[dict], cfg: Config) -> dict:
-    """The paper's way of reporting: largest and smallest tolerated force per condition and direction."""
-    out = {}
-    rows = sorted(rows, key=lambda r: r["key"])
-    for cond in cfg.sweep.conditions:
-        for d in cfg.sweep.directions:
-            sel = [r for r in rows if r["direction"] == d and r["phase_reset"] == resets(cond)]
-            if not sel:
-                continue
-            mags = np.array([abs(r["max_force_n"]) for r in sel])
-            ph = np.array([r["phase_rad"] for r in sel])
-            sign = 1.0 if d == "forward" else -1.0
-            hi, lo = mags.max(), mags.min()
-            out[f"{cond}.{d}"] = {
-                "max_force_n": sign * float(hi), "max_at_phase_rad": ph[np.isclose(mags, hi)].tolist(),
-                "min_force_n": sign * float(lo), "min_at_phase_rad": ph[np.isclose(mags, lo)].tolist(),
-                "max_at_phase_from_reset_rad": [phase_from_reset(cfg, x) for x in ph[np.isclose(mags, hi)]],
-                "min_at_phase_from_reset_rad": [phase_from_reset(cfg, x) for x in ph[np.isclose(mags, lo)]],
-                "trials_per_series": float(np.mean([r["n_trials"] for r in sel])),
-                "mean_force_n": sign * float(mags.mean()), "n_phases": len(sel),
-                "non_monotonic_phases_rad": [r["phase_rad"] for r in sel if not r["monotonic"]],
-            }
-    return out
 
 
 # --------------------------------------------------------------------------- the results store
@@ -506,43 +476,7 @@ class SweepJob:
         if self.live_table:
             write_atomic(self.store.out / "sweep.parquet", table_parquet(df))
         trial_wall = (self.t_end - self.t_trials) if self.t_trials is not None else 0.0  # the trials' time
-        summary = sweep_summary(self.cfg, rows, df, self.meta, trials_run=self.trials_run,
-                                wall_time_s=time.perf_counter() - self.t0, trial_wall_time_s=trial_wall)
-        summary["unpushed_checks_run"] = self.checks_run
-        return summary, df
-
-
-def sweep_summary(cfg: Config, rows: list[dict], df, meta: dict, trials_run: int, wall_time_s: float,
-                  trial_wall_time_s: float) -> dict:
-    """summary.json of a sweep: counts, the paper's max/min per condition and direction, the score D."""
-
-    rows = sorted(rows, key=lambda r: r["key"])  # ties of max/min listed by phase, whatever the completion order
-    sw = cfg.sweep
-    warm = meta.get("warmup")
-    s = sc.score(sc.numbers(None, df, warm), floor_n=sw.resolution_n)
-    return {
-        "trials_run": trials_run,  # pushes computed by this run: at most trials_total
-        "wall_time_s": wall_time_s,
-        "trial_wall_time_s": trial_wall_time_s,
-        "series": len(rows),
-        "trials_total": int(sum(r["n_trials"] for r in rows)),
-        "trials_per_series": float(sum(r["n_trials"] for r in rows) / len(rows)) if rows else None,
-        "bracket": sw.bracket,
-        "unpushed_survives": meta.get("unpushed_survives"),
-        "warmup": warm,
-        "results": summarise(rows, cfg),
-        "score": s,
-        "survival_definition": (f"not fallen and >= {sw.min_progress_m:g} m forward progress in the last "
-                                f"{sw.progress_window_s:g} s of {sw.judge_s:g} s from the push start"),
-        "push": f"horizontal force on the torso for {sw.push_duration_s:g} s at phi_ref = 0, {sw.phase_step_rad:g}, ... rad",
-        # the forces scale with the robot: the weight they are compared with (sweep.force_max_n in body weights)
-        "robot_weight_n": robot_weight_n(cfg.robot),
-        "force_max_body_weights": sw.force_max_n / robot_weight_n(cfg.robot),
-        "search": (f"coarse {sw.coarse_step_n:g} N steps to {sw.force_max_n:g} N, then bisection to {sw.resolution_n:g} N"
-                   + (f"; all but every {sw.bracket_segment}th phase start from the previous phase's result in "
-                      f"{sw.bracket_step_n:g} N steps" if sw.bracket == "neighbour" else "")),
-        "phase_axes": ("phase_rad: phi_ref at the push; phase_from_reset_rad: phi_ref - alpha (mod 2 pi), from the "
-                       f"reset point (alpha = {cfg.cpg.reset_offset_rad:g} rad; the paper's simulation resets without "
-                       "offset)"),
-        "fingerprint": meta["fingerprint"],
-    }
+        summary = SweepSummary.of(self.cfg, rows, df, self.meta, trials_run=self.trials_run,
+                                  wall_time_s=time.perf_counter() - self.t0, trial_wall_time_s=trial_wall,
+                                  unpushed_checks_run=self.checks_run)
+        return summary.to_dict(), df
