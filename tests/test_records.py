@@ -69,3 +69,17 @@ def test_the_walk_summary_writes_its_keys_then_the_warnings_terrain_and_stop():
     rec.joint_limit_warnings, rec.stop = ["hip beyond its range"], StopSummary(8.0, None, None)
     d = rec.to_dict()
     assert list(d)[len(own)] == "joint_limit_warnings" and list(d)[-7:] == list(rec.stop.to_dict())
+
+
+def test_the_sweeps_tolerance_is_signed_by_direction_and_lists_ties_by_phase():
+    from bipedcli.experiments.sweep_summary import summarise, tolerances
+
+    cfg = load_config()
+    rows = [{"key": f"{i:03d}_backward_phase_reset", "direction": "backward", "phase_reset": True,
+             "phase_rad": p, "max_force_n": f, "n_trials": n, "monotonic": p != 0.5}
+            for i, (p, f, n) in enumerate([(0.0, -3.0, 6), (0.5, -1.0, 8), (1.0, -3.0, 4)])]
+    t = tolerances(rows[::-1], cfg)["phase_reset.backward"]  # any completion order
+    assert (t.max_force_n, t.min_force_n, t.mean_force_n) == (-3.0, -1.0, pytest.approx(-7.0 / 3))
+    assert t.max_at_phase_rad == [0.0, 1.0] and t.min_at_phase_rad == [0.5] and t.n_phases == 3
+    assert t.trials_per_series == 6.0 and t.non_monotonic_phases_rad == [0.5]
+    assert list(summarise(rows, cfg)) == ["phase_reset.backward"]
