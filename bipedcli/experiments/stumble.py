@@ -13,9 +13,10 @@ site (a wrench on the body: the force and its moment about the body's centre of 
 forward progress over the last ``sweep.progress_window_s``); with and without phase resetting as there.
 
 A trial is a task (``StumbleTrial``, ``sim.task``): its stages (the approach, the hold in REFRESH_S stretches,
-the walk on, the progress window) are the loop's stretches. The series machinery is the push sweep's (``experiments.sweep``: ``run_sweep`` with ``trial_fn =
-stumble_trial``), on ``stumble_config(cfg)``: the push's search keys replaced by ``stumble.*`` and one
-direction, backward (the table's forces are negative: against the walk).
+the walk on, the progress window) are the loop's stretches. The series machinery is the push sweep's
+(``experiments.sweep``: ``run_sweep`` with ``trial_fn = stumble_trial``), on ``stumble_config(cfg)``: the push's
+search keys replaced by ``stumble.*`` and one direction, backward (the table's forces are negative: against the
+walk).
 """
 
 from __future__ import annotations
@@ -31,10 +32,10 @@ import numpy as np
 from bipedcli.core.phase_reset import LEFT, RIGHT
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments import sweep
+from bipedcli.experiments.trials import approach, begin_trial
 from bipedcli.robot.model import build_model
 from bipedcli.settings.config import Config, SweepConfig
 from bipedcli.sim.loop import WalkSimulation
-from bipedcli.experiments.trials import approach, begin_trial
 from bipedcli.sim.records import condition_name
 from bipedcli.sim.task import Stretch, Task, run_task
 
