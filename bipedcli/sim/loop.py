@@ -39,7 +39,8 @@ from bipedcli.robot.description import default_description
 from bipedcli.robot.actuation import motor_ctrl
 from bipedcli.robot.limits import range_excess
 from bipedcli.robot.model import Biped, build_model
-from bipedcli.robot.terrain import Terrain, feature_summary
+from bipedcli.robot.physics import Physics
+from bipedcli.robot.terrain import Terrain, TerrainSummary
 from bipedcli.settings.config import Config
 from bipedcli.sim.detector import Detector, Strike
 from bipedcli.sim.kernel import (  # noqa: F401 (re-exported: the kernel's names as sim.loop gave them)
@@ -57,13 +58,11 @@ from bipedcli.sim.kernel import (  # noqa: F401 (re-exported: the kernel's names
     kernel_source_hash,
     mujoco_library,
 )
+from bipedcli.sim.records import NO_PUSH, Push, StopSummary
+from bipedcli.sim.stop import STOP_SETTLE_S, Stop
 
 STATE_SIG = mujoco.mjtState.mjSTATE_INTEGRATION
 STEPS = ("c", "python")  # WalkSimulation(step=...): the C kernel or the readable loop
-#: a stopped robot is at rest when its torso speed stays below REST_SPEED_M_S; judged over the last REST_WINDOW_S
-REST_SPEED_M_S, REST_WINDOW_S = 0.02, 2.0
-#: `biped walk --stop-at S` (without --duration) walks until S + STOP_SETTLE_S: rest comes about 2 s after S
-STOP_SETTLE_S = 6.0
 
 
 def __getattr__(name: str):
@@ -79,17 +78,6 @@ def walk_duration(cfg: Config) -> float:
     if cfg.sim.stop_at_s is not None:
         d = max(d, min(3600.0, cfg.sim.stop_at_s + STOP_SETTLE_S))
     return d
-
-
-def torso_speed(log: np.ndarray, columns=None) -> np.ndarray:
-    """The torso's speed (m/s, x and z) at each logged row (``columns``: the log's, default the bundled robot's)."""
-    columns = list(columns or default_description().log_columns)
-    t = log[:, 0]
-    if t.size < 2:
-        return np.zeros(t.size)
-    vx = np.gradient(log[:, columns.index("torso_x")], t)
-    vz = np.gradient(log[:, columns.index("torso_z")], t)
-    return np.hypot(vx, vz)
 
 
 # --------------------------------------------------------------------------- events (sim/detector.py)
@@ -156,6 +144,7 @@ class WalkSimulation:
         self.bot.set_posture(*posture, pitch=self._played[1] if played else cfg.first_step.torso_pitch_rad)
         self.limit_warnings = self._limit_warnings()
         self.z0 = float(self.m.body_pos[self.bot.torso_body][2]) - self.bot.zero_root_z  # rootz's ref (Walker2d's)
+        self.physics = Physics(self.bot, self.z0)  # the robot's state by name (robot/physics.py)
         self.cpg_on = False
         self.t_cpg = None
         self.x_cpg = None
@@ -164,14 +153,15 @@ class WalkSimulation:
         self.fell = False
         self.fall_time = None
         self.fall_reason = ""
-        self.push = (0.0, 0.0, 0.0)  # start, end, force (N, +x forward)
+        self.push: Push = NO_PUSH  # start, end, force (N, +x forward)
         self._log_blocks: list[np.ndarray] = []  # the logged rows, one array per run() call
         self._kernel: _Kernel | None = None
         self._warning_number = self.d.warning.number  # a view into mjData
         # stopping (sim.stop_at_s): requested at that time, begun by the CPG at the next heel strike
         self.stop_at = cfg.sim.stop_at_s
         self.stop_requested = False
-        self.stop_strike: Strike | None = None  # the heel strike at which the CPG began to stop
+        self.stop = Stop(self.stop_at) if self.stop_at is not None else None  # its hooks: sim/stop.py
+        self.task = None  # the task being run (sim/task.run_task): its on_strike hook is called at each strike
 
     def _limit_warnings(self) -> list[str]:
         """The CPG's limit cycle (y_m + r0 Y(phi)) and the first step against the model's joint ranges."""
@@ -218,7 +208,7 @@ class WalkSimulation:
         self.det.set_state(snap["det"])
         del self.strikes[snap["n_strikes"]:]
         self.fell, self.fall_time, self.fall_reason = False, None, ""
-        self.d.xfrc_applied[:] = 0.0
+        self.physics.clear_forces()
 
     # ------------------------------------------------------------------ events
     def _on_strike(self, leg: int, t: float, x: float, period: float | None) -> bool:
@@ -234,10 +224,16 @@ class WalkSimulation:
         else:
             ctrl.heel_strike(leg, period)
         self.strikes.append(Strike(t, "L" if leg == 0 else "R", period, ctrl.omega_ref, phi_before, x))
-        if self.stop_requested and not ctrl.stopping:
-            ctrl.begin_stop(self.standing_posture(leg))
-            self.stop_strike = self.strikes[-1]
+        if self.stop is not None:
+            self.stop.on_strike(self, self.strikes[-1])
+        if self.task is not None:
+            self.task.on_strike(self, self.strikes[-1])
         return True
+
+    @property
+    def stop_strike(self) -> Strike | None:
+        """The heel strike at which the CPG began to stop (sim.stop_at_s), or None."""
+        return self.stop.strike if self.stop is not None else None
 
     def standing_posture(self, front: int) -> list[float]:
         """Where a stop ends: double support, the hips split by +-STOP_HIP_SPLIT_RAD about their
@@ -299,13 +295,11 @@ class WalkSimulation:
     def _run_python(self, r: _Run, hand_over: bool) -> None:
         """The readable loop (until the run ends; with ``hand_over``, until the CPG is on)."""
         m, d, ctrl, det, bot = self.m, self.d, self.ctrl, self.det, self.bot
-        qpos, qvel, sens, site_xpos = d.qpos, d.qvel, d.sensordata, d.site_xpos
+        qpos, qvel, sens = d.qpos, d.qvel, d.sensordata
         ta, tb = bot.touch_adr
         script_end = self.script.end_s + self.cfg.first_step.timeout_s
 
-        def foot_x(leg: int) -> float:
-            return float(site_xpos[bot.foot_site[leg], 0])
-
+        foot_x = self.physics.foot_x
         q, v = qpos.tolist(), qvel.tolist()
         while r.k < r.n_steps:
             t = d.time
@@ -359,13 +353,13 @@ class WalkSimulation:
             c.step()
             self._servo(c.y, c.yd)
             if p1 > 0 and p0 <= t < p1:
-                d.xfrc_applied[self.push_body, self.push_axis] = force
+                self.physics.set_torso_force(force)
             m.opt.timestep = frac
             mujoco.mj_step(m, d)
         finally:
             m.opt.timestep = dt0
             c.dt = cdt0
-            d.xfrc_applied[self.push_body, self.push_axis] = 0.0
+            self.physics.set_torso_force(0.0)
         if abs(d.time - t - frac) > 1e-12 or abs(c.phi_ref - pr0 - frac * c.omega_ref) > 1e-9:
             raise BipedError("internal: a shortened step did not advance the simulation as expected")
 
@@ -388,7 +382,7 @@ class WalkSimulation:
         if p_end > 0:
             now = p_start <= t < p_end
             if now != r.pushing:
-                self.d.xfrc_applied[self.push_body, self.push_axis] = p_force if now else 0.0
+                self.physics.set_torso_force(p_force if now else 0.0)
                 r.pushing = now
 
     def _fall_reason(self, q: list, v: list, warnings_before: int) -> str:
@@ -435,37 +429,24 @@ class WalkSimulation:
     def step_periods(self) -> np.ndarray:
         return np.array([s.step_period_s for s in self.strikes if s.step_period_s is not None])
 
-    def terrain_summary(self) -> dict:
-        """The terrain and where the robot got to relative to its feature (terrain.feature_summary)."""
+    def terrain_record(self) -> TerrainSummary:
+        """The terrain and where the robot got to relative to its feature (robot/terrain.TerrainSummary)."""
+        return TerrainSummary.of(self.cfg, self.strikes, self.physics.torso_x)
 
-        return feature_summary(self.cfg, self.strikes, float(self.d.qpos[self.bot.qpos_x]))
+    def terrain_summary(self) -> dict:
+        """summary.json's terrain keys (``terrain_record``)."""
+        return self.terrain_record().to_dict()
+
+    def stop_record(self) -> StopSummary | None:
+        """How a stop (sim.stop_at_s) went (``sim/stop.Stop.result``); None without a stop."""
+        return self.stop.result(self) if self.stop is not None else None
 
     def stop_summary(self) -> dict:
-        """How a stop (sim.stop_at_s) went, from the logged rows: ``stopped`` (not fallen, torso speed below
-        REST_SPEED_M_S over the last REST_WINDOW_S), the stopping time (from stop_at_s until the speed stays
-        below REST_SPEED_M_S) and distance (torso x then minus at stop_at_s); {} without a stop."""
-        if self.stop_at is None:
-            return {}
-        log = self.log_array()
-        out = {"stop_at_s": self.stop_at, "stop_strike_s": self.stop_strike.time_s if self.stop_strike else None,
-               "stop_strike_leg": self.stop_strike.leg if self.stop_strike else None, "stopped": False,
-               "stopping_time_s": None, "stopping_distance_m": None, "final_speed_m_s": None}
-        if log.shape[0] < 2 or self.time <= self.stop_at:
-            return out
-        t, x = log[:, 0], log[:, self.columns.index("torso_x")]
-        speed = torso_speed(log, self.columns)
-        last = t >= t[-1] - REST_WINDOW_S
-        out["final_speed_m_s"] = float(speed[last].max())
-        out["stopped"] = bool(not self.fell and self.stop_strike is not None and t[-1] - self.stop_at >= REST_WINDOW_S
-                              and out["final_speed_m_s"] < REST_SPEED_M_S)
-        if out["stopped"]:
-            moving = np.flatnonzero((speed >= REST_SPEED_M_S) & (t >= self.stop_at))
-            i = moving[-1] + 1 if moving.size else int(np.searchsorted(t, self.stop_at))
-            out["stopping_time_s"] = float(t[i] - self.stop_at)
-            out["stopping_distance_m"] = float(x[i] - np.interp(self.stop_at, t, x))
-        return out
+        """summary.json's stop keys (``stop_record``); {} without a stop."""
+        rec = self.stop_record()
+        return rec.to_dict() if rec is not None else {}
 
     def forward_speed(self) -> float:
         if self.t_cpg is None or self.time <= self.t_cpg:
             return 0.0
-        return (float(self.d.qpos[self.bot.qpos_x]) - self.x_cpg) / (self.time - self.t_cpg)
+        return (self.physics.torso_x - self.x_cpg) / (self.time - self.t_cpg)

@@ -16,9 +16,12 @@ from bipedcli.experiments.stability.options import (
     AnalyzeConfig,
     Condition,
 )
+from bipedcli.experiments.stability.stride_tasks import PushFork, StrideMap
 from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config
 from bipedcli.sim.loop import WalkSimulation
+from bipedcli.sim.records import NO_PUSH, WITH_RESET
+from bipedcli.sim.task import Stretch, run_task
 
 
 @dataclass
@@ -124,7 +127,7 @@ class Walker:
         self.hist: list[tuple] = []
         self.aligned = [False, False]
         self.unaligned = 0
-        self.cond = Condition.of("phase_reset", cfg)
+        self.cond = Condition.of(WITH_RESET, cfg)
         self.ref0: float | None = None
 
     # ---------------------------------------------------------------- state <-> coordinates
@@ -179,9 +182,8 @@ class Walker:
         the last step period (None: pi / omega_ref)."""
         sim = self.sim
         sim.restore(snap)
-        sim.ctrl.phase_reset = cond.phase_reset
-        sim.ctrl.adaptation = cond.adaptation
-        sim.push = (0.0, 0.0, 0.0)
+        cond.apply(sim.ctrl)
+        sim.push = NO_PUSH
         self.cond = cond
         self.t_event = t_event
         self.step_est = step_s
@@ -429,18 +431,9 @@ class Walker:
                   duration: float, n_strides: int) -> tuple[list[Event], float | None]:
         """From the section with coordinates x: walk to phi_ref = ``phase`` (the next time), push the
         torso with ``force`` N for ``duration`` s (none if force = 0), walk on until ``n_strides``
-        left heel strikes since the start. Returns the events and the push's start time."""
-        snap = self.apply(tmpl, x, cond)
-        self.start(snap, cond, tmpl.t_event, tmpl.phi_ref0, tmpl.step_s)
-        t0 = None
-        if force != 0.0:
-            self.run_until(phase=phase)
-            t0 = self.sim.time
-            self.sim.push = (t0, t0 + duration, float(force))
-        while sum(e.leg == "L" for e in self.events) < n_strides:
-            self.run_until(n_events=1, leg="L")
-        self.sim.push = (0.0, 0.0, 0.0)
-        return list(self.events), t0
+        left heel strikes since the start. Returns the events and the push's start time (the ``PushFork`` task)."""
+        task = PushFork(self, tmpl, x, cond, phase, force, duration, n_strides)
+        return run_task(self.sim, task, advance=self.advance)
 
     # ---------------------------------------------------------------- the return map
     def stride(self, tmpl: Template, x: np.ndarray, cond: Condition) -> np.ndarray:
@@ -448,15 +441,15 @@ class Walker:
         return self.strides(tmpl, x, cond, 1)[0]
 
     def strides(self, tmpl: Template, x: np.ndarray, cond: Condition, n: int) -> list[np.ndarray]:
-        """The section coordinates after each of ``n`` strides of one continuous fork from x."""
-        snap = self.apply(tmpl, x, cond)
-        ref0 = float(x[cond.names.index("phi_ref")]) if not cond.phase_reset else None
-        self.start(snap, cond, tmpl.t_event, ref0, tmpl.step_s)
-        out = []
-        for _ in range(n):
-            self.run_until(n_events=1, leg="L")
-            out.append(self.section()[0])
-        return out
+        """The section coordinates after each of ``n`` strides of one continuous fork from x (the ``StrideMap``
+        task)."""
+        return run_task(self.sim, StrideMap(self, tmpl, x, cond, n), advance=self.advance)
+
+    def advance(self, sim, st: Stretch) -> None:
+        """A task's stretch, stepped with the touchdowns aligned (``run_until``): to ``st.n_events`` heel
+        strikes (the last of ``st.leg``) or phi_ref = ``st.stop_at_phase``, or for ``st.duration_s``."""
+        t_end = None if st.duration_s is None else sim.time + st.duration_s
+        self.run_until(t_end=t_end, phase=st.stop_at_phase, n_events=st.n_events, leg=st.leg)
 
 
 def _wrap(a: float) -> float:
@@ -466,7 +459,7 @@ def _wrap(a: float) -> float:
 def first_template(walker: Walker, snap: dict, cond: Condition | None = None) -> Template:
     """From a walking snapshot: on (under ``cond``, default phase resetting) to the second left
     heel strike and its section."""
-    cond = cond or Condition.of("phase_reset", walker.cfg)
+    cond = cond or Condition.of(WITH_RESET, walker.cfg)
     walker.start(snap, cond, None)
     walker.run_until(n_events=2)  # then the touchdowns are aligned and the period known
     walker.run_until(n_events=1, leg="L")
