@@ -94,6 +94,27 @@ def test_weights_without_an_ankle_are_a_one_line_error_naming_the_fix(weights):
 
 
 @pytest.mark.slow
+def test_weights_without_an_ankle_can_hold_the_ankles_at_their_offset_when_asked(weights):
+    """cpg.ankle_without_primitive: hold (our assumption) - the ankles at cpg.ankle_offset_rad at every phase, the hips
+    and knees as learned; without the offset, one line."""
+    no_ankle = weights.model_copy(update={"joints": {k: v for k, v in weights.joints.items() if k != "ankle"}})
+    bot = Biped(build_model(seven().robot))
+    held = CPGController(seven("cpg.ankle_without_primitive=hold", "cpg.ankle_offset_rad=0.05"), no_ankle,
+                         bot.torque_limit, 0.001, layout=bot.desc)
+    learned = CPGController(seven(), weights, bot.torque_limit, 0.001, layout=bot.desc)
+    ankles = [i for i, k in enumerate(bot.desc.kinds) if k == "ankle"]
+    others = [i for i, k in enumerate(bot.desc.kinds) if k != "ankle"]
+    for phi in np.linspace(0, 2 * np.pi, 9):
+        y, y_learned = held.desired_at(phi), learned.desired_at(phi)
+        assert all(abs(y[i] - 0.05) < 1e-12 for i in ankles)
+        assert all(abs(y[i] - y_learned[i]) < 1e-12 for i in others)
+    assert np.ptp([learned.desired_at(phi)[ankles[0]] for phi in np.linspace(0, 6, 7)]) > 0.05  # learned: it moves
+    with pytest.raises(BipedError, match="hold needs cpg.ankle_offset_rad") as e:
+        CPGController(seven("cpg.ankle_without_primitive=hold", "cpg.ankle_offset_rad=null"), no_ankle, bot.torque_limit, 0.001, layout=bot.desc)
+    assert "\n" not in str(e.value)
+
+
+@pytest.mark.slow
 def test_the_first_step_holds_the_ankles_with_the_soles_flat(weights):
     cfg = seven()
     fs = cfg.first_step

@@ -108,6 +108,25 @@ def test_same_leg_twice_has_no_period_and_a_refused_strike_does_not_count():
     assert [s[0] for s in f.strikes] == [0, 0] and [s[3] for s in f.strikes] == [None, None]
 
 
+def test_alternate_refuses_the_same_leg_twice_until_the_other_leg_strikes():
+    """heel_strike.alternate (our assumption): a heel that bounces past the air and dead times is no second strike."""
+    legs = {}
+    for alternate in (False, True):
+        f = Feet(HeelStrikeConfig(on_threshold_n=1.0, off_threshold_n=0.2, min_air_s=0.05, refractory_s=0.12,
+                                  must_lead=False, alternate=alternate))
+        f.feed(0.0, 0.0, 0.1)
+        f.feed(5.0, 0.0, 0.2)  # left strikes at 0.1 s
+        f.feed(0.0, 0.0, 0.1)  # and bounces: 0.1 s in the air
+        f.feed(5.0, 0.0, 0.2)  # left again at 0.4 s
+        f.feed(5.0, 5.0, 0.2)  # right at 0.6 s
+        f.feed(0.0, 5.0, 0.1)
+        f.feed(5.0, 5.0)  # left at 0.9 s
+        legs[alternate] = [s[0] for s in f.strikes]
+        if alternate:
+            assert [s[3] for s in f.strikes][1:] == [pytest.approx(0.5), pytest.approx(0.3)]
+    assert legs[False] == [0, 0, 1, 0] and legs[True] == [0, 1, 0]
+
+
 def test_state_round_trip():
     f = Feet()
     f.feed(0.0, 5.0, 0.1)

@@ -57,15 +57,18 @@ class PrimitiveTables:
     z: dict[str, np.ndarray]
 
     @classmethod
-    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE, kinds=("hip", "knee")) -> "PrimitiveTables":
+    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE, kinds=("hip", "knee"), held=()) -> "PrimitiveTables":
+        """``held``: kinds that may lack a primitive (cpg.ankle_without_primitive: hold): a zero table, so that the
+        joint stays at its offset y_m."""
         g, y, z = {}, {}, {}
-        missing = [k for k in dict.fromkeys(kinds) if k not in w.joints]
+        missing = [k for k in dict.fromkeys(kinds) if k not in w.joints and k not in held]
         if missing:
             raise BipedError(f"the robot has {missing[0]} joints but the weights hold no {missing[0]} primitive: learn "
                              f"them (biped learn) from a recording with {missing[0]} markers (for the ankle: heel and "
-                             "toe markers, demo.markers.heel/toe, or an ankle angle column)")
+                             "toe markers, demo.markers.heel/toe, or an ankle angle column), or hold the ankles at a fixed angle "
+                             "(cpg.ankle_without_primitive=hold with cpg.ankle_offset_rad: our assumption)")
         for joint in dict.fromkeys(kinds):
-            gj = w.primitive(joint).shape_table(n)
+            gj = w.primitive(joint).shape_table(n) if joint in w.joints else np.zeros(n)
             y[joint], z[joint] = steady_state_tables(gj, w.alpha_z, w.beta_z)
             g[joint] = gj.tolist() + [float(gj[0])]  # closed: g[n] = g[0] (plain floats)
         return cls(g, y, z)
@@ -82,12 +85,20 @@ class PrimitiveTables:
         return y_m + r0 * yy, r0 * zz
 
 
+def held_kinds(c) -> tuple[str, ...]:
+    """The joint kinds held at their offset when the weights have no primitive for them (cpg.ankle_without_primitive)."""
+    return ("ankle",) if c.ankle_without_primitive == "hold" else ()
+
+
 def offset_of(kind: str, c, weights: WeightFile) -> float:
     """The offset y_m of eq 4 for a joint kind: the knees' the paper's (cpg.knee_offset_rad); the hips' and ankles'
     cpg.hip_offset_rad / cpg.ankle_offset_rad, or the demonstration's mean where that is null."""
     if kind == "knee":
         return c.knee_offset_rad
     given = getattr(c, f"{kind}_offset_rad")
+    if given is None and kind not in weights.joints:
+        raise BipedError(f"cpg.{kind}_without_primitive: hold needs cpg.{kind}_offset_rad (the recording has no "
+                         f"{kind} angle to take its mean from)")
     return weights.joints[kind].y_m if given is None else given
 
 
@@ -111,7 +122,7 @@ class CPGController:
         self.kinds = tuple(layout.kinds)
         self.leg_of = tuple(layout.leg_of)
         self.nj = NJ = len(self.kinds)
-        self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds)
+        self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds, held=held_kinds(c))
         self.y_m = [offset_of(k, c, weights) for k in self.kinds]
         self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
         self.mu = weights.mu

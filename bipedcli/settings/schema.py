@@ -236,6 +236,12 @@ class CPGConfig(_Strict):
                                            "positive; a robot with ankles only); null = the demo's mean",
         json_schema_extra={"assumption": "the paper's robot has no ankles: a robot with ankles takes the demonstration's "
                            "mean ankle angle as its offset unless given"})
+    ankle_without_primitive: Literal["refuse", "hold"] = Field("refuse", description="a robot with ankles and weights "
+                                                               "without an ankle primitive (a recording of hips and knees only): "
+                                                               "refuse (one line), or hold the ankles at cpg.ankle_offset_rad "
+                                                               "(then required) through the gait",
+        json_schema_extra={"assumption": "the paper's robot has no ankles: holding them at a fixed angle when the recording has "
+                           "none is ours (off by default)"})
     coupling_gain: Float = Field(2.5, le=1000, ge=0, description="kappa of eq 10; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the coupling gain kappa of eq 10"})
     reference_gain: Float = Field(11.4346, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",
@@ -253,6 +259,10 @@ class HeelStrikeConfig(_Strict):
         json_schema_extra={"assumption": "the paper does not say how a chattering contact is told from a heel strike (air time before it)"})
     refractory_s: Float = Field(0.15205, le=2, ge=0, description="no second heel strike (either leg) within this time",
         json_schema_extra={"assumption": "the paper does not say how a chattering contact is told from a heel strike (dead time after it)"})
+    alternate: Bool = Field(False, description="a leg's strike counts only after the other leg's (a heel that bounces "
+                            "past min_air_s and refractory_s does not reset the phase again)",
+        json_schema_extra={"assumption": "the paper does not say whether a foot's second touch-down without the other "
+                           "foot's between them is a heel strike (off: it is)"})
     must_lead: Bool = Field(True, description="only a foot landing ahead of the other foot counts",
         json_schema_extra={"assumption": "the paper does not say whether a trailing foot's touch-down counts as a heel strike"})
 

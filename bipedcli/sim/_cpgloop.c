@@ -30,7 +30,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define BIPED_SOURCE_HASH "ec1d3770b83584eb0fdd103d9358346c560c14f5babe84a9a93a4e3c40cff3ea"
+#define BIPED_SOURCE_HASH "4ffdc7235e2bbe60b6e7f89091dd2917e5d03d1b7235f9cea35ce8e76c7c8922"
 
 #define NJ_MAX 8   /* joints at most (BipedParams.nj of them: the robot description's order, leg by leg) */
 #define NLEG_MAX 2 /* legs at most (BipedParams.nleg: left, right) */
@@ -58,7 +58,7 @@ typedef void (*mj_step_fn)(const void *m, void *d);
     X(double, ctrl_lo, [NJ_MAX]) X(double, ctrl_hi, [NJ_MAX])                                    \
     /* heel-strike detector, fall */                                                             \
     X(double, on_thr, ) X(double, off_thr, ) X(double, min_air, ) X(double, refractory, )        \
-    X(long, must_lead, ) X(double, z_off, ) X(double, fall_h, ) X(double, fall_p, )              \
+    X(long, must_lead, ) X(long, alternate, ) X(double, z_off, ) X(double, fall_h, ) X(double, fall_p, )              \
     /* the ground's height profile under the robot (terrain.Terrain; n_ground 0: flat at 0) */   \
     X(long, n_ground, ) X(const double *, ground_x, ) X(const double *, ground_z, )              \
     /* indices into mjData (robot.Biped, from names) */                                          \
@@ -172,7 +172,7 @@ static void detect(const BipedParams *P, BipedState *S, double t) {
             S->contact[leg] = 1;
             if (t - S->off_time[leg] >= P->min_air && t - S->last_time >= P->refractory) {
                 const double x = foot_x(P, leg);
-                if (!P->must_lead || x > foot_x(P, 1 - leg)) {
+                if ((!P->must_lead || x > foot_x(P, 1 - leg)) && !(P->alternate && S->last_leg == leg)) {
                     const long n = S->n_strikes++;
                     S->strike_leg[n] = leg;
                     S->strike_x[n] = x;

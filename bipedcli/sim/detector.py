@@ -50,7 +50,7 @@ class Detector:
                 self.contact[leg] = True
                 if t - self.off_time[leg] >= hs.min_air_s and t - self.last_time >= hs.refractory_s:
                     x = foot_x(leg)
-                    if not hs.must_lead or x > foot_x(1 - leg):
+                    if (not hs.must_lead or x > foot_x(1 - leg)) and not (hs.alternate and self.last_leg == leg):
                         period = t - self.last_time if self.last_leg >= 0 and self.last_leg != leg else None
                         if on_strike(leg, t, x, period):
                             self.last_time, self.last_leg = t, leg

@@ -82,7 +82,7 @@ KernelParams = _mirror("BipedParams", [
     ("limit", _d * NJ_MAX),
     ("motor", _l), ("sign", _d * NJ_MAX), ("zero", _d * NJ_MAX), ("scale", _d * NJ_MAX), ("ctrl_lo", _d * NJ_MAX),
     ("ctrl_hi", _d * NJ_MAX),
-    ("on_thr", _d), ("off_thr", _d), ("min_air", _d), ("refractory", _d), ("must_lead", _l),
+    ("on_thr", _d), ("off_thr", _d), ("min_air", _d), ("refractory", _d), ("must_lead", _l), ("alternate", _l),
     ("z_off", _d), ("fall_h", _d), ("fall_p", _d), ("n_ground", _l), ("ground_x", _dp), ("ground_z", _dp),
     ("qpos_x", _l), ("qpos_z", _l), ("qpos_pitch", _l), ("qpos_joint", _l * NJ_MAX),
     ("qvel_joint", _l * NJ_MAX), ("actuator", _l * NJ_MAX), ("touch", _l * NLEG_MAX), ("foot_site", _l * NLEG_MAX),
@@ -246,6 +246,7 @@ class _Kernel:
         P.on_thr, P.off_thr, P.min_air, P.refractory = (hs.on_threshold_n, hs.off_threshold_n, hs.min_air_s,
                                                         hs.refractory_s)
         P.must_lead = int(hs.must_lead)
+        P.alternate = int(hs.alternate)
         P.z_off, P.fall_h, P.fall_p = sim.z0, cfg.sim.fall_height_m, cfg.sim.fall_pitch_rad
         # the ground's profile (terrain.Terrain.height_at), for the fall check: kept alive here
         self.ground = [np.array(sim.terrain.xs, float), np.array(sim.terrain.zs, float)]
