@@ -116,14 +116,15 @@ def test_feet_without_sensors_get_a_touch_that_equals_their_ground_contacts(weig
 
 
 @needs_gymnasium
-def test_torque_motors_the_c_kernel_and_the_python_loop_are_bit_identical(weights):
+@pytest.mark.parametrize("sets", [(), ("heel_strike.alternate=true",)])
+def test_torque_motors_the_c_kernel_and_the_python_loop_are_bit_identical(weights, sets):
     from bipedcli.sim.loop import KERNEL, WalkSimulation
 
     if KERNEL is None:
         pytest.skip("the C kernel is not built")
     logs = []
     for step in ("python", "c"):
-        sim = WalkSimulation(walker(), weights, seed=2, step=step)
+        sim = WalkSimulation(walker(*sets), weights, seed=2, step=step)
         sim.run(4.0, log_every=1, stop_on_fall=False)
         logs.append((sim.log_array(), [s.time_s for s in sim.strikes], sim.d.qpos.copy()))
     (a, sa, qa), (b, sb, qb) = logs
@@ -173,8 +174,8 @@ def test_walker2d_walks_a_few_seconds_forward(weights):
 
 @pytest.mark.slow
 @needs_gymnasium
-@pytest.mark.xfail(reason="issue 27 not met: configs/walker2d.yaml walks 60 s from seeds 1 and 2 only (the others fall "
-                   "within 0.9-40 s, three in the first step); see the README's Walker2d section", strict=False)
+@pytest.mark.xfail(reason="issue 27 not met: configs/walker2d.yaml walks 60 s from seeds 1, 6, 7, 8 and 9 (the others fall "
+                   "within 1.6-21 s); see the README's Walker2d section", strict=False)
 @pytest.mark.parametrize("seed", range(1, 11))
 def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
     from bipedcli.sim.loop import WalkSimulation
