@@ -13,17 +13,18 @@
 # the knee (sign -1); foot_joint > 0 lifts the toe (dorsiflexion, sign +1).
 # Every value below is ours (the paper has neither this robot nor any of them): round values (hips, knees, ankles
 # and lean to 0.02 rad, times to 0.01 s, gains to 2 digits) found on 2026-12-23 by a random search (about 750
-# walks from seeds 1-10, staged 4/12/30/60 s, mutations of the best on that grid) with the bundled
+# walks from seeds 1-10, staged 4/12/30/60 s, mutations of the best on that grid, then 200 more of the first
+# step and the detector alone) with the bundled
 # demonstration's weights; each one marked below with why. Keys not listed are the defaults (configs/default.yaml):
 # eq 17 without offset, eq 18 with K = 0.5, the paper's heel-strike rules (heel_strike.alternate off).
-# NOT YET A GAIT FROM EVERY SEED: from seeds 1-10 over 60 s, seeds 1, 6, 7, 8 and 9 walk; seeds 2, 3, 4, 10 and 5 fall
-# at 3.6, 1.6, 5.3, 7.3 and 21.1 s. The gait is not period-one: step periods 0.4-0.8 s, and a heel that bounces
+# NOT YET A GAIT FROM EVERY SEED: from seeds 1-10 over 60 s, seeds 2, 4, 6, 7, 8 and 10 walk; seeds 3, 1, 5 and 9 fall
+# at 1.7, 6.3, 6.8 and 13.5 s. The gait is not period-one: step periods 0.4-0.8 s, and a heel that bounces
 # (air time above min_air_s, after refractory_s) counts as a second strike of the same leg and resets the phase
 # again (about 1 strike in 4 is one); with heel_strike.alternate on (such bounces refused) every seed falls at
 # 1.7-3.4 s on these values. The OpenSim subject01 .mot's weights fall at 1.2-3.0 s from every seed (also with r0
 # 0.8-0.9 for its 1.6 times larger hip swing).
-seed: 1                      # a seed from which this config walks 60 s (see above): the walk, the sweep's
-                             # warm-up and the analyses start from it (seed 0's unperturbed start falls)
+seed: 2                      # a seed from which this config walks 60 s (see above): the walk, the sweep's
+                             # warm-up and the analyses start from it (seeds 0 and 1 fall)
 robot:
   model: gymnasium:envs/mujoco/assets/walker2d_v5.xml
   root: free                 # no boom: the model's own root joints and torso (no boom masses, no bearing)
@@ -40,7 +41,7 @@ heel_strike:                 # thresholds scaled from the 5-link's (1.8 N and 0.
                              # the air and dead times searched (a 1 m leg's heel bounces longer than a 0.2 m one's)
   on_threshold_n: 15.0
   off_threshold_n: 2.0
-  min_air_s: 0.05            # searched 0.02-0.12
+  min_air_s: 0.04            # searched 0.02-0.12
   refractory_s: 0.11         # searched 0.08-0.4 (a longer one suppresses a strike the first step needs)
 sweep:                       # the push range scales with the robot: 20 N is 0.8 of the 5-link's weight; here
   force_max_n: 200.0         # 200 N = 0.86 body weights (the sweep's summary gives both)
@@ -65,11 +66,11 @@ cpg:
   reference_gain: 2.5  # searched 0.5-12 (the 5-link's 11.4): the limb oscillators follow phi_ref loosely
   coupling_gain: 2.0         # searched 0.5-6 (the 5-link's 2.5)
 first_step:                  # the torso leans back so that the front leg can stand ahead (hips <= 0); every
-                             # angle and time searched on the grid (the rear leg starts far behind, -0.76 rad)
+                             # angle and time searched on the grid (the rear leg starts far behind, -0.72 rad)
   torso_pitch_rad: -0.26
   front_hip_rad: -0.24
-  front_knee_rad: 0.28
-  rear_hip_rad: -0.76
+  front_knee_rad: 0.24
+  rear_hip_rad: -0.72
   rear_knee_rad: 0.0
   shift_front_hip_rad: -0.52
   shift_rear_hip_rad: -0.24

@@ -163,10 +163,10 @@ def test_a_trajectory_beyond_a_joint_limit_is_a_warning_naming_the_joint(weights
 # --------------------------------------------------------------------------- it walks
 @needs_gymnasium
 def test_walker2d_walks_a_few_seconds_forward(weights):
-    """Seed 1 (not every seed walks: see the slow test below)."""
+    """Seed 2 (not every seed walks: see the slow test below)."""
     from bipedcli.sim.loop import WalkSimulation
 
-    sim = WalkSimulation(walker(), weights, seed=1)
+    sim = WalkSimulation(walker(), weights, seed=2)
     sim.run(8.0, log_every=0)
     assert not sim.fell, sim.fall_reason
     assert len(sim.strikes) >= 6 and sim.forward_speed() > 0.1
@@ -174,8 +174,8 @@ def test_walker2d_walks_a_few_seconds_forward(weights):
 
 @pytest.mark.slow
 @needs_gymnasium
-@pytest.mark.xfail(reason="issue 27 not met: configs/walker2d.yaml walks 60 s from seeds 1, 6, 7, 8 and 9 (the others fall "
-                   "within 1.6-21 s); see the README's Walker2d section", strict=False)
+@pytest.mark.xfail(reason="issue 27 not met: configs/walker2d.yaml walks 60 s from seeds 2, 4, 6, 7, 8 and 10 (the others "
+                   "fall within 1.7-14 s); see the README's Walker2d section", strict=False)
 @pytest.mark.parametrize("seed", range(1, 11))
 def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
     from bipedcli.sim.loop import WalkSimulation
