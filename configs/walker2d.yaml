@@ -21,7 +21,7 @@
 # at 1.7, 6.3, 6.8 and 13.5 s. The gait is not period-one: step periods 0.4-0.8 s, and a heel that bounces
 # (air time above min_air_s, after refractory_s) counts as a second strike of the same leg and resets the phase
 # again (about 1 strike in 4 is one); with heel_strike.alternate on (such bounces refused) every seed falls at
-# 1.7-2.9 s on these values. The OpenSim subject01 .mot's weights fall at 1.2-3.0 s from every seed (also with r0
+# 1.7-2.9 s on these values. The OpenSim subject01 .mot's weights fall at 1.2-2.7 s from every seed (also with r0
 # 0.8-0.9 for its 1.6 times larger hip swing).
 seed: 2                      # a seed from which this config walks 60 s (see above): the walk, the sweep's
                              # warm-up and the analyses start from it (seeds 0 and 1 fall)
