@@ -33,7 +33,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define BIPED_SOURCE_HASH "4516a0ee66a161b2f330d3d6d8fb1b565e0433fb2b3c6fd25cea746bf04c5f36"
+#define BIPED_SOURCE_HASH "c187e335129f61d6a31ce864ab513adbe92543b011170e89daa526d24eaa41bf"
 
 #define NJ_MAX 8   /* joints at most (BipedParams.nj of them: the robot description's order, leg by leg) */
 #define NLEG_MAX 2 /* legs at most (BipedParams.nleg: left, right) */
@@ -77,7 +77,7 @@ typedef struct { DET_FIELDS(DECLARE) } DetectorState;
     X(double, ctrl_lo, [NJ_MAX]) X(double, ctrl_hi, [NJ_MAX])                                    \
     /* heel-strike detector, fall */                                                             \
     X(double, on_thr, ) X(double, off_thr, ) X(double, min_air, ) X(double, refractory, )        \
-    X(long, must_lead, ) X(double, z_off, ) X(double, fall_h, ) X(double, fall_p, )              \
+    X(long, must_lead, ) X(long, alternate, ) X(double, z_off, ) X(double, fall_h, ) X(double, fall_p, ) \
     /* the ground's height profile under the robot (terrain.Terrain; n_ground 0: flat at 0) */   \
     X(long, n_ground, ) X(const double *, ground_x, ) X(const double *, ground_z, )              \
     /* indices into mjData (robot.Biped, from names) */                                          \
@@ -184,7 +184,7 @@ static void detect(const BipedParams *P, BipedState *S, double t) {
             D->contact[leg] = 1;
             if (t - D->off_time[leg] >= P->min_air && t - D->last_time >= P->refractory) {
                 const double x = foot_x(P, leg);
-                if (!P->must_lead || x > foot_x(P, 1 - leg)) {
+                if ((!P->must_lead || x > foot_x(P, 1 - leg)) && !(P->alternate && D->last_leg == leg)) {
                     const long n = S->n_strikes++;
                     S->strike_leg[n] = leg;
                     S->strike_x[n] = x;

@@ -102,7 +102,7 @@ class Detector:
                 contact[leg] = 1
                 if t - off_time[leg] >= hs.min_air_s and t - S.last_time >= hs.refractory_s:
                     x = foot_x(leg)
-                    if not hs.must_lead or x > foot_x(1 - leg):
+                    if (not hs.must_lead or x > foot_x(1 - leg)) and not (hs.alternate and self.last_leg == leg):
                         period = t - S.last_time if S.last_leg >= 0 and S.last_leg != leg else None
                         if on_strike(leg, t, x, period):
                             S.last_time, S.last_leg = t, leg
