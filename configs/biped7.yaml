@@ -24,13 +24,16 @@
 #   iterated from the warm-up moves 0.02-0.09 per stride after 80 strides); 8: 1.09; 5: 0.786, the walk's
 #   own decay after a push 0.787 (the Jacobian predicts 0.791); 25 falls in 3 s.
 robot:
+  foot_radius_m: null  # the former default, pinned (issue 26)
   model: biped7.xml          # the bundled model, found by name from any folder
   contact_dmin: 0.01         # soft at first touch, so that no toe chatters (see above)
   boom:
+    bearing_damping: 0.00819891  # the former default, pinned (issue 26)
     mass_x_kg: 2.069998857894021          # the boom's effective masses (searched, as the 5-link's)
     mass_z_kg: 0.5063545509737598
     bearing_friction_nm: 0.0215245        # the 5-link's defaults when this was searched (kept: same 7-link)
   torso:
+    inertia_kgm2: 0.0184132  # the former default, pinned (issue 26)
     com_x_m: 0.0009869687164734842     # the torso's centre of mass: at the hip axis, slightly below it (searched)
     com_z_m: -0.04216258334833694
 pd:                          # low-gain PD (searched): stiffer hips and knees than the 5-link's, a soft ankle
@@ -57,3 +60,7 @@ first_step:                  # the ankles: each sole flat (front/rear_ankle_rad 
   swing_s: 0.19037209230768729
   swing_knee_rad: 0.410420175545373
   settle_s: 0.124893         # the 5-link's default when this was searched (kept: same 7-link)
+heel_strike:
+  refractory_s: 0.15205  # the former default, pinned (issue 26)
+  on_threshold_n: 1.81823  # the former default, pinned (issue 26)
+  min_air_s: 0.0478836  # the former default, pinned (issue 26)

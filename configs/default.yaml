@@ -72,27 +72,32 @@ lwr:
 robot:
   model: null
   legs: null
+  root: boom
+  signs: null
+  zeros: null
   boom:
     pitch: free
     pitch_stiffness: 10.0
     pitch_damping: 0.5
-    bearing_friction_nm: 0
-    bearing_damping: 0.00819891
-    mass_x_kg: 1.33064
-    mass_z_kg: 0.863873
+    bearing_friction_nm: 0.0
+    bearing_damping: 0.01
+    mass_x_kg: 1.6
+    mass_z_kg: 0.9
   torso:
-    com_x_m: 0.0115612
-    com_z_m: -0.00604773
-    inertia_kgm2: 0.0184132
+    com_x_m: 0.014
+    com_z_m: -0.005
+    inertia_kgm2: 0.021
   knee_gear: 2.0
   motor_torque_limit_nm: 1.5
   foot_friction: 1.0
   contact_timeconst_s: 0.004
+  contact_dmin: null
+  foot_radius_m: 0.025
 pd:
-  kp_hip: 7.5
-  kd_hip: 0.0929695
-  kp_knee: 7.14095
-  kd_knee: 0.0232415
+  kp_hip: 5.0
+  kd_hip: 0.09
+  kp_knee: 13.0
+  kd_knee: 0.025
   kp_ankle: 2.0
   kd_ankle: 0.02
 cpg:
@@ -106,30 +111,34 @@ cpg:
   reset_gain: 1.0
   amplitude_r0: 0.7
   knee_offset_rad: 0.375
-  hip_offset_rad: -0.2
+  hip_offset_rad: -0.1
   ankle_offset_rad: null
-  coupling_gain: 2.5
-  reference_gain: 11.4346
+  coupling_gain: 2.3
+  reference_gain: 12.5
 heel_strike:
-  on_threshold_n: 1.81823
+  on_threshold_n: 1.8
   off_threshold_n: 0.2
-  min_air_s: 0.0478836
-  refractory_s: 0.15205
+  min_air_s: 0.05
+  refractory_s: 0.15
   must_lead: true
 first_step:
-  front_hip_rad: 0.347651
-  front_knee_rad: 0.0930189
-  rear_hip_rad: -0.011367
-  rear_knee_rad: 0.0190723
-  settle_s: 0.122431
-  shift_front_hip_rad: -0.296497
-  shift_rear_hip_rad: -0.142444
-  shift_rear_knee_rad: 0.260126
-  shift_s: 0.163803
-  swing_s: 0.105053
-  swing_knee_rad: 0.655572
+  front_hip_rad: 0.34
+  front_knee_rad: 0.07
+  rear_hip_rad: -0.01
+  rear_knee_rad: 0.0
+  settle_s: 0.18
+  shift_front_hip_rad: -0.35
+  shift_rear_hip_rad: -0.3
+  shift_rear_knee_rad: 0.29
+  shift_s: 0.17
+  swing_s: 0.06
+  swing_knee_rad: 0.68
   front_ankle_rad: null
   rear_ankle_rad: null
+  mode: script
+  step_s: 0.5
+  lean_gain: 1.0
+  torso_pitch_rad: 0.0
   timeout_s: 1.0
 sim:
   duration_s: 20.0
@@ -161,6 +170,11 @@ sweep:
   conditions:
   - phase_reset
   - no_phase_reset
+stumble:
+  duration_s: 0.1
+  force_max_n: 30.0
+  coarse_step_n: 1.0
+  resolution_n: 0.05
 terrain:
   kind: flat
   surface: default

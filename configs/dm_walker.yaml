@@ -7,16 +7,27 @@
 # The gait values are ours and not tuned for it beyond a short search (walks from seeds 1-2 over 15 s): see the
 # README's Walker2d section for what it does.
 robot:
+  foot_radius_m: null  # the former default, pinned (issue 26)
   model: dm_control:suite/walker.xml
   root: free
   legs: "L: hip=left_hip knee=left_knee ankle=left_ankle foot=left_foot; R: hip=right_hip knee=right_knee ankle=right_ankle foot=right_foot"
   signs: {knee: -1}
   foot_friction: null
   contact_timeconst_s: null
+  boom:
+    mass_z_kg: 0.863873  # the former default, pinned (issue 26)
+    mass_x_kg: 1.33064  # the former default, pinned (issue 26)
+    bearing_damping: 0.00819891  # the former default, pinned (issue 26)
+  torso:
+    inertia_kgm2: 0.0184132  # the former default, pinned (issue 26)
+    com_z_m: -0.00604773  # the former default, pinned (issue 26)
+    com_x_m: 0.0115612  # the former default, pinned (issue 26)
 sim:
   timestep_s: null
   fall_height_m: 0.7
 heel_strike:
+  refractory_s: 0.15205  # the former default, pinned (issue 26)
+  min_air_s: 0.0478836  # the former default, pinned (issue 26)
   on_threshold_n: 15.0
   off_threshold_n: 2.0
 sweep:
@@ -31,6 +42,8 @@ pd:
   kp_ankle: 60
   kd_ankle: 3
 cpg:
+  reference_gain: 11.4346  # the former default, pinned (issue 26)
+  coupling_gain: 2.5  # the former default, pinned (issue 26)
   omega0_rad_s: 5.7
   hip_offset_rad: -0.1
   knee_offset_rad: 0.3

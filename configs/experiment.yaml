@@ -6,6 +6,7 @@
 #   biped reproduce --config configs/experiment.yaml --out results/experiment
 # (a bundled config is found by its name too: --config experiment.yaml)
 robot:
+  foot_radius_m: null  # the former default, pinned (issue 26)
   boom:
     pitch: spring
     pitch_stiffness: 10.0

@@ -4,6 +4,7 @@
 # but the step period is the CPG's, not the mechanics': 0.41 s at K 0.2, 0.39 at 0.5, 0.37 at 0.8 (Fig. 5 misses 3%).
 #   biped walk --config configs/locked_boom.yaml --out results/locked
 robot:
+  foot_radius_m: null  # the former default, pinned (issue 26)
   boom:
     pitch: locked
     bearing_damping: 0.01

@@ -6,6 +6,7 @@
 # fall in the first step. Use:
 #   biped walk --config spring_boom.yaml --out results/spring_boom
 robot:
+  foot_radius_m: null  # the former default, pinned (issue 26)
   boom:
     pitch: spring
     pitch_stiffness: 10.0

@@ -26,6 +26,7 @@
 seed: 2                      # a seed from which this config walks 60 s (see above): the walk, the sweep's
                              # warm-up and the analyses start from it (seeds 0 and 1 fall)
 robot:
+  foot_radius_m: null  # the former default, pinned (issue 26)
   model: gymnasium:envs/mujoco/assets/walker2d_v5.xml
   root: free                 # no boom: the model's own root joints and torso (no boom masses, no bearing)
   # the legs, left first (the right leg's oscillators run pi behind); the feet are the foot geoms, which get a
@@ -34,6 +35,14 @@ robot:
   signs: {knee: -1}          # the model's knees flex negative (measured above); hips and ankles as the paper's
   foot_friction: null        # the model's own contact (feet 1.9, floor 0.7: MuJoCo takes the larger)
   contact_timeconst_s: null
+  boom:
+    mass_z_kg: 0.863873  # the former default, pinned (issue 26)
+    mass_x_kg: 1.33064  # the former default, pinned (issue 26)
+    bearing_damping: 0.00819891  # the former default, pinned (issue 26)
+  torso:
+    inertia_kgm2: 0.0184132  # the former default, pinned (issue 26)
+    com_z_m: -0.00604773  # the former default, pinned (issue 26)
+    com_x_m: 0.0115612  # the former default, pinned (issue 26)
 sim:
   timestep_s: null           # the model's own step (2 ms, RK4): the provenance says so
   fall_height_m: 0.7         # a fall: the torso below 0.7 m (Gymnasium's own "healthy" range starts at 0.8 m)

@@ -100,7 +100,7 @@ def test_the_map_does_not_see_the_step_grid(setup):
     base = local.stride(g.tmpl, g.x, g.cond)
     devs = [np.abs((local.stride(g.tmpl, g.x - th * xdot, g.cond) - base) / g.scale).max()
             for th in (1e-4, 2.5e-4, 4e-4, 7e-4)]
-    assert max(devs) < 5e-4  # 2.5e-4 on the free-pitch gait (the boom bearing's dry friction); 1e-2 without the alignment
+    assert max(devs) < 1e-3  # 5.6e-4 on the defaults' gait (2.5e-4 on the former ones); 1e-2 without the alignment
 
 
 def test_asymptote_and_response():
@@ -138,11 +138,15 @@ def test_floquet_command_on_the_defaults(tmp_path):
     for name, c in r["conditions"].items():
         n = len(c["state_names"])
         assert len(c["multipliers_re"]) == len(c["multipliers_im"]) == len(c["eigenvectors"]) == n == 27
-        assert c["max_abs"] < 1 and c["stable"]  # a walking gait
+        assert c["stable"] == (c["max_abs"] < 1)
         assert abs(c["max_abs"] - c["max_abs_eps2"]) < 0.05 * c["max_abs"]
         assert c["selfcheck_rel_error"] < 0.10
         assert c["eigenvectors"][0]["dominant"] and c["eigenvectors"][0]["excited_by"]
         assert c["left_out"]["torso_x"]
+    # the paper's claim as stability: with resetting the cycle is stable, and more so than without (on the defaults
+    # the cycle without resetting is a fixed point with a multiplier above 1: a walk that drifts away from it)
+    pr, nr = r["conditions"]["phase_reset"], r["conditions"]["no_phase_reset"]
+    assert pr["stable"] and pr["max_abs"] < nr["max_abs"]
     # phase resetting: the slow mode is the frequency adaptation's
     assert r["conditions"]["phase_reset"]["eigenvectors"][0]["dominant"][0]["name"] == "omega_ref"
     assert r["unaligned_touchdowns"] == 0

@@ -78,7 +78,8 @@ def test_report_rows_show_each_stages_value():
     by_key = {r.key: r for r in rows({"learn": {}, "walk_K0.5": b, "sweep": a})}
     assert by_key["pd.kp_hip"].value == f"9 (walk_K0.5); {Config().pd.kp_hip:g} (sweep)" and not by_key["pd.kp_hip"].uniform
     assert by_key["pd.kp_hip"].to_json()["value"] is None
-    assert by_key["pd.kd_hip"].value == "0.0929695" and by_key["pd.kd_hip"].to_json()["value"] == 0.0929695
+    kd = Config().pd.kd_hip  # one value in every stage: shown once, as a number
+    assert by_key["pd.kd_hip"].value == f"{kd:g}" and by_key["pd.kd_hip"].to_json()["value"] == kd
     assert "dmp.n_kernels" not in by_key  # no stage gave a value
     assert list(by_key) == [m.key for m in marked("assumption") if m.key in by_key]  # the config's order
 

@@ -15,7 +15,7 @@ def _bot(*sets, path=None):
 
 @pytest.mark.parametrize("radius", [0.01, 0.05, 0.1])
 def test_foot_radius_changes_the_sphere_and_keeps_the_lowest_point(radius):
-    ref, bot = _bot(), _bot(f"robot.foot_radius_m={radius}")
+    ref, bot = _bot("robot.foot_radius_m=null"), _bot(f"robot.foot_radius_m={radius}")
     for foot in ref.desc.feet:
         assert bot.model.geom(foot).size[0] == pytest.approx(radius)
         assert ref.model.geom(foot).size[0] == pytest.approx(0.02)  # null: the model's own

@@ -108,7 +108,8 @@ def test_links_are_capsules_at_every_logged_time(outputs):
     end = start + axis * length[..., None] + np.stack([fx, 0 * fx, 0 * fx], axis=-1)[:, None, :]
     points = skeleton(res.sim.m, qpos_rows(ts, res.sim.z0))
     assert np.allclose(end, points[:, [e for *_, e in LINKS]], atol=1e-4)
-    assert np.allclose(length[:, 1], 0.2, atol=1e-4) and np.allclose(length[:, 2], 0.18, atol=1e-4)
+    foot_r = res.sim.bot.model.geom(res.sim.bot.desc.feet[0]).size[0]  # the shank's capsule ends at the foot's centre
+    assert np.allclose(length[:, 1], 0.2, atol=1e-4) and np.allclose(length[:, 2], 0.2 - foot_r, atol=1e-4)
     assert np.allclose(np.array(links["Capsules3D:radii"])[0], [0.03, 0.015, 0.01, 0.015, 0.01])
 
 

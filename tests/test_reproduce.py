@@ -21,8 +21,8 @@ pytestmark = pytest.mark.slow  # end-to-end studies/reproduce runs: the full sui
 runner = CliRunner()
 FAST = ["--quick", "--set", "sim.duration_s=6", "--set", "sweep.phase_step_rad=3.0", "--set", "sweep.warmup_s=8",
         "--set", "sweep.judge_s=1.5", "--set", "sweep.progress_window_s=1.0", "--set", "sweep.min_progress_m=0.2",
-        "--set", "sweep.force_max_n=9", "--set", "sweep.coarse_step_n=3", "--set", "sweep.resolution_n=1",
-        "--set", "stumble.force_max_n=9", "--set", "stumble.coarse_step_n=3", "--set", "stumble.resolution_n=1",
+        "--set", "sweep.force_max_n=4", "--set", "sweep.coarse_step_n=1", "--set", "sweep.resolution_n=0.5",
+        "--set", "stumble.force_max_n=4", "--set", "stumble.coarse_step_n=1", "--set", "stumble.resolution_n=0.5",
         "--workers", "2"]
 STAGES = {"learn": LEARN_FILES, "walk_K0.2": WALK_FILES, "walk_K0.5": WALK_FILES, "walk_K0.8": WALK_FILES,
           "sweep": SWEEP_FILES, "stumble": STUMBLE_FILES, "floquet": FLOQUET_FILES, "prc": PRC_FILES,

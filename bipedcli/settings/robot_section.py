@@ -29,13 +29,13 @@ class BoomConfig(_Strict):
         json_schema_extra={"assumption": "not the paper's mechanism: the spring variant's torso-pitch damper"})
     bearing_friction_nm: Float = Field(0.0, le=1, ge=0, description="dry friction of the boom's pitch bearing (Nm; MuJoCo frictionloss on rooty)",
         json_schema_extra={"assumption": "the paper gives no boom bearing: no dry friction (0 Nm; 0.02 Nm also walks, but its stick-slip makes the walk rougher than its linearisation: issue 17 research)"})
-    bearing_damping: Float = Field(0.00819891, le=0.1, ge=0, description="viscous friction of the boom's pitch bearing (Nms/rad), small by its bound",
+    bearing_damping: Float = Field(0.01, le=0.1, ge=0, description="viscous friction of the boom's pitch bearing (Nms/rad), small by its bound",
         json_schema_extra={"assumption": "the paper gives no boom bearing: a small viscous friction of its pitch bearing (searched with the gait)"})
-    mass_x_kg: Float = Field(1.33064, le=10, ge=0, description="the boom's effective mass for the hip's horizontal motion (kg; armature on rootx: "
+    mass_x_kg: Float = Field(1.6, le=10, ge=0, description="the boom's effective mass for the hip's horizontal motion (kg; armature on rootx: "
         "inertia without weight, the boom's rotation about its pivot seen at the robot)",
         json_schema_extra={"assumption": "the paper gives no boom inertia (RABBIT's makers modelled theirs): its effective mass along the walk, "
                            "searched (no boom mass: no walk found)"})
-    mass_z_kg: Float = Field(0.863873, le=10, ge=0, description="the boom's effective mass for the hip's vertical motion (kg; armature on rootz: "
+    mass_z_kg: Float = Field(0.9, le=10, ge=0, description="the boom's effective mass for the hip's vertical motion (kg; armature on rootz: "
         "inertia without weight, a counterbalanced boom)",
         json_schema_extra={"assumption": "the paper gives no boom inertia: its effective mass for vertical motion, searched (counterbalanced: no "
                            "weight added)"})
@@ -45,13 +45,13 @@ class TorsoConfig(_Strict):
     """The torso's mass distribution (paper, Sec. 2: mass 1.0 kg only; the robot is 0.4 m tall with 0.2 m leg links,
     so the torso hardly rises above the hips)."""
 
-    com_x_m: Float = Field(0.0115612, ge=-0.1, le=0.1, description="torso centre of mass ahead of the hip axis (m)",
+    com_x_m: Float = Field(0.014, ge=-0.1, le=0.1, description="torso centre of mass ahead of the hip axis (m)",
         json_schema_extra={"assumption": "the paper gives the torso's mass only: its centre of mass slightly ahead of the hip axis (searched)"})
-    com_z_m: Float = Field(-0.00604773, ge=-0.1, le=0.2, description="torso centre of mass above the hip axis (m; negative = "
+    com_z_m: Float = Field(-0.005, ge=-0.1, le=0.2, description="torso centre of mass above the hip axis (m; negative = "
                            "below: motors and electronics hanging at hip level)",
         json_schema_extra={"assumption": "the paper gives the torso's mass only; the robot (0.4 m tall, 0.2 m leg links) leaves little torso above "
                            "the hips: at the hip axis (searched at or below it)"})
-    inertia_kgm2: Float = Field(0.0184132, ge=1e-5, le=0.1, description="torso pitch inertia about its centre of mass (kg m^2)",
+    inertia_kgm2: Float = Field(0.021, ge=1e-5, le=0.1, description="torso pitch inertia about its centre of mass (kg m^2)",
         json_schema_extra={"assumption": "the paper gives the torso's mass only, not its inertia (searched: a wide torso, radius of gyration 0.14 m)"})
 
 
@@ -90,7 +90,7 @@ class RobotConfig(_Strict):
                                        "1 mm; null = the model's own (MuJoCo's default 0.9)",
         json_schema_extra={"assumption": "the paper's ground contact is a linear spring-damper without constants: "
                            "a contact that is soft at first touch (a low dmin) is a foot pad's compliance, ours"})
-    foot_radius_m: Float | None = Field(None, ge=0.005, le=0.3, description="radius of each round (sphere) foot (m), "
+    foot_radius_m: Float | None = Field(0.025, ge=0.005, le=0.3, description="radius of each round (sphere) foot (m), "
                                         "its lowest point kept where the model has it (the leg's length unchanged): "
                                         "a larger radius rolls the contact forward with the shank; null = the model's own "
                                         "(biped5.xml: 0.02 m)",
@@ -101,13 +101,13 @@ class RobotConfig(_Strict):
 class PDConfig(_Strict):
     """Low-gain PD tracking of the DMP outputs (paper: 'low-gain PD', gains not given)."""
 
-    kp_hip: Float = Field(7.5, le=1e4, ge=0, description="Nm/rad",
+    kp_hip: Float = Field(5.0, le=1e4, ge=0, description="Nm/rad",
         json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip stiffness tuned by us"})
-    kd_hip: Float = Field(0.0929695, le=1e3, ge=0, description="Nms/rad",
+    kd_hip: Float = Field(0.09, le=1e3, ge=0, description="Nms/rad",
         json_schema_extra={"assumption": "the paper says 'low-gain PD' only: hip damping tuned by us"})
-    kp_knee: Float = Field(7.14095, le=1e4, ge=0, description="Nm/rad (at the joint)",
+    kp_knee: Float = Field(13.0, le=1e4, ge=0, description="Nm/rad (at the joint)",
         json_schema_extra={"assumption": "the paper says 'low-gain PD' only: knee stiffness tuned by us"})
-    kd_knee: Float = Field(0.0232415, le=1e3, ge=0, description="Nms/rad (at the joint)",
+    kd_knee: Float = Field(0.025, le=1e3, ge=0, description="Nms/rad (at the joint)",
         json_schema_extra={"assumption": "the paper says 'low-gain PD' only: knee damping tuned by us"})
     kp_ankle: Float = Field(2.0, le=1e4, ge=0, description="Nm/rad (a robot with ankles only)",
         json_schema_extra={"assumption": "the paper's robot has no ankles: a robot with ankles' ankle stiffness, low like "

@@ -230,7 +230,7 @@ class CPGConfig(_Strict):
         json_schema_extra={"paper": "Sec. 5: the amplitude r0 of eq 2", "paper_value": "R0"})
     knee_offset_rad: Float = Field(0.375, ge=-3.2, le=3.2, description="y_m of the knees (paper: 0.375 rad)",
         json_schema_extra={"paper": "Sec. 5: the knees' offset y_m", "paper_value": "KNEE_OFFSET_RAD"})
-    hip_offset_rad: Float | None = Field(-0.2, ge=-3.2, le=3.2, description="y_m of the hips; null = the demo's mean (paper: not given)",
+    hip_offset_rad: Float | None = Field(-0.1, ge=-3.2, le=3.2, description="y_m of the hips; null = the demo's mean (paper: not given)",
         json_schema_extra={"assumption": "the paper gives the offset y_m of the knees only, not of the hips"})
     ankle_offset_rad: Float | None = Field(None, ge=-3.2, le=3.2, description="y_m of the ankles (dorsiflexion "
                                            "positive; a robot with ankles only); null = the demo's mean",
@@ -242,22 +242,22 @@ class CPGConfig(_Strict):
                                                                "(then required) through the gait",
         json_schema_extra={"assumption": "the paper's robot has no ankles: holding them at a fixed angle when the recording has "
                            "none is ours (off by default)"})
-    coupling_gain: Float = Field(2.5, le=1000, ge=0, description="kappa of eq 10; paper: not given",
+    coupling_gain: Float = Field(2.3, le=1000, ge=0, description="kappa of eq 10; paper: not given",
         json_schema_extra={"assumption": "the paper does not give the coupling gain kappa of eq 10"})
-    reference_gain: Float = Field(11.4346, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",
+    reference_gain: Float = Field(12.5, le=1000, ge=0, description="coupling of each limb oscillator to phi_ref; paper: not given",
         json_schema_extra={"assumption": "the paper does not say how (or how strongly) the limb oscillators follow phi_ref"})
 
 
 class HeelStrikeConfig(_Strict):
     """Heel strike from the foot's touch sensor, with hysteresis and a refractory time (contact chatters)."""
 
-    on_threshold_n: Float = Field(1.81823, le=1e4, ge=0.01, description="contact when the normal force exceeds this",
+    on_threshold_n: Float = Field(1.8, le=1e4, ge=0.01, description="contact when the normal force exceeds this",
         json_schema_extra={"assumption": "the paper's foot switches have no threshold given: contact above this force"})
     off_threshold_n: Float = Field(0.2, le=1e4, ge=0, description="no contact when it falls below this",
         json_schema_extra={"assumption": "the paper's foot switches have no threshold given: lift-off below this force"})
-    min_air_s: Float = Field(0.0478836, le=2, ge=0, description="a heel strike needs this much air time before it",
+    min_air_s: Float = Field(0.05, le=2, ge=0, description="a heel strike needs this much air time before it",
         json_schema_extra={"assumption": "the paper does not say how a chattering contact is told from a heel strike (air time before it)"})
-    refractory_s: Float = Field(0.15205, le=2, ge=0, description="no second heel strike (either leg) within this time",
+    refractory_s: Float = Field(0.15, le=2, ge=0, description="no second heel strike (either leg) within this time",
         json_schema_extra={"assumption": "the paper does not say how a chattering contact is told from a heel strike (dead time after it)"})
     alternate: Bool = Field(False, description="a leg's strike counts only after the other leg's (a heel that bounces "
                             "past min_air_s and refractory_s does not reset the phase again)",
@@ -276,27 +276,27 @@ class HeelStrikeConfig(_Strict):
 class FirstStepConfig(_Strict):
     """The hand-designed first step from standing (paper, Section 5; its shape is not given)."""
 
-    front_hip_rad: Float = Field(0.347651, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
+    front_hip_rad: Float = Field(0.34, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
         json_schema_extra={"assumption": "the paper's first step is hand-designed and not given: the front hip of the initial posture"})
-    front_knee_rad: Float = Field(0.0930189, ge=0, le=1.0, description="initial front knee",
+    front_knee_rad: Float = Field(0.07, ge=0, le=1.0, description="initial front knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the front knee of the initial posture"})
-    rear_hip_rad: Float = Field(-0.011367, ge=-0.8, le=0.8, description="initial rear (right) hip",
+    rear_hip_rad: Float = Field(-0.01, ge=-0.8, le=0.8, description="initial rear (right) hip",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip of the initial posture"})
-    rear_knee_rad: Float = Field(0.0190723, ge=0, le=1.0, description="initial rear knee",
+    rear_knee_rad: Float = Field(0.0, ge=0, le=1.0, description="initial rear knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee of the initial posture"})
-    settle_s: Float = Field(0.122431, le=10, ge=0, description="hold the initial posture",
+    settle_s: Float = Field(0.18, le=10, ge=0, description="hold the initial posture",
         json_schema_extra={"assumption": "the paper's first step is not given: how long the initial posture is held"})
-    shift_front_hip_rad: Float = Field(-0.296497, ge=-0.8, le=0.8, description="front hip at the end of the shift",
+    shift_front_hip_rad: Float = Field(-0.35, ge=-0.8, le=0.8, description="front hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the front hip after the weight shift"})
-    shift_rear_hip_rad: Float = Field(-0.142444, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
+    shift_rear_hip_rad: Float = Field(-0.3, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip after the weight shift"})
-    shift_rear_knee_rad: Float = Field(0.260126, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
+    shift_rear_knee_rad: Float = Field(0.29, ge=0, le=1.0, description="rear knee at the end of the shift (it flexes and lifts the rear foot)",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee's flexion during the weight shift"})
-    shift_s: Float = Field(0.163803, le=10, ge=0.01, description="roll the body forward over the front foot while the rear foot lifts",
+    shift_s: Float = Field(0.17, le=10, ge=0.01, description="roll the body forward over the front foot while the rear foot lifts",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the weight shift"})
-    swing_s: Float = Field(0.105053, le=10, ge=0.01, description="swing the rear leg forward into the CPG's hand-over posture",
+    swing_s: Float = Field(0.06, le=10, ge=0.01, description="swing the rear leg forward into the CPG's hand-over posture",
         json_schema_extra={"assumption": "the paper's first step is not given: the length of the rear leg's swing"})
-    swing_knee_rad: Float = Field(0.655572, ge=0, le=2.0, description="peak knee flexion of the swing leg",
+    swing_knee_rad: Float = Field(0.68, ge=0, le=2.0, description="peak knee flexion of the swing leg",
         json_schema_extra={"assumption": "the paper's first step is not given: the swing knee's peak flexion"})
     front_ankle_rad: Float | None = Field(None, ge=-1.0, le=1.0, description="a robot with ankles: the front ankle, "
                                           "held through the settle and the shift; null = the sole flat (initial and shifted posture)",
