@@ -158,7 +158,7 @@ def test_floquet_command_on_the_defaults(tmp_path):
     assert d["strides"] >= 15 and d["fitted_strides"] >= 6 and 0 < d["decay_per_stride"] < 1
     assert a["difference"] == pytest.approx(abs(p["decay_per_stride"] - d["decay_per_stride"]))
     assert a["max_abs_difference"] == pytest.approx(abs(c["max_abs"] - d["decay_per_stride"]))
-    # measured on the defaults: walk 0.781, predicted 0.798, max |lambda| 0.731
+    # measured on the defaults: walk 0.997, its prediction within 0.042, max |lambda| 0.893
     assert a["agrees"] and a["difference"] < a["max_abs_difference"]
     assert (out / "floquet.png").read_bytes()[:4] == b"\x89PNG" and (out / "config.yaml").is_file()
     html, figs = stability_html(tmp_path)
