@@ -34,6 +34,8 @@
 #   sets the period (6: 0.425 s, 10: 0.358 s); hip offset -0.3..0 walks, +0.186 (the former) falls;
 #   kappa 0.8-3 and reference coupling 5-20 walk with the same period; alpha 0.1 and 0.25 fall (2.2 s);
 #   pitch spring or locked fall in the first step (it is tuned for free pitch).
+# measured around the former defaults (before issue 26 chose the robustness search's point): kept on them
+config: ../push_fit.yaml
 name: free_pitch
 description: random stage of the issue-17 search - free boom pitch, alpha = 0, the silent parameters drawn over their bounds
 base:

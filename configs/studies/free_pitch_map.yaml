@@ -3,6 +3,8 @@
 #   biped study configs/studies/free_pitch_map.yaml --workers 1 --out results/free_pitch_map
 # (about 6 minutes on one core). The search that found the defaults is configs/studies/free_pitch.yaml
 # (its random stage; research/ on the robot-research branch holds the evolutionary stages).
+# measured around the former defaults (before issue 26 chose the robustness search's point): kept on them
+config: ../push_fit.yaml
 name: free_pitch_map
 description: one key at a time around the free-pitch defaults (alpha = 0) - walks 60 s from seeds 1-3?
 base:

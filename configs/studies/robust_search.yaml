@@ -10,7 +10,8 @@
 # and the full robustness set (seeds 1..10, 60 s, 30 conditions) of a candidate:
 #   biped robustness --config CANDIDATE.yaml --out results/robustness_CANDIDATE   (the tables: issue 26's closing note)
 #
-# The map (measured 2026-12-23 on branch search, mujoco as installed; full set = 300 walks):
+# The map (measured 2026-12-23 on branch search, mujoco as installed; full set = 300 walks). Since issue 26 the
+# search's best (robust_free.yaml below) is the defaults, and 'the defaults' below are the former ones (push_fit.yaml):
 # - Today's defaults: 176/300. K 0.2 0/10 (falls 2.4-3.1 s), csv 4/10, .mot 1/10, seesaw 0/10, stop 0/10,
 #   hardware (alpha 0.8, omega0 5.71, K0/n) 0/10, torso com_x +-1 cm 0/10, com_z +1 cm 0/10, -1 cm 4/10, boom
 #   mass_x -25% 4/10, friction 1.2 4/10, contact 6 ms 4/10. With adaptation off the defaults walk at NO fixed omega
@@ -91,6 +92,8 @@
 # defaults (52 %, D 0.25). Of round 2's 92 candidates that walked the entrained default walk, none passed the stop,
 # the seesaw, the hardware settings or com_x +-1 cm (seed 1-2 of the screen); round 1: none of about 900 the first
 # three, fewer than 2 % com_x. The free boom is not made robust to the whole set by the silent parameters.
+# measured around the former defaults (before issue 26 chose the robustness search's point): kept on them
+config: ../push_fit.yaml
 name: robust_search
 description: issue-26 random stage - free boom pitch, alpha = 0, the silent parameters drawn over round-valued bounds, 60 s walks from seed 1
 base:
