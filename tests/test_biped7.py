@@ -221,7 +221,7 @@ def test_a_model_whose_feet_have_no_ground_to_collide_with_is_named(tmp_path, mo
         with pytest.raises(BipedError, match="a ground geom the feet collide with") as e:
             build_model(load_config(None, [f"robot.model={path}", "robot.foot_radius_m=null"]).robot)
         assert "\n" not in str(e.value)
-    build_model(load_config(None, [f"robot.model={model}"]).robot)  # the model as it is has its ground
+    build_model(load_config(None, [f"robot.model={model}", "robot.foot_radius_m=null"]).robot)  # the model as it is has its ground
 
 
 def test_a_sole_that_is_not_a_sphere_stands_on_the_ground():
