@@ -20,8 +20,8 @@ STEPS = ["python"] + (["c"] if KERNEL is not None else [])
 
 @pytest.fixture(scope="module")
 def setup():
-    cfg = load_config(overrides=["sweep.warmup_s=6", "sweep.warmup_tolerance=null", "sweep.judge_s=2",
-                                 "sweep.progress_window_s=1"])
+    cfg = load_config(overrides=["sweep.warmup_s=6", "sweep.warmup_tolerance=null", "sweep.judge_s=2.5",
+                                 "sweep.progress_window_s=1.5"])  # the sweep's own progress window: 0.3 m in 1.5 s
     weights = bundled_weights(cfg)
     return cfg, weights, sweep.make_snapshot(cfg, weights)
 
@@ -102,9 +102,9 @@ def _push_by_hand(sim, snap, cfg, phase, force):
 def test_a_push_trial_task_is_the_trial_by_hand(setup, step):
     cfg, weights, snap = setup
     a, b = WalkSimulation(cfg, weights, step=step), WalkSimulation(cfg, weights, step=step)
-    for force in (3.0, 40.0):  # survived, fallen
+    for force in (2.0, 40.0):  # survived, fallen
         ok = run_task(a, PushTrial(snap, cfg, 1.2, force, "phase_reset"))
-        assert ok == _push_by_hand(b, snap, cfg, 1.2, force) and ok == (force == 3.0)
+        assert ok == _push_by_hand(b, snap, cfg, 1.2, force) and ok == (force == 2.0)
         assert a.time == b.time and a.strikes == b.strikes and a.snapshot()["physics"].tolist() == \
             b.snapshot()["physics"].tolist()
 
@@ -112,16 +112,16 @@ def test_a_push_trial_task_is_the_trial_by_hand(setup, step):
 def test_a_stumble_trial_task_is_the_stumble_by_hand(setup):
     cfg, weights, snap = setup
     a, b = WalkSimulation(cfg, weights), WalkSimulation(cfg, weights)
-    ok = run_task(a, StumbleTrial(snap, cfg, 2.0, -2.0, "phase_reset"))
+    ok = run_task(a, StumbleTrial(snap, cfg, 2.0, -0.5, "phase_reset"))  # a stumble it survives
     b.restore(snap)
     b.run(2.0 * math.pi / max(b.ctrl.omega_ref, 1.0) + 0.5, stop_at_phase=2.0)
     assert not b.fell
-    c = begin(b, -2.0)
+    c = begin(b, -0.5)
     hold(b, c, cfg.stumble.duration_s)
     assert not b.fell
     sw = cfg.sweep
     b.run(max(sw.judge_s - sw.progress_window_s - cfg.stumble.duration_s, 0.0))
     x1 = b.physics.torso_x
     b.run(sw.progress_window_s)
-    assert ok == ((not b.fell) and b.physics.torso_x - x1 >= sw.min_progress_m)
+    assert ok and ok == ((not b.fell) and b.physics.torso_x - x1 >= sw.min_progress_m)
     assert a.time == b.time and a.strikes == b.strikes and not a.d.xfrc_applied.any()
