@@ -113,6 +113,7 @@ cpg:
   knee_offset_rad: 0.375
   hip_offset_rad: -0.1
   ankle_offset_rad: null
+  ankle_without_primitive: refuse
   coupling_gain: 2.3
   reference_gain: 12.5
 heel_strike:
@@ -120,6 +121,7 @@ heel_strike:
   off_threshold_n: 0.2
   min_air_s: 0.05
   refractory_s: 0.15
+  alternate: false
   must_lead: true
 first_step:
   front_hip_rad: 0.34
