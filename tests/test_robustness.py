@@ -216,3 +216,21 @@ def test_weights_option_walks_the_given_weights(quick_run, tmp_path):
     prov = json.loads((walk / "summary.json").read_text())["provenance"]["inputs"]
     assert prov["weights"] == str(weights)
     assert json.loads((tmp_path / "o" / "summary.json").read_text())["provenance"]["inputs"]["weights"] == str(weights)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gain", [0.2, 0.8])
+def test_fig5_on_the_defaults_every_gain_walks_and_entrains(gain):
+    """Issue 26's first acceptance item on the defaults (its K = 0.5 is the walk every other test makes): from the
+    paper's omega0, K = 0.2 and 0.8 walk 60 s from seeds 1..3 and end within 3 % of its period and omega."""
+    from bipedcli.experiments.walk import run_walk
+    from bipedcli.runs.stages import weights_and_inputs
+
+    weights, _ = weights_and_inputs(None, load_config())
+    for seed in (1, 2, 3):
+        cfg = load_config(None, [f"seed={seed}", f"cpg.adaptation_gain={gain}", f"cpg.omega0_rad_s={paper.OMEGA0_RAD_S}",
+                                 "sim.duration_s=60", "sim.log_every=50"])
+        s = run_walk(cfg, weights).summary
+        assert not s["fell"], (gain, seed, s["fall_time_s"])
+        assert abs(s["step_period_s"] / paper.STEP_PERIOD_S.value - 1) < 0.03, (gain, seed, s["step_period_s"])
+        assert abs(s["omega_final_rad_s"] / paper.OMEGA_RAD_S.value - 1) < 0.03, (gain, seed, s["omega_final_rad_s"])
