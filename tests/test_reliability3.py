@@ -34,14 +34,19 @@ def snapshot(folder: Path) -> dict:
     return out | {".": os.lstat(folder).st_ino}
 
 
-# --------------------------------------------------------------------------- 1, 3. biped variants' folders
-def test_variants_refuse_a_variant_folder_that_links_outside_out(tmp_path):
-    out, outside = tmp_path / "out", tmp_path / "outside"
+def linked_out(out, outside, link: str) -> dict:
+    """OUT with ``link`` inside it a symbolic link to ``outside``, which holds a file of the user's; its snapshot."""
     outside.mkdir()
     (outside / "mine.txt").write_text("precious")
     out.mkdir()
-    (out / "locked").symlink_to(outside)
-    before = snapshot(outside)
+    (out / link).symlink_to(outside)
+    return snapshot(outside)
+
+
+# --------------------------------------------------------------------------- 1, 3. biped variants' folders
+def test_variants_refuse_a_variant_folder_that_links_outside_out(tmp_path):
+    out, outside = tmp_path / "out", tmp_path / "outside"
+    before = linked_out(out, outside, "locked")
     res = runner.invoke(app, ["variants", "--quick", "--seeds", "1", "--only", "locked", "--workers", "1",
                               "--out", str(out)])
     one_line_error(res, "symbolic link", "locked")
@@ -390,15 +395,11 @@ def test_bad_api_arguments_raise_biped_error_with_one_line(call, needle, tmp_pat
 ])
 def test_a_stage_folder_inside_out_that_links_outside_it_is_refused(tmp_path, command, inside):
     out, outside = tmp_path / "out", tmp_path / "outside"
-    outside.mkdir()
-    (outside / "mine.txt").write_text("precious")
-    out.mkdir()
-    (out / inside).symlink_to(outside)
+    before = linked_out(out, outside, inside)
     calib, study = tmp_path / "c.yaml", tmp_path / "s.yaml"
     calib.write_text("name: c\nparameters: {robot.boom.mass_x_kg: [1.2, 1.5]}\ntargets: [step_period_s]\n")
     study.write_text("name: s\nstages: [walk]\n")
     args = [{"CALIB": str(calib), "STUDY": str(study)}.get(a, a) for a in command]
-    before = snapshot(outside)
     res = runner.invoke(app, args + ["--out", str(out)])
     one_line_error(res, "symbolic link", inside)
     assert snapshot(outside) == before and sorted(p.name for p in out.iterdir()) == [inside]
@@ -406,11 +407,7 @@ def test_a_stage_folder_inside_out_that_links_outside_it_is_refused(tmp_path, co
 
 def test_a_sweep_whose_store_links_outside_out_is_refused(tmp_path):
     out, outside = tmp_path / "sweep", tmp_path / "outside"
-    outside.mkdir()
-    (outside / "mine.txt").write_text("precious")
-    out.mkdir()
-    (out / "series").symlink_to(outside)
-    before = snapshot(outside)
+    before = linked_out(out, outside, "series")
     res = runner.invoke(app, ["perturb", "sweep", "--weights", str(WEIGHTS), "--set", "sweep.phase_step_rad=2.0",
                               "--workers", "1", "--out", str(out)])
     one_line_error(res, "symbolic link", "series")

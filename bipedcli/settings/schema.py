@@ -89,6 +89,13 @@ class MarkerColumns(_Strict):
 Axis = Literal["x", "-x", "y", "-y", "z", "-z"]
 
 
+def _distinct_axes(section, name: str):
+    """A marker section's forward and vertical lab axes must differ (demo.c3d, demo.trc)."""
+    if section.forward_axis.lstrip("-") == section.vertical_axis.lstrip("-"):
+        raise ValueError(f"demo.{name}.forward_axis and vertical_axis must be different axes")
+    return section
+
+
 class C3DConfig(_Strict):
     """How a C3D file's 3-D points map onto the sagittal plane (marker names come from ``demo.markers``)."""
 
@@ -105,9 +112,7 @@ class C3DConfig(_Strict):
 
     @model_validator(mode="after")
     def _axes(self) -> "C3DConfig":
-        if self.forward_axis.lstrip("-") == self.vertical_axis.lstrip("-"):
-            raise ValueError("demo.c3d.forward_axis and vertical_axis must be different axes")
-        return self
+        return _distinct_axes(self, "c3d")
 
 
 class TRCConfig(_Strict):
@@ -120,9 +125,7 @@ class TRCConfig(_Strict):
 
     @model_validator(mode="after")
     def _axes(self) -> "TRCConfig":
-        if self.forward_axis.lstrip("-") == self.vertical_axis.lstrip("-"):
-            raise ValueError("demo.trc.forward_axis and vertical_axis must be different axes")
-        return self
+        return _distinct_axes(self, "trc")
 
 
 class DemoConfig(_Strict):
