@@ -43,21 +43,7 @@ from bipedcli.robot.physics import Physics
 from bipedcli.robot.terrain import Terrain, TerrainSummary
 from bipedcli.settings.config import Config
 from bipedcli.sim.detector import Detector, Strike
-from bipedcli.sim.kernel import (  # noqa: F401 (re-exported: the kernel's names as sim.loop gave them)
-    FALL_REASONS,
-    KERNEL,
-    KERNEL_SOURCE,
-    NJ_MAX,
-    NLEG_MAX,
-    UNSTABLE_WARNINGS,
-    KernelParams,
-    KernelState,
-    _Kernel,
-    _layout,
-    _load_kernel,
-    kernel_source_hash,
-    mujoco_library,
-)
+from bipedcli.sim.kernel import KERNEL, UNSTABLE_WARNINGS, _Kernel
 from bipedcli.sim.records import NO_PUSH, Push, StopSummary
 from bipedcli.sim.stop import STOP_SETTLE_S, Stop
 
