@@ -152,3 +152,16 @@ def test_the_api_gives_the_clis_table(stumbled):
     cli = pd.read_parquet(stumbled / "stumble" / "stumble.parquet")
     pd.testing.assert_frame_equal(df.reset_index(drop=True), cli, check_dtype=False)
     assert summary["comparison"] == json.loads((stumbled / "stumble" / "summary.json").read_text())["comparison"]
+
+
+def test_the_comparison_counts_phases_where_resetting_tolerates_more_less_or_the_same():
+    """``Comparison.of``: phase by phase against the search's resolution; {} in summary.json without a common phase."""
+    from bipedcli.experiments.stumble_summary import Comparison, comparison
+
+    df = pd.DataFrame({"phase_rad": [0.0, 0.1, 0.2, 0.0, 0.1, 0.2], "phase_reset": [True] * 3 + [False] * 3,
+                       "max_force_n": [-3.0, -1.0, -2.0, -1.0, -2.0, -2.04]})
+    c = Comparison.of(df, resolution=0.05)
+    assert (c.n_phases, c.phases_with_more, c.phases_with_less, c.phases_equal) == (3, 1, 1, 1)
+    assert c.mean_with_n == pytest.approx(2.0) and c.ratio_of_means == pytest.approx(2.0 / (5.04 / 3))
+    assert Comparison.of(df, resolution=0.0).phases_equal == 0
+    assert comparison(df[df["phase_reset"]]) == {}

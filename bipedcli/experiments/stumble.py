@@ -32,6 +32,7 @@ import numpy as np
 from bipedcli.core.phase_reset import LEFT, RIGHT
 from bipedcli.core.weights import WeightFile
 from bipedcli.experiments import sweep
+from bipedcli.experiments.stumble_summary import StumbleSummary
 from bipedcli.experiments.trials import approach, begin_trial
 from bipedcli.robot.model import build_model
 from bipedcli.settings.config import Config, SweepConfig
@@ -225,47 +226,7 @@ def with_catches(cfg: Config, weights: WeightFile, df, bw: float):
     return df
 
 
-def comparison(df, resolution: float = 0.0) -> dict:
-    """With against without phase resetting, phase by phase: tolerated magnitudes (N), their means, and at how
-    many phases resetting tolerates more / less / the same (within ``resolution``, the search's)."""
-    w = df[df["phase_reset"]].set_index("phase_rad")["max_force_n"].abs()
-    wo = df[~df["phase_reset"]].set_index("phase_rad")["max_force_n"].abs()
-    both = w.index.intersection(wo.index)
-    if not len(both):
-        return {}
-    a, b = w.loc[both], wo.loc[both]
-    tol = resolution + 1e-9
-    return {"n_phases": int(len(both)), "mean_with_n": float(a.mean()), "mean_without_n": float(b.mean()),
-            "min_with_n": float(a.min()), "min_without_n": float(b.min()),
-            "ratio_of_means": float(a.mean() / b.mean()) if b.mean() > 0 else None,
-            "phases_with_more": int((a > b + tol).sum()), "phases_with_less": int((a < b - tol).sum()),
-            "phases_equal": int((abs(a - b) <= tol).sum()), "equal_within_n": resolution}
-
-
 def stumble_summary(cfg: Config, summary: dict, df, bw: float) -> dict:
-    """The sweep's summary, told as a stumble: what was applied where, magnitudes in N and body weights."""
-    st, sw = cfg.stumble, cfg.sweep
-    s = {k: v for k, v in summary.items() if k not in ("score", "push")}
-    s["kind"] = "stumble"
-    s["stumble"] = (f"horizontal force against the walk (-x) at the swinging foot's site, on its body, for "
-                    f"{st.duration_s:g} s at phi_ref = 0, {sw.phase_step_rad:g}, ... rad; the swinging foot: the one "
-                    "off the ground, else the one the reference phase swings")
-    s["search"] = f"coarse {st.coarse_step_n:g} N steps to {st.force_max_n:g} N, then bisection to {st.resolution_n:g} N"
-    s["body_weight_n"] = bw
-    s["duration_s"] = st.duration_s
-    s["resolution_n"] = st.resolution_n
-    s["comparison"] = comparison(df, st.resolution_n)
-    s["survival_definition"] = (f"not fallen and >= {sw.min_progress_m:g} m forward progress in the last "
-                                f"{sw.progress_window_s:g} s of {sw.judge_s:g} s from the stumble's start")
-    per = {}
-    for reset in (True, False):
-        sel = df[df["phase_reset"] == reset]
-        if len(sel):
-            mags = sel["max_force_n"].abs()
-            per[condition_name(reset)] = {
-                "min_n": float(mags.min()), "max_n": float(mags.max()), "mean_n": float(mags.mean()),
-                "min_bw": float(mags.min() / bw), "max_bw": float(mags.max() / bw), "mean_bw": float(mags.mean() / bw),
-                "min_at_phase_rad": sel.loc[mags == mags.min(), "phase_rad"].tolist(),
-                "feet_in_air": int(sel["foot_in_air"].fillna(False).astype(bool).sum()), "n_phases": int(len(sel))}
-    s["tolerance"] = per
-    return s
+    """The sweep's summary, told as a stumble (``StumbleSummary``): what was applied where, magnitudes in N and
+    body weights."""
+    return StumbleSummary.of(cfg, summary, df, bw).to_dict()

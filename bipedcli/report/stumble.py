@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from bipedcli.experiments.stumble import comparison
+from bipedcli.experiments.stumble_summary import comparison
 from bipedcli.graphics.stumble_plot import stumble_figure
 from bipedcli.infra.files import read_text, regular
 from bipedcli.report.data import DAMAGED, Figure, ReportData, Section, Table, col
