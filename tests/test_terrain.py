@@ -106,12 +106,22 @@ def test_seesaw_plate_rests_on_its_near_end_and_tilts(weights):
 
 @pytest.mark.slow
 def test_seesaw_ten_seeds_with_phase_resetting(weights):
-    """Seeds 1..10 walk onto, across and off the plate with phase resetting (issue 13's acceptance)."""
+    """Seeds 1..10 walk onto, across and off the plate with phase resetting (issue 13's acceptance), as the
+    crossing task (sim/crossing.py): its verdict is summary.json's, and it notes when the crossing completed."""
+    from bipedcli.sim.crossing import Crossing
+    from bipedcli.sim.task import run_task
+
     crossed = []
     for seed in range(1, 11):
         sim = WalkSimulation(load_config(SPRING, ["terrain.kind=seesaw", f"seed={seed}"]), weights)
-        sim.run(20.0)
+        task = Crossing(20.0)
+        verdict = run_task(sim, task)
         s = sim.terrain_summary()
+        assert verdict.to_dict() == s
+        assert (task.crossed_at_s is not None) == bool(s["crossed_feature"])
+        if s["crossed_feature"]:
+            beyond = [k for k in sim.strikes if k.x_m > s["feature_end_x_m"] + 0.05 and k.time_s <= task.crossed_at_s]
+            assert len(beyond) >= 4 and {k.leg for k in beyond} == {"L", "R"} and beyond[-1].time_s == task.crossed_at_s
         if s["crossed_feature"] and not sim.fell and s["steps_on_feature"] >= 2:
             crossed.append(seed)
     assert crossed == list(range(1, 11))

@@ -23,9 +23,11 @@ from bipedcli.robot.description import (
     joint_labels,
 )
 from bipedcli.robot.model import skeleton
+from bipedcli.robot.terrain import Terrain
 from bipedcli.settings.config import Config
 from bipedcli.experiments.walk_summary import LAST_STEPS, WalkSummary
 from bipedcli.sim.loop import WalkSimulation, walk_duration
+from bipedcli.sim.crossing import Crossing
 from bipedcli.sim.task import Walk, run_task
 
 SIDES = {"L": "left", "R": "right"}
@@ -90,7 +92,8 @@ def run_walk(cfg: Config, weights: WeightFile, duration: float | None = None, pr
     duration = walk_duration(cfg) if duration is None else duration
     sim = WalkSimulation(cfg, weights)
     t0 = time.perf_counter()
-    run_task(sim, Walk(duration, log_every=cfg.sim.log_every, progress=progress))
+    episode = Crossing if Terrain.of(cfg.terrain).feature is not None else Walk  # a terrain's feature: over it
+    run_task(sim, episode(duration, log_every=cfg.sim.log_every, progress=progress))
     return walk_result(cfg, sim, time.perf_counter() - t0)
 
 

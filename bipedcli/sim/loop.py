@@ -41,6 +41,7 @@ from bipedcli.robot.limits import range_excess
 from bipedcli.robot.model import Biped, build_model
 from bipedcli.robot.physics import Physics
 from bipedcli.robot.terrain import Terrain, TerrainSummary
+from bipedcli.sim.crossing import judge
 from bipedcli.settings.config import Config
 from bipedcli.sim.detector import Detector, Strike
 from bipedcli.sim.kernel import KERNEL, UNSTABLE_WARNINGS, _Kernel
@@ -417,7 +418,7 @@ class WalkSimulation:
 
     def terrain_record(self) -> TerrainSummary:
         """The terrain and where the robot got to relative to its feature (robot/terrain.TerrainSummary)."""
-        return TerrainSummary.of(self.cfg, self.strikes, self.physics.torso_x)
+        return judge(self)
 
     def terrain_summary(self) -> dict:
         """summary.json's terrain keys (``terrain_record``)."""

@@ -10,7 +10,8 @@ called by the loop), when it ends early (``should_stop``: by default a fall) and
 
 A stretch is the loop's unit, not one physics step: inside it the loop runs its iterations (in C or in
 Python, bit-identical) and returns to Python only at heel strikes, a fall or a stop, so a task's hooks cost
-nothing per step. The tasks: ``Walk`` here (a walk of a given duration, logged), ``sim.stop.Stop`` (a
+nothing per step. The tasks: ``Walk`` here (a walk of a given duration, logged), ``sim.crossing.Crossing``
+(a walk over the terrain's feature, its verdict the result), ``sim.stop.Stop`` (a
 stop at sim.stop_at_s: the loop holds it and calls its ``on_strike`` whatever task runs),
 ``experiments.trials.Warmup`` (the walk to the converged gait the trials fork from) and ``PushTrial`` (a
 push, its survival), ``experiments.stumble.StumbleTrial`` (the swing foot caught), and the stride map's
