@@ -228,3 +228,25 @@ def test_one_at_a_time_and_the_report_section(tmp_path):
     assert "oat (oat): one assumption at a time" in html and "assumptions_oat.png" in figs and "study_oat.png" in figs
     assert all(f'src="{n}"' in html for n in figs)
     assert studies_html(tmp_path / "nothing") == ("", {})
+
+
+def test_the_best_point_is_the_smallest_d_and_effects_only_for_one_at_a_time():
+    """``runs.study_summary``: BestPoint by nanargmin of D (None when no D is finite); summary.json has
+    ``effects`` only for a one-at-a-time design."""
+    from types import SimpleNamespace
+
+    import pandas as pd
+
+    from bipedcli.runs.study_summary import BestPoint, StudySummary, Unique
+
+    pts = [SimpleNamespace(values={"k": v}, seed=1) for v in (1, 2, 3)]
+    df = pd.DataFrame({"D": [0.5, float("nan"), 0.2], "D_complete": [True, False, False],
+                       "term_a": [0.1, float("nan"), 0.2], "term_b": [0.2, 0.1, float("nan")]})
+    b = BestPoint.of(df, pts)
+    assert (b.point, b.D, b.D_complete, b.D_terms, b.values) == (2, 0.2, False, 1, {"k": 3})
+    assert BestPoint.of(df.assign(D=float("nan")), pts) is None
+    s = StudySummary("s", None, "fp", ["walk"], "grid", ["k"], [1], 3, Unique(1, 3, 0), {}, 1.0, 0.5, 1, 0, 0, b, {})
+    assert "effects" not in s.to_dict() and s.to_dict()["best_point"]["point"] == 2
+    assert list(s.to_dict())[:3] == ["study", "description", "fingerprint"]
+    s.effects = {"k": {}}
+    assert s.to_dict()["effects"] == {"k": {}}

@@ -38,8 +38,6 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
-
 from bipedcli.experiments import terrain_table as terrain_study
 from bipedcli.experiments.stability.floquet import FLOQUET_FILES
 from bipedcli.experiments.stability.options import AnalyzeConfig
@@ -88,14 +86,8 @@ from bipedcli.runs.study_design import (
     make_points,
     study_fingerprint,
 )
-from bipedcli.runs.study_table import (
-    METRICS,
-    _read_json,
-    _stats,
-    effects,
-    study_figure,
-    study_table,
-)
+from bipedcli.runs.study_summary import study_summary
+from bipedcli.runs.study_table import _read_json, study_figure, study_table
 from bipedcli.settings.config import Config
 
 
@@ -345,29 +337,8 @@ class StudyRunner:
         return study_table(self.out, self.study, self.points)
 
     def summary(self, df, wall: float) -> dict:
-        keys = design_keys(self.study)
-        d = df["D"].to_numpy(float)
-        best = int(np.nanargmin(d)) if np.isfinite(d).any() else None
-        out = {
-            "study": self.study.name, "description": self.study.description, "fingerprint": self.fp,
-            "stages": self.study.stages, "design": None if self.study.design is None else self.study.design.kind,
-            "keys": keys, "seeds": sorted(set(p.seed for p in self.points)), "points": len(self.points),
-            "unique": {"learns": len(self.weights), "walks": len({p.walk_fp for p in self.points}) if "walk" in self.study.stages else 0,
-                       "sweeps": len({p.sweep_fp for p in self.points}) if "sweep" in self.study.stages else 0},
-            "computed_now": dict(self.counts),
-            "wall_time_s": wall, "execute_wall_time_s": getattr(self, "exec_wall_s", 0.0), "workers": self.label,
-            "fell": int(df["fell"].fillna(False).astype(bool).sum()) if "fell" in df else None,
-            "sweep_failed": int((~df["sweep_ok"].fillna(True).astype(bool)).sum()) if "sweep_ok" in df else 0,
-            "best_point": None if best is None else {"point": best, "D": float(d[best]),
-                                                     "D_complete": bool(df["D_complete"].iloc[best])
-                                                     if "D_complete" in df else None,
-                                                     "D_terms": int(sum(np.isfinite(df[c].iloc[best]) for c in df
-                                                                        if c.startswith("term_"))),
-                                                     "values": self.points[best].values,
-                                                     "seed": self.points[best].seed},
-            "metrics": {m: _stats(df[m]) for m in METRICS if m in df},
-        }
-        if isinstance(self.study.design, OneAtATimeDesign):
-            out["effects"] = effects(df, keys)
-        return out
+        """summary.json's (``runs.study_summary.StudySummary``)."""
+        return study_summary(self.study, self.fp, design_keys(self.study), self.points, self.weights, self.counts, df,
+                             wall, getattr(self, "exec_wall_s", 0.0), self.label,
+                             isinstance(self.study.design, OneAtATimeDesign)).to_dict()
 
