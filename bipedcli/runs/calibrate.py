@@ -69,6 +69,7 @@ from bipedcli.infra.outputs import (
     write_set,
 )
 from bipedcli.robot.model import dump_with_model
+from bipedcli.runs.calibration_summary import CalibrationCheck, CalibrationSummary, RobustnessCheck, SeedWalks
 from bipedcli.runs.records import is_current
 from bipedcli.runs.stages import (
     LEARN_FILES,
@@ -374,21 +375,18 @@ def _run(calib: CalibrationFile, out: Path, executor, workers: int, echo) -> dic
         # ------------------------------------------------------------- the check: defaults vs calibrated, full grid
         check = _final_check(calib, out, session, workers, best_x, wj, echo)
         if calib.check.robustness:
-            check["check"]["robustness"] = _robustness_check(calib, best_x, out, session.executor, workers, echo)
+            check.robustness = _robustness_check(calib, best_x, out, session.executor, workers, echo)
     final_cfg = config_at(calib, best_x, False)
     header = (f"# biped calibrate {calib.name}: {', '.join(f'{k} = {v:g}' for k, v in best.items())}\n"
               f"# fitted to {', '.join(calib.targets)}; D before/after in calibration.json\n")
     held = [k for k in KEYS if k not in calib.targets]
-    summary = {
-        "name": calib.name, "description": calib.description, "parameters": {k: list(v) for k, v in
-                                                                             calib.parameters.items()},
-        "targets": calib.targets, "held_out": held, "best": best,
-        "evaluations": len(evals), "evaluations_computed_now": ev.computed, "evaluations_cached": ev.reused,
-        "optimizer": {"nit": int(res.nit), "nfev": int(len(evals)), "message": str(res.message),
-                      "best_objective": float(evals.loc[best_i, "objective"])},
-        "fit_wall_time_s": fit_wall, "wall_time_s": time.perf_counter() - t0,
-        **check,
-    }
+    summary = CalibrationSummary(
+        name=calib.name, description=calib.description,
+        parameters={k: list(v) for k, v in calib.parameters.items()}, targets=calib.targets, held_out=held,
+        best=best, evaluations=len(evals), evaluations_computed_now=ev.computed, evaluations_cached=ev.reused,
+        optimizer={"nit": int(res.nit), "nfev": int(len(evals)), "message": str(res.message),
+                   "best_objective": float(evals.loc[best_i, "objective"])},
+        fit_wall_time_s=fit_wall, wall_time_s=time.perf_counter() - t0, check=check).to_dict()
     summary["lines"] = summary_lines(summary)
     # the four files as one set (staged, swapped in): a kill leaves the previous calibration's, never a mix
     write_set(out, {"calibrated.yaml": header + config_to_yaml(final_cfg),
@@ -407,7 +405,8 @@ def _typed(df):
     return df
 
 
-def _final_check(calib: CalibrationFile, out: Path, session: Session, workers: int, best_x, wj: str, echo) -> dict:
+def _final_check(calib: CalibrationFile, out: Path, session: Session, workers: int, best_x, wj: str,
+                 echo) -> CalibrationCheck:
     """Defaults and calibrated config on the base's full grid (a two-point study on the same executor), and the
     calibrated config's walks from seeds 1..N."""
 
@@ -448,12 +447,11 @@ def _final_check(calib: CalibrationFile, out: Path, session: Session, workers: i
     n_ok = sum(not w["fell"] for w in walks)
     echo(f"check    full grid for defaults and calibrated in {check_wall:.1f} s; calibrated walks "
          f"{calib.check.duration_s:g} s from {n_ok} of {len(walks)} seeds ({time.perf_counter() - t1:.1f} s)")
-    return {"check": {"folder": str(runner.out), "wall_time_s": check_wall, "scores": scores,
-                      "seed_walks": {"duration_s": calib.check.duration_s, "walked": n_ok, "of": len(walks),
-                                     "walks": walks}}}
+    return CalibrationCheck(str(runner.out), check_wall, scores,
+                            SeedWalks(calib.check.duration_s, n_ok, len(walks), walks))
 
 
-def _robustness_check(calib: CalibrationFile, best_x, out: Path, ex, workers: int, echo) -> dict:
+def _robustness_check(calib: CalibrationFile, best_x, out: Path, ex, workers: int, echo) -> RobustnessCheck:
     """The calibrated config (the calibration's base and the fitted values) over the robustness set's quick
     settings, on the same executor; its table in OUT/robustness."""
     values = {**calib.base, **{k: _round(v) for k, v in zip(calib.parameters, best_x)}}
@@ -462,8 +460,8 @@ def _robustness_check(calib: CalibrationFile, best_x, out: Path, ex, workers: in
                        set_file=calib.check.robustness_set, quick=True, executor=ex, workers=workers)
     echo(f"check    calibrated config on the robustness set ({r['set']}, seeds 1..{len(r['seeds'])}, "
          f"{r['duration_s']:g} s): {100 * r['fraction_passed']:.0f} % passed, worst {r['worst_condition'] or 'none'}")
-    return {"folder": "robustness", "set": r["set"], "fraction_passed": r["fraction_passed"],
-            "fraction_walked": r["fraction_walked"], "worst_condition": r["worst_condition"], "walks": r["walks"]}
+    return RobustnessCheck("robustness", r["set"], r["fraction_passed"], r["fraction_walked"], r["worst_condition"],
+                           r["walks"])
 
 
 def summary_lines(s: dict) -> list[str]:
