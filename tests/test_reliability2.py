@@ -510,7 +510,9 @@ def test_a_worker_started_from_another_thread_outlives_it_and_leaves_ctrl_c_to_t
         t.join()
         assert got["pid"] != os.getpid()
         assert ex.submit(os.getpid).result(timeout=60) == got["pid"]  # the thread is gone, the worker is not
-        assert signal.SIGINT in ex.submit(_blocked_signals).result(timeout=60)
+        # the worker does not take Ctrl-C: blocked (inherited from the thread) or ignored (its initializer)
+        assert (signal.SIGINT in ex.submit(_blocked_signals).result(timeout=60)
+                or ex.submit(signal.getsignal, signal.SIGINT).result(timeout=60) == signal.SIG_IGN)
         assert signal.SIGINT not in _blocked_signals()  # the command still gets Ctrl-C
     finally:
         stop_pool(ex)

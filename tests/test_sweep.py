@@ -154,16 +154,30 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path, monkeypatch):
 
 
 # --------------------------------------------------------------------------- processes and the store (issue 9)
-def children(pid: int) -> list[int]:
-    """Live child processes of ``pid``, from /proc."""
+def descendants(pid: int) -> list[int]:
+    """Live descendants of ``pid`` (the pool's workers, a fork server's included, and the resource tracker)."""
+    import psutil
+
+    try:
+        return [p.pid for p in psutil.Process(pid).children(recursive=True) if p.status() != psutil.STATUS_ZOMBIE]
+    except psutil.Error:
+        return []
+
+
+def pool_workers(pid: int) -> list[int]:
+    """The command's pool workers: its live descendants but the fork server and the resource tracker."""
+    import psutil
+
     out = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
+    for w in descendants(pid):
         try:
-            rest = stat.read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
+            p = psutil.Process(w)
+            cmd = " ".join(p.cmdline())
+            if "resource_tracker" in cmd or (p.ppid() == pid and "forkserver" in cmd):
+                continue
+        except psutil.Error:
             continue
-        if int(rest[1]) == pid and rest[0] != "Z":
-            out.append(int(stat.parent.name))
+        out.append(w)
     return out
 
 
@@ -206,8 +220,9 @@ def test_a_signal_to_the_sweep_ends_its_workers_too(tmp_path, reference, sig):
     out = tmp_path / "s"
     proc = start_sweep(out)
     try:
-        workers = wait_for(lambda: len(children(proc.pid)) >= 2 and children(proc.pid), "two workers")
+        wait_for(lambda: len(pool_workers(proc.pid)) >= 2, "two workers")
         time.sleep(0.3)
+        workers = descendants(proc.pid)
         proc.send_signal(sig)
         rc = proc.wait(30)
         gone = wait_for(lambda: not any(alive(w) for w in workers) or "gone", "the workers to end", timeout=5)
