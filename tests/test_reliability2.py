@@ -475,10 +475,13 @@ def test_pool_workers_leave_ctrl_c_to_the_command():
     importing when Ctrl-C comes prints no traceback of its own; the command keeps its own handler."""
     import signal
 
-    from bipedcli.infra.pool import process_pool, stop_pool
+    from bipedcli.infra.pool import process_pool, start_method, stop_pool
 
+    with pytest.raises(ValueError, match="not 'fork'"):  # never a plain fork of the command (the EGL hang)
+        process_pool(1, method="fork")
     ex = process_pool(1)
     try:
+        assert ex._mp_context.get_start_method() == start_method()
         assert ex.submit(signal.getsignal, signal.SIGINT).result(timeout=120) == signal.SIG_IGN
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     finally:

@@ -18,8 +18,9 @@ from bipedcli.infra.outputs import close_inherited_locks
 
 PARENT_POLL_S = 0.5  # a worker whose parent is gone exits within this (PR_SET_PDEATHSIG: at once, on Linux)
 #: what the fork server imports once, before it forks any worker: the libraries every worker task needs (about
-#: 1.3 s of CPU a worker when each imported them itself); a name that does not import is skipped
-PRELOAD = ("numpy", "scipy.signal", "pandas", "pyarrow.parquet", "mujoco", "matplotlib", "pydantic", "yaml",
+#: 1.3 s of CPU a worker when each imported them itself; bipedcli's own modules, about 0.25 s, each worker
+#: imports with its first task); a name that does not import is skipped
+PRELOAD = ("numpy", "scipy.signal", "pandas", "pyarrow.parquet", "mujoco", "matplotlib.pyplot", "pydantic", "yaml",
            "bipedcli.settings.config")
 
 
@@ -105,10 +106,12 @@ def start_method() -> str:
     return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
 
 
-def process_pool(workers: int):
+def process_pool(workers: int, method: str | None = None):
     """The process pool of every parallel command (sweep, study, calibration, analyses): workers that die with
-    the command, started by :func:`start_method`."""
-    method = start_method()
+    the command, started by ``method`` ("forkserver" or "spawn"; default :func:`start_method`)."""
+    method = method or start_method()
+    if method not in ("forkserver", "spawn"):
+        raise ValueError(f"a pool's workers start by forkserver or spawn, not {method!r}")
     ctx = multiprocessing.get_context(method)
     if method == "forkserver":
         ctx.set_forkserver_preload(list(PRELOAD))  # read when the server starts (once per command)
