@@ -150,6 +150,9 @@ sim:
   fall_pitch_rad: 1.2
   init_noise_rad: 0.02
   stop_at_s: null
+  stop_posture: last_step
+  stop_hip_split_rad: 0.4
+  stop_knee_split_rad: 0.125
 sweep:
   phase_step_rad: 0.1
   push_duration_s: 0.1

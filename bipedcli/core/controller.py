@@ -36,8 +36,9 @@ from bipedcli.infra.errors import BipedError
 from bipedcli.settings.config import Config
 
 TABLE_SIZE = 2048
-#: a stop ends standing in double support with the hips this far either side of their offset y_m (front leg
-#: flexed): measured, +-0.2 to 0.3 rad all come to rest from 10 of 10 seeds; feet together (0) tips over
+#: the former stop (sim.stop_posture strike_ahead) ends standing in double support with the hips this far either
+#: side of their offset y_m (front leg flexed): measured on the spring boom, +-0.2 to 0.3 rad all come to rest
+#: from 10 of 10 seeds; feet together (0) tips over
 STOP_HIP_SPLIT_RAD = 0.25
 #: the joints a state buffer holds at least (the C kernel's NJ_MAX, sim/_cpgloop.c): a robot with more
 #: joints gets a larger buffer, which the kernel refuses (it then runs in Python)
@@ -263,12 +264,16 @@ class CPGController:
             raise TypeError(f"a state of {type(self.state).__name__}, not {type(s).__name__}")
         ctypes.memmove(ctypes.addressof(self.state), ctypes.addressof(s), ctypes.sizeof(s))
 
-    def standing_posture(self, front: int) -> list[float]:
-        """Double support: hips at y_m +- STOP_HIP_SPLIT_RAD, ``front`` leg (0 left, 1 right) ahead; the other
-        joints at y_m."""
-        d = STOP_HIP_SPLIT_RAD
-        return [(y + d if leg == front else y - d) if k == "hip" else y
-                for y, k, leg in zip(self.y_m, self.kinds, self.leg_of)]
+    def standing_posture(self, front: int, hip_split: float = STOP_HIP_SPLIT_RAD,
+                         knee_split: float = 0.0) -> list[float]:
+        """Double support with the ``front`` leg (0 left, 1 right) ahead: hips at y_m +- ``hip_split`` (the front
+        one flexed), the front knee ``knee_split`` straighter than its y_m and the rear one as much more flexed;
+        the other joints at y_m."""
+        def angle(y, kind, leg):
+            sign = 1.0 if leg == front else -1.0
+            return y + sign * hip_split if kind == "hip" else y - sign * knee_split if kind == "knee" else y
+
+        return [angle(y, k, leg) for y, k, leg in zip(self.y_m, self.kinds, self.leg_of)]
 
     def begin_stop(self, stand: list[float]) -> None:
         """Bring the CPG to rest in the posture ``stand`` (one angle per joint).

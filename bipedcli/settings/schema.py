@@ -343,9 +343,20 @@ class SimConfig(_Strict):
         json_schema_extra={"assumption": "the paper starts from one posture; the perturbation for seeds above 0 is ours"})
     stop_at_s: Float | None = Field(None, ge=0.01, le=3600, description="from this time the CPG brings the robot to rest "
                                     "standing (from the next heel strike: r0 -> 0 by eq 2, the offsets move with r to a double "
-                                    "support, hips +-0.25 rad about their offset); the walk then lasts at least until this "
-                                    "+ 6 s; null = walk on",
+                                    "support, sim.stop_posture); the walk then lasts at least until this + 6 s; null = walk on",
         json_schema_extra={"assumption": "the paper names walking termination as future work: our stop (eq 2 with r0 = 0 from a heel strike, the offsets of eq 4 moved with r to a double-support posture)"})
+    stop_posture: Literal["last_step", "strike_ahead"] = Field("last_step", description="the double support a stop "
+        "ends in. last_step: the leg swinging at the stop's heel strike takes a last step and ends ahead, hips at y_m "
+        "+-sim.stop_hip_split_rad, the front knee sim.stop_knee_split_rad straighter than its offset, the rear one as "
+        "much more flexed; strike_ahead (the former stop): the leg that struck ends ahead, hips at y_m +-0.25 rad, "
+        "knees at their offset",
+        json_schema_extra={"assumption": "the paper names walking termination as future work: last_step measured on the free-boom defaults, seeds 1..10 at rest from stops at 15, 20, 25 and 33.3 s (strike_ahead: 0 of 10, the robot tips over its front foot)"})
+    stop_hip_split_rad: Float = Field(0.4, ge=0.0, le=1.0, description="stop_posture last_step: the hips end this "
+                                      "far either side of their offset y_m (the front leg flexed)",
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured, 0.25 to 0.55 rad all come to rest (with the knee split 0.15) on the defaults"})
+    stop_knee_split_rad: Float = Field(0.125, ge=-0.5, le=0.5, description="stop_posture last_step: the front knee "
+                                       "ends this much straighter than its offset y_m, the rear knee this much more flexed",
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (hips +-0.4), 0.1 to 0.15 come to rest from 10 of 10 seeds, 0 (knees at their offset) and 0.2 tip over"})
 
 
 class TerrainConfig(_Strict):

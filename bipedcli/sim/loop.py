@@ -221,11 +221,6 @@ class WalkSimulation:
         """The heel strike at which the CPG began to stop (sim.stop_at_s), or None."""
         return self.stop.strike if self.stop is not None else None
 
-    def standing_posture(self, front: int) -> list[float]:
-        """Where a stop ends: double support, the hips split by +-STOP_HIP_SPLIT_RAD about their
-        offset with the ``front`` leg (0 left, 1 right, the one that just struck) ahead, the knees at theirs."""
-        return self.ctrl.standing_posture(front)
-
     def _fall(self, t: float, reason: str) -> None:
         if not self.fell:
             self.fell, self.fall_time, self.fall_reason = True, float(t), reason

@@ -3,8 +3,19 @@
 The loop requests the stop at ``stop_at_s`` (``WalkSimulation.run`` ends its iterations there and goes on
 with ``stop_requested`` set, in one run: the rows logged are those of an unbroken run); at the next confirmed
 heel strike ``Stop.on_strike`` begins it (``CPGController.begin_stop``: eq 2 with r0 going to 0, the offsets
-moved to a double support with the leg that struck ahead). ``Stop.result`` tells how it went, from the
-logged rows (``sim.records.StopSummary``, summary.json's stop keys).
+moved to a double support, ``stand_posture``). ``Stop.result`` tells how it went, from the logged rows
+(``sim.records.StopSummary``, summary.json's stop keys).
+
+The double support (sim.stop_posture, our assumption: the paper names walking termination as future work):
+
+* ``last_step`` (the default): the leg that is swinging at the stop's heel strike takes a last step and ends
+  ahead, the one that struck behind, hips at y_m +- sim.stop_hip_split_rad, the front knee
+  sim.stop_knee_split_rad straighter than its offset and the rear one as much more flexed. The swing leg's
+  step reaches further than a walking step (the hips' split) and lands before the robot has passed over its
+  stance foot: it catches the forward speed (about 0.3 m/s on the free boom) with both feet on the ground.
+* ``strike_ahead`` (the former stop): the leg that struck ends ahead, hips at y_m +- 0.25 rad, knees at their
+  offset. On the free boom the rear (swing) foot never reaches the ground again and the robot tips over its
+  front foot about 0.8 s later; on the spring boom it comes to rest.
 """
 
 from __future__ import annotations
@@ -32,6 +43,14 @@ def torso_speed(log: np.ndarray, columns=None) -> np.ndarray:
     return np.hypot(vx, vz)
 
 
+def stand_posture(ctrl, sim_cfg, struck: int) -> list[float]:
+    """The joint angles a stop begun at a heel strike of leg ``struck`` (0 left, 1 right) ends in
+    (sim.stop_posture: see the module's docstring)."""
+    if sim_cfg.stop_posture == "strike_ahead":
+        return ctrl.standing_posture(struck)
+    return ctrl.standing_posture(1 - struck, sim_cfg.stop_hip_split_rad, sim_cfg.stop_knee_split_rad)
+
+
 class Stop(Task):
     """The stop of one walk (the loop holds it as ``WalkSimulation.stop``: its hooks run whatever task is run)."""
 
@@ -43,9 +62,9 @@ class Stop(Task):
         return None  # the loop's own: it runs inside whatever the walk runs
 
     def on_strike(self, sim, strike: Strike) -> None:
-        """A requested stop begins at the next heel strike, the leg that struck ahead."""
+        """A requested stop begins at the next heel strike (its posture: ``stand_posture``)."""
         if sim.stop_requested and not sim.ctrl.stopping:
-            sim.ctrl.begin_stop(sim.standing_posture(0 if strike.leg == "L" else 1))
+            sim.ctrl.begin_stop(stand_posture(sim.ctrl, sim.cfg.sim, 0 if strike.leg == "L" else 1))
             self.strike = strike
 
     def result(self, sim) -> StopSummary:
