@@ -21,21 +21,97 @@ def weights():
     return bundled_weights(cfg)
 
 
-# the spring-boom variant (configs/spring_boom.yaml, the former defaults, bit for bit): stopping (eq 2 with r0 = 0, the offsets moved to a double support) works there; on
-# the free-boom defaults of issue 17 it does not yet (the robot does not come to rest standing; the issue's closing note)
+# the spring-boom variant (configs/spring_boom.yaml): stopping (eq 2 with r0 = 0, the offsets moved to a double
+# support) came to rest there with either posture; on the free-boom defaults only the last step does
+# (sim.stop_posture: the former strike_ahead tips over the front foot)
 SPRING = "spring_boom.yaml"
 
 
-def _stop(weights, seed, stop_at=20.0):
-    cfg = load_config(SPRING, [f"seed={seed}", f"sim.stop_at_s={stop_at}"])
+@pytest.fixture(scope="module")
+def default_weights():
+    return bundled_weights(load_config())
+
+
+def _stop(weights, seed, stop_at=20.0, config=SPRING, sets=()):
+    cfg = load_config(config, [f"seed={seed}", f"sim.stop_at_s={stop_at}", *sets])
     sim = WalkSimulation(cfg, weights)
     sim.run(walk_duration(cfg), log_every=cfg.sim.log_every)
     return sim
 
 
+def _at_rest_in_double_support(sim) -> tuple[float, float]:
+    """(the torso's largest speed, the smaller foot's smallest load) over the last 2 s of the walk."""
+    log = sim.log_array()
+    last = log[:, 0] >= log[-1, 0] - 2.0
+    touch = log[last][:, [sim.columns.index("touch_L"), sim.columns.index("touch_R")]]
+    return float(torso_speed(log, sim.columns)[last].max()), float(touch.min())
+
+
+def test_last_step_posture_puts_the_swing_leg_ahead(default_weights):
+    """sim.stop_posture: last_step ends with the leg that did not strike ahead (hip flexed by the split, knee
+    straighter by the knee split), the struck one behind; strike_ahead (the former stop) the reverse, knees at
+    their offset."""
+    from bipedcli.sim.stop import stand_posture
+
+    cfg = load_config(None, ["sim.stop_hip_split_rad=0.3", "sim.stop_knee_split_rad=0.1"])
+    ctrl = WalkSimulation(cfg, default_weights).ctrl
+    at = {(ctrl.leg_of[i], k): i for i, k in enumerate(ctrl.kinds)}
+    ym = ctrl.y_m
+    for struck in (0, 1):
+        swing = 1 - struck
+        new = stand_posture(ctrl, cfg.sim, struck)
+        assert new[at[swing, "hip"]] == pytest.approx(ym[at[swing, "hip"]] + 0.3)
+        assert new[at[struck, "hip"]] == pytest.approx(ym[at[struck, "hip"]] - 0.3)
+        assert new[at[swing, "knee"]] == pytest.approx(ym[at[swing, "knee"]] - 0.1)
+        assert new[at[struck, "knee"]] == pytest.approx(ym[at[struck, "knee"]] + 0.1)
+        cfg.sim.stop_posture = "strike_ahead"
+        old = stand_posture(ctrl, cfg.sim, struck)
+        cfg.sim.stop_posture = "last_step"
+        assert old[at[struck, "hip"]] == pytest.approx(ym[at[struck, "hip"]] + 0.25)
+        assert old[at[swing, "hip"]] == pytest.approx(ym[at[swing, "hip"]] - 0.25)
+        assert old[at[struck, "knee"]] == ym[at[struck, "knee"]] and old[at[swing, "knee"]] == ym[at[swing, "knee"]]
+
+
+def test_defaults_stop_with_the_swing_leg_ahead(default_weights):
+    """The free-boom defaults, a stop at 5 s (seed 1): at rest in double support at the end, the leg that swung
+    at the stop's heel strike in front (its foot ahead of the struck one's), the CPG's amplitude gone."""
+    sim = _stop(default_weights, 1, stop_at=5.0, config=None)
+    s = sim.stop_summary()
+    assert not sim.fell and s["stopped"], (sim.fall_reason, s)
+    speed, load = _at_rest_in_double_support(sim)
+    assert speed < REST_SPEED_M_S and load > 2.0, (speed, load)
+    struck = 0 if s["stop_strike_leg"] == "L" else 1
+    assert sim.physics.foot_x(1 - struck) > sim.physics.foot_x(struck) + 0.05
+    assert s["stop_strike_s"] >= 5.0 and sim.ctrl.r < 1e-6 and 0 < s["stopping_distance_m"] < 0.4
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stop_at", [15.0, 20.0, 33.3])
+def test_defaults_ten_seeds_come_to_rest_standing(default_weights, stop_at):
+    """Issue 26's acceptance on the free-boom defaults: --stop-at 20 (and 15, 33.3 s: not one point), seeds 1..10,
+    each at rest in double support, not fallen."""
+    for seed in range(1, 11):
+        sim = _stop(default_weights, seed, stop_at=stop_at, config=None)
+        s = sim.stop_summary()
+        speed, load = _at_rest_in_double_support(sim)
+        assert not sim.fell and s["stopped"], (seed, sim.fall_reason, s)
+        assert speed < REST_SPEED_M_S and load > 2.0, (seed, speed, load)
+        assert 0 < s["stopping_time_s"] < 4.0 and 0 < s["stopping_distance_m"] < 0.4, (seed, s)
+
+
+@pytest.mark.slow
+def test_the_former_stop_tips_over_on_the_defaults(default_weights):
+    """Why the default posture changed: strike_ahead (the former stop) on the free-boom defaults falls, seeds
+    1..3, within 2 s of the stop's heel strike (the robot passes over its front foot)."""
+    for seed in (1, 2, 3):
+        sim = _stop(default_weights, seed, config=None, sets=["sim.stop_posture=strike_ahead"])
+        strike = sim.stop_strike
+        assert strike is not None and sim.fell and sim.fall_time < strike.time_s + 2.0, (seed, sim.fall_time)
+
+
 @pytest.mark.slow
 def test_ten_seeds_come_to_rest_standing(weights):
-    """--stop-at 20, seeds 1..10: at rest (torso speed < 0.02 m/s over the last 2 s), not fallen, both feet
+    """The spring boom, --stop-at 20, seeds 1..10: at rest (torso speed < 0.02 m/s over the last 2 s), not fallen, both feet
     loaded (double support). A seed that falls before 20 s falls on flat ground without a stop as well (its
     first step, not the stop); it is counted apart."""
     rested, early = [], []
@@ -51,7 +127,7 @@ def test_ten_seeds_come_to_rest_standing(weights):
         assert torso_speed(log)[last].max() < REST_SPEED_M_S, seed
         touch = log[last][:, [LOG_COLUMNS.index("touch_L"), LOG_COLUMNS.index("touch_R")]]
         assert touch.min() > 2.0, (seed, touch.min())  # double support: both feet carry weight to the end
-        assert s["stopped"] and 0 < s["stopping_time_s"] < 4.0 and 0 <= s["stopping_distance_m"] < 0.3, (seed, s)
+        assert s["stopped"] and 0 < s["stopping_time_s"] < 4.0 and 0 <= s["stopping_distance_m"] < 0.4, (seed, s)  # the last step: up to one more step length
         assert s["stop_strike_s"] >= 20.0 and sim.ctrl.r < 1e-6
         rested.append(seed)
     assert len(rested) + len(early) == 10 and len(rested) >= 9, (rested, early)

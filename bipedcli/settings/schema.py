@@ -350,13 +350,13 @@ class SimConfig(_Strict):
         "+-sim.stop_hip_split_rad, the front knee sim.stop_knee_split_rad straighter than its offset, the rear one as "
         "much more flexed; strike_ahead (the former stop): the leg that struck ends ahead, hips at y_m +-0.25 rad, "
         "knees at their offset",
-        json_schema_extra={"assumption": "the paper names walking termination as future work: last_step measured on the free-boom defaults, seeds 1..10 at rest from stops at 15, 20, 25 and 33.3 s (strike_ahead: 0 of 10, the robot tips over its front foot)"})
+        json_schema_extra={"assumption": "the paper names walking termination as future work: on the free boom last_step comes to rest (40 of 40), strike_ahead tips over its front foot (0 of 10)"})
     stop_hip_split_rad: Float = Field(0.4, ge=0.0, le=1.0, description="stop_posture last_step: the hips end this "
                                       "far either side of their offset y_m (the front leg flexed)",
-        json_schema_extra={"assumption": "the paper names walking termination as future work: measured, 0.25 to 0.55 rad all come to rest (with the knee split 0.15) on the defaults"})
-    stop_knee_split_rad: Float = Field(0.125, ge=-0.5, le=0.5, description="stop_posture last_step: the front knee "
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults, 0.25 to 0.55 rad all come to rest from 10 of 10 seeds (knee split 0.15)"})
+    stop_knee_split_rad: Float = Field(0.15, ge=-0.5, le=0.5, description="stop_posture last_step: the front knee "
                                        "ends this much straighter than its offset y_m, the rear knee this much more flexed",
-        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (hips +-0.4), 0.1 to 0.15 come to rest from 10 of 10 seeds, 0 (knees at their offset) and 0.2 tip over"})
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured (hips +-0.4), 0.1 to 0.175 rad come to rest on the defaults, 0.125 to 0.2 on push_fit.yaml"})
 
 
 class TerrainConfig(_Strict):
