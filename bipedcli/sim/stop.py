@@ -16,6 +16,12 @@ The double support (sim.stop_posture, our assumption: the paper names walking te
 * ``strike_ahead`` (the former stop): the leg that struck ends ahead, hips at y_m +- 0.25 rad, knees at their
   offset. On the free boom the rear (swing) foot never reaches the ground again and the robot tips over its
   front foot about 0.8 s later; on the spring boom it comes to rest.
+
+Measured (free-boom defaults, seeds 1..10, stops at 15, 20, 25 and 33.3 s): last_step comes to rest in double
+support from every one, about 2.3 s and 0.2 m after the stop. The rest does not last: the feet then creep apart
+on MuJoCo's soft friction (a few mm/s; with ``mjModel.opt.noslip_iterations`` the stance holds still), the
+torso sinks about 3.7 mm/s and falls as "torso too low" about 28 s after the stop (the spring boom sinks too,
+more slowly). A rest is judged over the REST_WINDOW_S after the stop's settling, not for ever.
 """
 
 from __future__ import annotations
