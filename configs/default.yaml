@@ -152,6 +152,7 @@ sim:
   stop_at_s: null
   stop_posture: last_step
   stop_hip_split_rad: 0.4
+  stop_stance_split_rad: 0.25
   stop_knee_split_rad: 0.15
 sweep:
   phase_step_rad: 0.1

@@ -72,6 +72,32 @@ def test_last_step_posture_puts_the_swing_leg_ahead(default_weights):
         assert old[at[struck, "knee"]] == ym[at[struck, "knee"]] and old[at[swing, "knee"]] == ym[at[swing, "knee"]]
 
 
+def test_stance_after_the_last_step_narrows_the_hips_continuously(default_weights):
+    """From the last step's heel strike the offsets go to the stance (hips +-sim.stop_stance_split_rad, the landed
+    leg ahead) without a jump: y_m(r) = stand + r ym_per_r is the same just before and after, the stance at r = 0."""
+    from bipedcli.sim.stop import stance_posture, stand_posture
+
+    cfg = load_config()
+    ctrl = WalkSimulation(cfg, default_weights).ctrl
+    ctrl.start(0.0)
+    ctrl.begin_stop(stand_posture(ctrl, cfg.sim, 0))
+    for _ in range(200):
+        ctrl.step()
+    offsets = lambda: [ctrl.stand[i] + ctrl.r * ctrl.ym_per_r[i] for i in range(ctrl.nj)]  # noqa: E731
+    before, stance = offsets(), stance_posture(ctrl, cfg.sim, 1)
+    assert 0 < ctrl.r < cfg.cpg.amplitude_r0 and stance != stand_posture(ctrl, cfg.sim, 0)
+    ctrl.retarget_stop(stance)
+    assert offsets() == pytest.approx(before, abs=1e-12)
+    hips = [i for i, k in enumerate(ctrl.kinds) if k == "hip"]
+    assert sorted(stance[i] - ctrl.y_m[i] for i in hips) == pytest.approx([-0.25, 0.25])
+    ctrl.r = 0.0
+    assert offsets() == stance
+    cfg.sim.stop_stance_split_rad = None
+    assert stance_posture(ctrl, cfg.sim, 1) is None
+    cfg.sim.stop_stance_split_rad, cfg.sim.stop_posture = 0.25, "strike_ahead"
+    assert stance_posture(ctrl, cfg.sim, 1) is None
+
+
 def test_defaults_stop_with_the_swing_leg_ahead(default_weights):
     """The free-boom defaults, a stop at 5 s (seed 1): at rest in double support at the end, the leg that swung
     at the stop's heel strike in front (its foot ahead of the struck one's), the CPG's amplitude gone."""
@@ -82,6 +108,8 @@ def test_defaults_stop_with_the_swing_leg_ahead(default_weights):
     assert speed < REST_SPEED_M_S and load > 2.0, (speed, load)
     struck = 0 if s["stop_strike_leg"] == "L" else 1
     assert sim.physics.foot_x(1 - struck) > sim.physics.foot_x(struck) + 0.05
+    landed = sim.stop.landed  # the last step: the other leg's next heel strike, within a step or two
+    assert landed is not None and landed.leg != s["stop_strike_leg"] and 0 < landed.time_s - s["stop_strike_s"] < 1.0
     assert s["stop_strike_s"] >= 5.0 and sim.ctrl.r < 1e-6 and 0 < s["stopping_distance_m"] < 0.4
 
 

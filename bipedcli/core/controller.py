@@ -289,6 +289,16 @@ class CPGController:
         self.r0 = 0.0
         self.stopping = True
 
+    def retarget_stop(self, stand: list[float]) -> None:
+        """While stopping, move the posture the offsets go to (``begin_stop``'s) to ``stand``: continuous now,
+        y_m(r) = stand + r (y_m(now) - stand) / r_now, ``stand`` at r = 0 (at r = 0 already: ``stand`` at once)."""
+        if not self.stopping:
+            return
+        r, old, per = self.r, self.stand, self.ym_per_r
+        now = [old[i] + r * per[i] for i in range(self.nj)]
+        self.ym_per_r = [(now[i] - stand[i]) / r if r > 0 else 0.0 for i in range(self.nj)]
+        self.stand = [float(x) for x in stand]
+
     def _g(self, i: int, phi: float) -> float:
         """g_i(phi), linear interpolation in the table (the C kernel's ``lookup``)."""
         x = (phi % TWO_PI) * (self.table_n / TWO_PI)

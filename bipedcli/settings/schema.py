@@ -347,16 +347,20 @@ class SimConfig(_Strict):
         json_schema_extra={"assumption": "the paper names walking termination as future work: our stop (eq 2 with r0 = 0 from a heel strike, the offsets of eq 4 moved with r to a double-support posture)"})
     stop_posture: Literal["last_step", "strike_ahead"] = Field("last_step", description="the double support a stop "
         "ends in. last_step: the leg swinging at the stop's heel strike takes a last step and ends ahead, hips at y_m "
-        "+-sim.stop_hip_split_rad, the front knee sim.stop_knee_split_rad straighter than its offset, the rear one as "
-        "much more flexed; strike_ahead (the former stop): the leg that struck ends ahead, hips at y_m +-0.25 rad, "
+        "+-sim.stop_hip_split_rad (from its heel strike +-sim.stop_stance_split_rad), the front knee "
+        "sim.stop_knee_split_rad straighter than its offset, the rear one as much more flexed; strike_ahead (the former stop): the leg that struck ends ahead, hips at y_m +-0.25 rad, "
         "knees at their offset",
         json_schema_extra={"assumption": "the paper names walking termination as future work: on the free boom last_step comes to rest (40 of 40), strike_ahead tips over its front foot (0 of 10)"})
     stop_hip_split_rad: Float = Field(0.4, ge=0.0, le=1.0, description="stop_posture last_step: the hips end this "
                                       "far either side of their offset y_m (the front leg flexed)",
-        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults, 0.25 to 0.55 rad all come to rest from 10 of 10 seeds (knee split 0.15)"})
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (--stop-at 20, seeds 1..10): 0.25, 0.4, 0.5, 0.55 rad rest 10 of 10, 0.3 8 of 10"})
+    stop_stance_split_rad: Float | None = Field(0.25, ge=0.0, le=1.0, description="stop_posture last_step: from the "
+        "heel strike of the last step the hips' target narrows to this either side of y_m (the feet stay where they "
+        "landed); null = stay at sim.stop_hip_split_rad",
+        json_schema_extra={"assumption": "the paper names walking termination as future work: standing, the feet creep apart on soft contacts, the slower the narrower the hips' target (measured)"})
     stop_knee_split_rad: Float = Field(0.15, ge=-0.5, le=0.5, description="stop_posture last_step: the front knee "
                                        "ends this much straighter than its offset y_m, the rear knee this much more flexed",
-        json_schema_extra={"assumption": "the paper names walking termination as future work: measured (hips +-0.4), 0.1 to 0.175 rad come to rest on the defaults, 0.125 to 0.2 on push_fit.yaml"})
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (--stop-at 20, seeds 1..10): 0.15, 0.175 rest 10 of 10, 0.125 7, 0.1 and 0.2 fall"})
 
 
 class TerrainConfig(_Strict):

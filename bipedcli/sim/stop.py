@@ -13,15 +13,17 @@ The double support (sim.stop_posture, our assumption: the paper names walking te
   sim.stop_knee_split_rad straighter than its offset and the rear one as much more flexed. The swing leg's
   step reaches further than a walking step (the hips' split) and lands before the robot has passed over its
   stance foot: it catches the forward speed (about 0.3 m/s on the free boom) with both feet on the ground.
+  From that step's heel strike the hips' target narrows to +- sim.stop_stance_split_rad (the offsets move
+  with r again, continuously): the feet stay where they landed, the hips stop pushing them apart.
 * ``strike_ahead`` (the former stop): the leg that struck ends ahead, hips at y_m +- 0.25 rad, knees at their
   offset. On the free boom the rear (swing) foot never reaches the ground again and the robot tips over its
   front foot about 0.8 s later; on the spring boom it comes to rest.
 
 Measured (free-boom defaults, seeds 1..10, stops at 15, 20, 25 and 33.3 s): last_step comes to rest in double
-support from every one, about 2.3 s and 0.2 m after the stop. The rest does not last: the feet then creep apart
-on MuJoCo's soft friction (a few mm/s; with ``mjModel.opt.noslip_iterations`` the stance holds still), the
-torso sinks about 3.7 mm/s and falls as "torso too low" about 28 s after the stop (the spring boom sinks too,
-more slowly). A rest is judged over the REST_WINDOW_S after the stop's settling, not for ever.
+support from every one. The rest is not for ever: standing, the feet creep apart on MuJoCo's soft friction
+(with ``mjModel.opt.noslip_iterations`` the stance holds still) and the torso sinks, the faster the wider the
+hips' target: about 3.7 mm/s at +-0.4 rad (a fall as "torso too low" 28 s after the stop), about 1.5 mm/s at
+the stance's +-0.25 (0.05 m lower 40 s after the stop). A rest is judged over the REST_WINDOW_S at the end.
 """
 
 from __future__ import annotations
@@ -50,11 +52,19 @@ def torso_speed(log: np.ndarray, columns=None) -> np.ndarray:
 
 
 def stand_posture(ctrl, sim_cfg, struck: int) -> list[float]:
-    """The joint angles a stop begun at a heel strike of leg ``struck`` (0 left, 1 right) ends in
+    """The joint angles a stop begun at a heel strike of leg ``struck`` (0 left, 1 right) goes to
     (sim.stop_posture: see the module's docstring)."""
     if sim_cfg.stop_posture == "strike_ahead":
         return ctrl.standing_posture(struck)
     return ctrl.standing_posture(1 - struck, sim_cfg.stop_hip_split_rad, sim_cfg.stop_knee_split_rad)
+
+
+def stance_posture(ctrl, sim_cfg, landed: int) -> list[float] | None:
+    """last_step: the posture the offsets go to from the heel strike of its last step (leg ``landed`` ahead),
+    hips +-sim.stop_stance_split_rad; None: stay (strike_ahead, or sim.stop_stance_split_rad null)."""
+    if sim_cfg.stop_posture == "strike_ahead" or sim_cfg.stop_stance_split_rad is None:
+        return None
+    return ctrl.standing_posture(landed, sim_cfg.stop_stance_split_rad, sim_cfg.stop_knee_split_rad)
 
 
 class Stop(Task):
@@ -63,15 +73,23 @@ class Stop(Task):
     def __init__(self, stop_at_s: float):
         self.stop_at_s = stop_at_s
         self.strike: Strike | None = None  # the heel strike at which the CPG began to stop
+        self.landed: Strike | None = None  # the next heel strike of the other leg: the last step's
 
     def before_step(self, sim):
         return None  # the loop's own: it runs inside whatever the walk runs
 
     def on_strike(self, sim, strike: Strike) -> None:
-        """A requested stop begins at the next heel strike (its posture: ``stand_posture``)."""
+        """A requested stop begins at the next heel strike (its posture: ``stand_posture``); the other leg's next
+        heel strike lands its last step (from there the offsets go to ``stance_posture``)."""
+        leg = 0 if strike.leg == "L" else 1
         if sim.stop_requested and not sim.ctrl.stopping:
-            sim.ctrl.begin_stop(stand_posture(sim.ctrl, sim.cfg.sim, 0 if strike.leg == "L" else 1))
+            sim.ctrl.begin_stop(stand_posture(sim.ctrl, sim.cfg.sim, leg))
             self.strike = strike
+        elif self.strike is not None and self.landed is None and strike.leg != self.strike.leg:
+            self.landed = strike
+            stance = stance_posture(sim.ctrl, sim.cfg.sim, leg)
+            if stance is not None:
+                sim.ctrl.retarget_stop(stance)
 
     def result(self, sim) -> StopSummary:
         """How it went, from the logged rows: ``stopped`` (not fallen, torso speed below REST_SPEED_M_S over the
