@@ -40,3 +40,7 @@ first_step:
   shift_s: 0.3
   swing_s: 0.1
   swing_knee_rad: 0.68
+sim:
+  # the former stop (the leg that struck ahead, hips +-0.25): with the torso held upright it comes to rest 10 of 10
+  # (--stop-at 20, seeds 1..10); the defaults' last step, tuned to the free torso's lean, 7 of 10 (seeds 5, 7, 9 fall)
+  stop_posture: strike_ahead
