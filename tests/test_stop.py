@@ -128,6 +128,23 @@ def test_defaults_ten_seeds_come_to_rest_standing(default_weights, stop_at):
 
 
 @pytest.mark.slow
+def test_defaults_rest_lasts_the_robustness_walk(default_weights):
+    """The robustness set's stop (a stop at 20 s in a 60 s walk): still at rest in double support at 60 s, the
+    torso above 0.3 m. Without the stance's narrower hips (stop_stance_split_rad null) the feet creep apart on
+    the soft contacts and the robot sinks below the fall height before 60 s."""
+    for sets, rests in (([], True), (["sim.stop_stance_split_rad=null"], False)):
+        cfg = load_config(None, ["seed=1", "sim.stop_at_s=20", "sim.duration_s=60", *sets])
+        sim = WalkSimulation(cfg, default_weights)
+        sim.run(60.0, log_every=cfg.sim.log_every)
+        if rests:
+            speed, load = _at_rest_in_double_support(sim)
+            assert not sim.fell and sim.stop_summary()["stopped"] and speed < REST_SPEED_M_S and load > 2.0
+            assert sim.physics.torso_z > 0.3
+        else:
+            assert sim.fell and sim.fall_reason == "torso too low" and sim.fall_time > 40.0, (sim.fall_time, sim.fall_reason)
+
+
+@pytest.mark.slow
 def test_the_former_stop_tips_over_on_the_defaults(default_weights):
     """Why the default posture changed: strike_ahead (the former stop) on the free-boom defaults falls, seeds
     1..3, within 2 s of the stop's heel strike (the robot passes over its front foot)."""
