@@ -153,7 +153,7 @@ sim:
   stop_posture: last_step
   stop_hip_split_rad: 0.4
   stop_stance_split_rad: 0.25
-  stop_knee_split_rad: 0.15
+  stop_knee_split_rad: 0.16
 sweep:
   phase_step_rad: 0.1
   push_duration_s: 0.1

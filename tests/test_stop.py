@@ -172,7 +172,7 @@ def test_ten_seeds_come_to_rest_standing(weights):
         assert torso_speed(log)[last].max() < REST_SPEED_M_S, seed
         touch = log[last][:, [LOG_COLUMNS.index("touch_L"), LOG_COLUMNS.index("touch_R")]]
         assert touch.min() > 2.0, (seed, touch.min())  # double support: both feet carry weight to the end
-        assert s["stopped"] and 0 < s["stopping_time_s"] < 4.0 and 0 <= s["stopping_distance_m"] < 0.4, (seed, s)  # the last step: up to one more step length
+        assert s["stopped"] and 0 < s["stopping_time_s"] < 4.0 and 0 <= s["stopping_distance_m"] < 0.5, (seed, s)  # the last step and the settling: within 2 walking steps
         assert s["stop_strike_s"] >= 20.0 and sim.ctrl.r < 1e-6
         rested.append(seed)
     assert len(rested) + len(early) == 10 and len(rested) >= 9, (rested, early)

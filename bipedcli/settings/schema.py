@@ -353,14 +353,14 @@ class SimConfig(_Strict):
         json_schema_extra={"assumption": "the paper names walking termination as future work: on the free boom last_step comes to rest (40 of 40), strike_ahead tips over its front foot (0 of 10)"})
     stop_hip_split_rad: Float = Field(0.4, ge=0.0, le=1.0, description="stop_posture last_step: the hips end this "
                                       "far either side of their offset y_m (the front leg flexed)",
-        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (--stop-at 20, seeds 1..10): 0.25, 0.4, 0.5, 0.55 rad rest 10 of 10, 0.3 8 of 10"})
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (--stop-at 20, seeds 1..10, knees 0.15): 0.25, 0.4 to 0.55 rad rest 10 of 10, 0.3 8"})
     stop_stance_split_rad: Float | None = Field(0.25, ge=0.0, le=1.0, description="stop_posture last_step: from the "
         "heel strike of the last step the hips' target narrows to this either side of y_m (the feet stay where they "
         "landed); null = stay at sim.stop_hip_split_rad",
         json_schema_extra={"assumption": "the paper names walking termination as future work: standing, the feet creep apart on soft contacts, the slower the narrower the hips' target (measured)"})
-    stop_knee_split_rad: Float = Field(0.15, ge=-0.5, le=0.5, description="stop_posture last_step: the front knee "
+    stop_knee_split_rad: Float = Field(0.16, ge=-0.5, le=0.5, description="stop_posture last_step: the front knee "
                                        "ends this much straighter than its offset y_m, the rear knee this much more flexed",
-        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (--stop-at 20, seeds 1..10): 0.15, 0.175 rest 10 of 10, 0.125 7, 0.1 and 0.2 fall"})
+        json_schema_extra={"assumption": "the paper names walking termination as future work: measured on the defaults (--stop-at 20, seeds 1..10): 0.15 to 0.175 rest 10 of 10, 0.125 7, 0.1 and 0.2 fall"})
 
 
 class TerrainConfig(_Strict):
