@@ -52,6 +52,10 @@
 #   still moves, the feet scuff, it trips forward); the swinging leg ending in front (seeds 1-2). Our reading: a free
 #   torso comes to rest only with a posture placed in the world frame (a balance controller), a part the paper does
 #   not have (its future work: walking termination); the stop logic is not a bug and was left as it is.
+#   LATER (issue 26, the stop's own design): the swinging leg ending in front WITH a knee split (front knee 0.16
+#   straighter, rear 0.16 more flexed) and, from that last step's strike, the hips narrowed to +-0.25 rad does come
+#   to rest (sim.stop_posture: last_step, now the default: seeds 1..10 at 15, 20, 25, 33.3 s, 40 of 40); the map
+#   above is of the former stop (sim.stop_posture: strike_ahead).
 # - The seesaw: our plate is the paper's (centre 7 mm high, 2 mm thick; 0.6 m long: 1.3 deg), not harsher. At
 #   terrain.feature_x_m 1 m the gait has not yet converged (omega 6.1 of 8.1 rad/s on the plate), but converged (4 m,
 #   omega 7.93) it falls too, and with a 1.2 m plate (0.67 deg) and with K 0.2: on the plate's rising half the steps
