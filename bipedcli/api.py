@@ -29,7 +29,7 @@ from bipedcli.experiments.stumble import run_stumble
 from bipedcli.experiments.sweep import run_sweep
 from bipedcli.experiments.walk import WalkResult, run_walk
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.paths import DEFAULT_DEMO
+from bipedcli.infra.paths import demo_source
 from bipedcli.inputs.demonstration import load_demonstration
 from bipedcli.inputs.learn import LearnResult
 from bipedcli.inputs.learn import learn as _learn
@@ -108,13 +108,14 @@ def config(path: str | Path | None = None, **values) -> Config:
 
 def learn(cfg: Config | None = None, demo: str | Path | None = None) -> LearnResult:
     """``biped learn``: the gait period (FFT and autocorrelation) and one rhythmic DMP per joint (LWR) from a
-    demonstration (default: the config's demo.path, else the bundled recording). The result's ``weights``
+    demonstration (default: the config's demo.path, else the bundled recording; a walk of the robot: its output
+    folder, or its timeseries.parquet with steps.parquet beside it, ``demo.walk``). The result's ``weights``
     walk; ``summary`` is learn's summary.json (period, heel strikes, fit errors, warnings)."""
     cfg = _config(cfg)
     if demo is not None and not isinstance(demo, (str, os.PathLike)):
         raise BipedError(f"demo must be the path of a demonstration file, not {type(demo).__name__} {short(demo)}")
-    path = Path(demo or cfg.demo.path or DEFAULT_DEMO)
-    return _learn(cfg, load_demonstration(path, cfg.demo))
+    path = demo_source(os.fspath(demo) if demo is not None else cfg.demo.path)
+    return _learn(cfg, load_demonstration(path, cfg.demo, cfg.period.min_period_s))
 
 
 def walk(weights: WeightFile | LearnResult | str | Path, cfg: Config | dict | str | Path | None = None,

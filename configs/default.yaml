@@ -44,6 +44,9 @@ demo:
   trc:
     forward_axis: x
     vertical_axis: y
+  walk:
+    leg: R
+    from_s: 30.0
   resample_hz: null
   max_gap_s: 0.1
   lowpass_hz: 6.0

@@ -30,8 +30,10 @@ from bipedcli.settings.config import check_stop_within, load_config
 def learn(
     config: ConfigOpt = None,
     set_: SetOpt = None,
-    demo: Annotated[Optional[str], typer.Option(help="Demonstration file (CSV, OpenSim .mot, marker table or C3D); "
-                                                     "default: the bundled Moore et al. (2015) recording.")] = None,
+    demo: Annotated[Optional[str], typer.Option(help="Demonstration file (CSV, OpenSim .mot, marker table, C3D, "
+                                                     ".trc), or a walk of the robot (a `biped walk` output folder "
+                                                     "or its timeseries.parquet: demo.walk); default: the bundled "
+                                                     "Moore et al. (2015) recording.")] = None,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("results/learn"),
     as_json: JsonOpt = False,
     quiet: QuietOpt = False,
@@ -41,6 +43,11 @@ def learn(
     Reads the recording, estimates the gait period (FFT power spectrum and
     autocorrelation), fits one DMP per joint (hip, knee, ankle when present) by locally weighted
     regression and writes weights.json, summary.json, config.yaml and learn.png.
+
+    A walk of the robot is a demonstration too (the paper's Section 6 learned from a
+    recording of its robot's successful walking): leg demo.walk.leg's measured angles
+    from demo.walk.from_s on, phase 0 at the heel strikes the walk measured
+    (steps.parquet); the bundled one is --demo robot_walk.
     """
     from bipedcli.runs.stages import LEARN_FILES, LEARN_KNOWN, demo_path, learn_stage
 

@@ -21,3 +21,15 @@ DEMOS = _asset_dir("bipedcli.demos")
 MODELS = _asset_dir("bipedcli.models")
 DEFAULT_CONFIG = CONFIGS / "default.yaml"
 DEFAULT_DEMO = DEMOS / "moore2015_subject7_rawdata.txt"
+
+
+def demo_source(path: str | None) -> Path:
+    """A demonstration's path: null = the bundled recording; a relative path that names nothing here but a bundled
+    demonstration (``demos/``, e.g. ``robot_walk``) is that one, from any folder; anything else as given (an
+    absolute path is the user's file, never replaced by a bundled one)."""
+    if not path:
+        return DEFAULT_DEMO
+    p = Path(path)
+    if not p.is_absolute() and not p.exists() and (DEMOS / p).exists():
+        return DEMOS / p
+    return p

@@ -1,6 +1,7 @@
-"""Reading a human walking demonstration (right hip, knee and, when the file has it, ankle; sagittal plane).
+"""Reading a walking demonstration (right hip, knee and, when the file has it, ankle; sagittal plane).
 
-Five formats are read as they come from the lab, the user converts nothing:
+Five formats of human walking are read as they come from the lab, the user converts nothing, and a sixth is a
+walk of the robot itself (the paper's Section 6):
 
 - ``csv``: the canonical table ``time_s, hip_flexion_deg, knee_flexion_deg`` and optionally
   ``ankle_dorsiflexion_deg`` (or ``ankle_flexion_deg``; dorsiflexion positive);
@@ -16,7 +17,10 @@ Five formats are read as they come from the lab, the user converts nothing:
   ``demo.markers``, projected on the sagittal plane of ``demo.c3d.forward_axis`` and
   ``demo.c3d.vertical_axis``; invalid points (negative residual) are gaps like NaN;
   heel strikes from the analog channel ``demo.c3d.vertical_force``, else from the
-  file's 'Foot Strike' events of ``demo.c3d.side``, else kinematic.
+  file's 'Foot Strike' events of ``demo.c3d.side``, else kinematic;
+- ``walk``: a walk of the robot (``bipedcli.inputs.robot_walk``): ``biped walk``'s output folder, its
+  timeseries.parquet, or the same tables as CSV (the bundled ``demos/robot_walk/``): leg ``demo.walk.leg``'s
+  measured joint angles, phase 0 at the heel strikes the walk measured (steps.parquet), from ``demo.walk.from_s``.
 
 Marker positions become angles one way for both marker formats (:func:`sagittal_angles`):
 segment angle phi = atan2(d_forward, -d_up) of each proximal-to-distal vector;
@@ -55,6 +59,7 @@ import pandas as pd
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, open_regular
 from bipedcli.inputs import c3d_io
+from bipedcli.inputs.robot_walk import looks_like_walk, read_walk, table_path
 from bipedcli.inputs.trc import looks_like_trc, read_trc
 from bipedcli.settings.config import AngleColumns, DemoConfig, MarkerColumns, PeriodConfig
 
@@ -140,12 +145,15 @@ def _head(path: Path, n: int = 60) -> list[str]:
 
 
 def detect_format(path: Path, cfg: DemoConfig) -> str:
-    """Pick csv | mot | markers | c3d | trc from the extension and the header (a C3D file is never read as text)."""
+    """Pick csv | mot | markers | c3d | trc | walk from the extension and the header (a C3D or parquet file is
+    never read as text)."""
     if cfg.format != "auto":
         return cfg.format
     suffix = path.suffix.lower()
     if suffix == ".c3d":
         return "c3d"
+    if suffix == ".parquet":
+        return "walk"
     try:
         head = _head(path)
     except BipedError:
@@ -156,6 +164,8 @@ def detect_format(path: Path, cfg: DemoConfig) -> str:
         raise BipedError(f"{path}: file is empty")
     if suffix == ".trc" or looks_like_trc(head):
         return "trc"
+    if looks_like_walk(path, head):
+        return "walk"
     if suffix in (".mot", ".sto") or any(line.strip().lower() == "endheader" for line in head):
         return "mot"
     first = head[0].lstrip("%").replace(",", " ").split()
@@ -432,7 +442,17 @@ def read_trc_file(path: Path, cfg: DemoConfig) -> RawRecording:
                         ankle_name="ankle angle (markers)")
 
 
-READERS = {"csv": read_csv, "mot": read_mot, "markers": read_markers, "c3d": read_c3d, "trc": read_trc_file}
+def read_walk_file(path: Path, cfg: DemoConfig) -> RawRecording:
+    """A walk of the robot (``bipedcli.inputs.robot_walk``): leg ``demo.walk.leg``'s measured joint angles and its
+    measured heel strikes (phase 0, as recorded), from ``demo.walk.from_s`` on."""
+    rec = read_walk(path, cfg.walk.leg, cfg.walk.from_s)
+    return RawRecording(t=rec.t, hip=rec.angles["hip"], knee=rec.angles["knee"], ankle=rec.angles.get("ankle"),
+                        strikes=rec.strikes, hip_name=rec.columns["hip"], knee_name=rec.columns["knee"],
+                        ankle_name=rec.columns.get("ankle", "ankle angle"))
+
+
+READERS = {"csv": read_csv, "mot": read_mot, "markers": read_markers, "c3d": read_c3d, "trc": read_trc_file,
+           "walk": read_walk_file}
 
 
 # --------------------------------------------------------------------------- cleaning
@@ -593,7 +613,7 @@ def load_demonstration(path: str | Path, cfg: DemoConfig, min_period_s: float | 
     (``period.min_period_s``; default its default): the sampling rate must give
     ``MIN_SAMPLES_PER_CYCLE`` samples in it.
     """
-    path = Path(path)
+    path = table_path(Path(path))  # a walk folder: its time series
     check_input(path, "demonstration file")
     min_period_s = DEFAULT_MIN_PERIOD_S if min_period_s is None else float(min_period_s)
     fmt = detect_format(path, cfg)

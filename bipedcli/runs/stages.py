@@ -35,9 +35,10 @@ from bipedcli.infra.outputs import (
     to_json,
     write_set,
 )
-from bipedcli.infra.paths import DEFAULT_DEMO
+from bipedcli.infra.paths import demo_source
 from bipedcli.inputs.demonstration import file_sha256, load_demonstration
 from bipedcli.inputs.learn import learn
+from bipedcli.inputs.robot_walk import table_path
 from bipedcli.report.data import REPORT_FILES, check_results, is_report_file
 from bipedcli.report.report import build
 from bipedcli.robot.model import dump_with_model, robot_inputs
@@ -50,7 +51,8 @@ LEARN_KNOWN = LEARN_FILES + [STAGE_FILE]  # what a learn folder may hold (anythi
 
 
 def demo_path(cfg: Config) -> Path:
-    return Path(cfg.demo.path) if cfg.demo.path else DEFAULT_DEMO
+    """The config's demonstration file (a bundled one by its name; a walk folder: its time series)."""
+    return table_path(demo_source(cfg.demo.path))
 
 
 def weights_and_inputs(path: Path | None, cfg: Config) -> tuple[WeightFile, dict]:

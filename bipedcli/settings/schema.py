@@ -32,6 +32,19 @@ _TRC = "the paper's recording is not available: how a .trc file's lab axes map o
 
 
 # --------------------------------------------------------------------------- demonstration
+class WalkDemoConfig(_Strict):
+    """A walk of the robot as the demonstration (``biped walk``'s folder: ``bipedcli.inputs.robot_walk``)."""
+
+    leg: str = Field("R", min_length=1, max_length=16, description="the leg whose joints (hip, knee, ankle if any) and "
+                     "measured heel strikes are read: R, as a human recording gives the right leg",
+        json_schema_extra={"assumption": "the paper does not say which leg of its robot's recorded walk it learned from "
+                           "(ours: the right, the leg the human recordings give)"})
+    from_s: Float = Field(30.0, ge=0, le=1e6, description="the walk before this time (s) is left out: its first step "
+                          "and the frequency's convergence (the default walk's omega settles within about 30 s)",
+        json_schema_extra={"assumption": "the paper does not say which part of the recorded walk it learned from "
+                           "(ours: the converged gait, from 30 s on)"})
+
+
 class AngleColumns(_Strict):
     """Column names and signs of a joint-angle table (flexion, ankle dorsiflexion, positive after the sign)."""
 
@@ -131,13 +144,14 @@ class TRCConfig(_Strict):
 class DemoConfig(_Strict):
     path: str | None = Field(None, description="demonstration file; null = the bundled Moore et al. (2015) subject-7 recording",
         json_schema_extra={"assumption": "the paper's recording (a 29-year-old male, its Ref. 35) is not available: the bundled Moore et al. (2015) subject 7 stands in"})
-    format: Literal["auto", "csv", "mot", "markers", "c3d", "trc"] = Field("auto",
+    format: Literal["auto", "csv", "mot", "markers", "c3d", "trc", "walk"] = Field("auto",
         json_schema_extra={"assumption": "the paper does not say how its demonstration was stored: auto = the reader chosen by the file's suffix"})
     csv: AngleColumns = AngleColumns(time_column="time_s", hip_column="hip_flexion_deg", knee_column="knee_flexion_deg", ankle_column=["ankle_dorsiflexion_deg", "ankle_flexion_deg"])
     mot: AngleColumns = AngleColumns(time_column="time", hip_column="hip_flexion_r", knee_column="knee_angle_r", knee_sign=-1, ankle_column="ankle_angle_r")  # OpenSim: ankle dorsiflexion positive
     markers: MarkerColumns = MarkerColumns()
     c3d: C3DConfig = C3DConfig()
     trc: TRCConfig = TRCConfig()
+    walk: WalkDemoConfig = WalkDemoConfig()
     resample_hz: Float | None = Field(None, ge=1, le=10000, description="uniform resampling rate; null = the file's median rate",
         json_schema_extra={"assumption": "the paper does not say at what rate its motion capture was sampled or resampled"})
     max_gap_s: Float = Field(0.1, ge=0, le=2, description="NaN gaps up to this long are interpolated; longer ones are refused",
