@@ -1,50 +1,19 @@
-# The paper's hardware settings (Section 6): omega0 = 5.71 rad/s (period 1.1 s), the annealed
-# adaptation gain K = K0 / n with K0 = 0.05, and the phase-reset offset alpha = 0.8 rad, on the
-# spring-boom variant of the robot (configs/spring_boom.yaml: a pitch spring to the world, the former
-# torso, gains and first step): on the free-boom defaults alpha = 0.8 falls (issue 17's note), so the
-# Section 6 experiments in simulation run on the variant they were measured on. Use:
+# The paper's Section 6 procedure on the default robot (the free boom, eq 17's reset as configured):
+# the human trajectory "did not work on the hardware", so the paper learned the DMPs from "a trajectory
+# recorded from a state-machine controller's successful walking" and walked with omega0 = 5.71 rad/s
+# (period 1.1 s), the annealed adaptation gain K = K0 / n with K0 = 0.05 and the reset offset alpha = 0.8 rad.
+# Here the recording is our default robot's own successful walk (demos/robot_walk/: leg R's measured hip
+# and knee angles from 30 s on, phase 0 at the walk's measured heel strikes; its header says the commands
+# that regenerate it). Our assumption where the paper is silent: amplitude r0 = 1 (the recording is already
+# the robot's size; the paper's r0 = 0.7 scales the human recording of Section 5).
 #   biped reproduce --config configs/experiment.yaml --out results/experiment
-# (a bundled config is found by its name too: --config experiment.yaml)
-robot:
-  foot_radius_m: null  # the former default, pinned (issue 26)
-  boom:
-    pitch: spring
-    pitch_stiffness: 10.0
-    pitch_damping: 0.5
-    bearing_friction_nm: 0.0
-    bearing_damping: 0.0
-    mass_x_kg: 0.0
-    mass_z_kg: 0.0
-  torso:
-    com_x_m: 0.0
-    com_z_m: 0.05
-    inertia_kgm2: 0.004
-pd:
-  kp_hip: 11.5
-  kd_hip: 0.27
-  kp_knee: 18.4
-  kd_knee: 0.094
+# (a bundled config is found by its name too: --config experiment.yaml). The former Section 6 config
+# (the human recording on the spring-boom variant, where these settings walk) is experiment_spring_boom.yaml.
+demo:
+  path: robot_walk
 cpg:
-  reset_offset_rad: 0.8
-  hip_offset_rad: 0.186
-  coupling_gain: 1.8
-  reference_gain: 11.8
   omega0_rad_s: 5.71
   anneal: true
   anneal_k0: 0.05
-heel_strike:
-  on_threshold_n: 1.0
-  min_air_s: 0.05
-  refractory_s: 0.12
-first_step:
-  front_hip_rad: 0.11
-  front_knee_rad: 0.08
-  rear_hip_rad: -0.03
-  rear_knee_rad: 0.086
-  settle_s: 0.1
-  shift_front_hip_rad: -0.12
-  shift_rear_hip_rad: -0.03
-  shift_rear_knee_rad: 0.63
-  shift_s: 0.27
-  swing_s: 0.11
-  swing_knee_rad: 0.68
+  reset_offset_rad: 0.8
+  amplitude_r0: 1.0

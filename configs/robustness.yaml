@@ -48,7 +48,7 @@ conditions:
     description: "Sec. 6's settings on the config under test: omega0 5.71 rad/s, K = K0/n with K0 0.05, alpha 0.8"
     overrides: {cpg.omega0_rad_s: 5.71, cpg.anneal: true, cpg.anneal_k0: 0.05, cpg.reset_offset_rad: 0.8}
   - name: experiment.yaml
-    description: every override of the bundled Section 6 config (configs/experiment.yaml, its robot included)
+    description: "every override of the bundled Section 6 config (configs/experiment.yaml: the paper's procedure, the demonstration a walk of the default robot, its hardware numbers)"
     overrides_from: experiment.yaml
   - name: torso com x +1 cm
     overrides: {robot.torso.com_x_m: {add: 0.01}}

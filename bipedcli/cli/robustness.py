@@ -76,7 +76,7 @@ def robustness(
     at five walking speeds; one that cannot be read is skipped and said); the seesaw
     (passes when crossed); a stop at 20 s (passes when at rest standing at the end);
     the hardware settings (Sec. 6: omega0 5.71 rad/s, K = K0/n, alpha 0.8) and, apart,
-    every override of configs/experiment.yaml (its robot too);
+    every override of configs/experiment.yaml (the paper's procedure: learned from a walk of the robot);
     model margins relative to the config: torso centre of mass +-1 cm in x and z, boom
     masses x0.75 and x1.25, hip and knee servo gains (kp and kd) x0.9 and x1.1, foot
     friction 0.8 and 1.2, contact time constant 3 and 6 ms.

@@ -6,10 +6,26 @@
 # Surfaces on flat ground (the period change on each), the seesaw plate, slopes in 0.5 degree steps
 # (a 2 m ramp, then level), steps in 2 mm; each point a whole terrain section, seeds 1..5, 40 s walks
 # (omega converged for the period). 'Without phase resetting': resetting and frequency adaptation off.
+#
+# Measured on the DEFAULT robot (the free boom; issue 26; its walks bit for bit those of main 038ea4e):
+#   biped study configs/studies/terrain.yaml --workers 1 --out T
+#   grep -v '^| [^|]* | 0/5 |' T/terrain_table.md      (the rows where some seed walked, and the limits)
+#   with phase resetting: seeds walking flat ground [1, 2, 3, 4, 5]. Largest slope walked: up 0 deg (tried to 4), down -0.5 deg (tried to -15); largest step walked: up 0 mm (tried to 12), down 0 mm (tried to -40).
+#   without phase resetting: seeds walking flat ground []; falling on flat ground too (left out): [1, 2, 3, 4, 5]. no seed walks flat ground under this condition: no limits
+#   | terrain | with phase resetting: walked | with phase resetting: step period (s) | with phase resetting: period change | without phase resetting: walked | without phase resetting: step period (s) | without phase resetting: period change |
+#   |---|---|---|---|---|---|---|
+#   | flat, default | 5/5 | 0.3905 | +0.00 % | 0/5 | - | - |
+#   | flat, carpet | 5/5 | 0.4138 | +5.97 % | 0/0 | - | - |
+#   | flat, cork | 4/5 | 0.4150 | +6.26 % | 0/0 | - | - |
+#   | flat, metal | 3/5 | 0.3012 | -22.86 % | 0/0 | - | - |
+#   | seesaw (plate on a pivot) | 0/5 crossed |  |  | - |  |  |
+#   | slope -0.5 deg | 5/5 |  |  | - |  |  |
+# Every other terrain is 0/5 with phase resetting: the seesaw (not crossed), every upward slope (0.5-4 deg),
+# every downward slope steeper than 0.5 deg, every step (up 2-12 mm, down 2-40 mm). Without phase resetting
+# (and adaptation) the default robot falls on flat ground from every seed, so that condition has no limits.
+# The default robot crosses: flat ground, carpet (5/5), cork (4/5), metal (3/5), a 0.5 deg downward slope.
+# The spring-boom variant's table (the seesaw and slopes walked there): add --config spring_boom.yaml.
 name: terrain
-# measured on the spring-boom variant (the former defaults, bit for bit): on the free-boom defaults the
-# seesaw and the slopes are not walked yet (issue 17)
-config: ../spring_boom.yaml
 description: surfaces, seesaw, slopes (0.5 deg) and steps (2 mm), with and without phase resetting -> what walks, the slope and step limits, the period change on each surface
 base:
   sim.duration_s: 40
