@@ -47,6 +47,7 @@ demo:
   walk:
     leg: R
     from_s: 30.0
+    angles: measured
   resample_hz: null
   max_gap_s: 0.1
   lowpass_hz: 6.0

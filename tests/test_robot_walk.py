@@ -58,6 +58,17 @@ def test_phase_0_is_the_walks_measured_heel_strike_and_the_period_its_stride(tmp
     assert learned.weights.joints["hip"].demo_cycle[0] == pytest.approx(expected, abs=2e-3)
 
 
+def test_commanded_angles_are_read_from_the_des_columns(tmp_path):
+    _walk_folder(tmp_path / "w")
+    ts = pd.read_parquet(tmp_path / "w" / "timeseries.parquet")
+    ts["des_R_HIP"], ts["des_R_KNEE"] = ts["q_R_HIP"] + 0.05, ts["q_R_KNEE"] * 1.1
+    ts.to_parquet(tmp_path / "w" / "timeseries.parquet")
+    measured = api.learn(api.config(**{"demo.walk.from_s": 5.0}), tmp_path / "w").demo
+    commanded = api.learn(api.config(**{"demo.walk.from_s": 5.0, "demo.walk.angles": "commanded"}), tmp_path / "w").demo
+    assert np.allclose(commanded.hip, measured.hip + 0.05, atol=1e-3)
+    assert np.allclose(commanded.knee, 1.1 * measured.knee, atol=1e-3)
+
+
 def test_the_left_leg_reads_its_own_joints_and_strikes(tmp_path):
     strikes = _walk_folder(tmp_path / "w", leg="L")
     cfg = api.config(**{"demo.walk.leg": "L", "demo.walk.from_s": 5.0})

@@ -443,9 +443,9 @@ def read_trc_file(path: Path, cfg: DemoConfig) -> RawRecording:
 
 
 def read_walk_file(path: Path, cfg: DemoConfig) -> RawRecording:
-    """A walk of the robot (``bipedcli.inputs.robot_walk``): leg ``demo.walk.leg``'s measured joint angles and its
-    measured heel strikes (phase 0, as recorded), from ``demo.walk.from_s`` on."""
-    rec = read_walk(path, cfg.walk.leg, cfg.walk.from_s)
+    """A walk of the robot (``bipedcli.inputs.robot_walk``): leg ``demo.walk.leg``'s measured (``demo.walk.angles``)
+    joint angles and its measured heel strikes (phase 0, as recorded), from ``demo.walk.from_s`` on."""
+    rec = read_walk(path, cfg.walk.leg, cfg.walk.from_s, cfg.walk.angles)
     return RawRecording(t=rec.t, hip=rec.angles["hip"], knee=rec.angles["knee"], ankle=rec.angles.get("ankle"),
                         strikes=rec.strikes, hip_name=rec.columns["hip"], knee_name=rec.columns["knee"],
                         ankle_name=rec.columns.get("ankle", "ankle angle"))

@@ -5,7 +5,8 @@ A walk folder (``biped walk --out W``) holds ``timeseries.parquet`` (the joints'
 flexion positive, one row per log step) and ``steps.parquet`` (one row per heel strike the walk's detector measured:
 ``time_s``, ``leg``). The demonstration is the leg ``demo.walk.leg``'s joints (hip, knee and, when the robot has one,
 ankle: the kinds a human recording gives) from ``demo.walk.from_s`` on, and its heel strikes are that leg's MEASURED
-strikes, used as they are (the ``events`` source of ``inputs.events``): phase 0 is never moved.
+strikes, used as they are (the ``events`` source of ``inputs.events``): phase 0 is never moved. ``demo.walk.angles:
+commanded`` reads the angles the controller commanded (``des_<leg>_<KIND>``) instead of the measured ones.
 
 The same two tables as CSV (``timeseries.csv``, ``steps.csv``: the same column names, ``#`` comment lines allowed)
 are read the same way: the bundled recording ``demos/robot_walk/`` is that (:func:`export`, run by
@@ -47,9 +48,13 @@ class WalkRecording:
     columns: dict[str, str]  # kind -> the column read
 
 
-def angle_column(leg: str, kind: str) -> str:
-    """The walk's log column of a joint's measured angle (``robot.description``'s ``q_<leg>_<KIND>``)."""
-    return f"q_{leg}_{kind.upper()}"
+#: the walk's log column prefix of each kind of angle (``robot.description``'s ``q_<leg>_<KIND>``, ``des_...``)
+PREFIX = {"measured": "q", "commanded": "des"}
+
+
+def angle_column(leg: str, kind: str, angles: str = "measured") -> str:
+    """The walk's log column of a joint's measured (or commanded) angle."""
+    return f"{PREFIX[angles]}_{leg}_{kind.upper()}"
 
 
 def table_path(path: Path) -> Path:
@@ -101,25 +106,27 @@ def _numeric(df: pd.DataFrame, names: list[str], path: Path) -> dict[str, np.nda
     return out
 
 
-def read_walk(path: Path, leg: str, from_s: float) -> WalkRecording:
-    """The joints of ``leg`` and its measured heel strikes from ``from_s`` on (times as the walk's clock)."""
+def read_walk(path: Path, leg: str, from_s: float, angles: str = "measured") -> WalkRecording:
+    """The joints of ``leg`` (their ``angles``: measured or commanded) and its measured heel strikes from ``from_s``
+    on (times as the walk's clock)."""
     path = check_input(table_path(path), "walk time series")
     steps_file = steps_path(path)
     if not steps_file.is_file():
         raise BipedError(f"{path}: no {steps_file.name} beside it: the walk's measured heel strikes are phase 0 "
                          f"(a walk folder holds both)")
     ts, steps = _read(path, "time series"), _read(check_input(steps_file, "walk heel strikes"), "heel strikes")
-    kinds = [k for k in KINDS if angle_column(leg, k) in ts.columns]
-    need = ["time_s"] + [angle_column(leg, k) for k in KINDS[:2]]
+    kinds = [k for k in KINDS if angle_column(leg, k, angles) in ts.columns]
+    need = ["time_s"] + [angle_column(leg, k, angles) for k in KINDS[:2]]
     missing = [c for c in need if c not in ts.columns]
     if missing:
-        legs = sorted({c.split("_")[1] for c in ts.columns if c.startswith("q_") and c.count("_") >= 2})
-        raise BipedError(f"{path}: no column '{missing[0]}' (demo.walk.leg = {leg}; the walk's legs: "
-                         f"{', '.join(legs) or 'none'})")
+        pre = PREFIX[angles] + "_"
+        legs = sorted({c.split("_")[1] for c in ts.columns if c.startswith(pre) and c.count("_") >= 2})
+        raise BipedError(f"{path}: no column '{missing[0]}' (demo.walk.leg = {leg}, demo.walk.angles = {angles}; "
+                         f"the legs with such columns: {', '.join(legs) or 'none'})")
     for c in ("time_s", "leg"):
         if c not in steps.columns:
             raise BipedError(f"{steps_file}: no column '{c}' (not a walk's heel-strike table)")
-    cols = {k: angle_column(leg, k) for k in kinds}
+    cols = {k: angle_column(leg, k, angles) for k in kinds}
     values = _numeric(ts, ["time_s"] + list(cols.values()), path)
     t = values["time_s"]
     keep = t >= from_s - 1e-9

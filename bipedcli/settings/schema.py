@@ -43,6 +43,11 @@ class WalkDemoConfig(_Strict):
                           "and the frequency's convergence (the default walk's omega settles within about 30 s)",
         json_schema_extra={"assumption": "the paper does not say which part of the recorded walk it learned from "
                            "(ours: the converged gait, from 30 s on)"})
+    angles: Literal["measured", "commanded"] = Field("measured", description="the joints' measured angles (q_*), or "
+                                                    "the angles the controller commanded (des_*: the learned trajectory "
+                                                    "the walk ran, not what the robot did)",
+        json_schema_extra={"assumption": "the paper says 'a trajectory recorded from ... successful walking', not whether "
+                           "the joints' measured or commanded angles (ours: measured, what a recording of a robot is)"})
 
 
 class AngleColumns(_Strict):
