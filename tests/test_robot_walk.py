@@ -111,7 +111,7 @@ def _bad(tmp_path, demo, *sets):
 
 def test_bad_walks_are_one_line_and_exit_2(tmp_path):
     _walk_folder(tmp_path / "w")
-    assert "no walk's timeseries" in _bad(tmp_path, tmp_path)  # a folder that is no walk
+    assert "(a folder), nor a walk's output folder" in _bad(tmp_path, tmp_path)  # a folder that is no walk
     assert "no column 'q_X_HIP'" in _bad(tmp_path, tmp_path / "w", "demo.walk.leg=X")
     assert "before demo.walk.from_s" in _bad(tmp_path, tmp_path / "w", "demo.walk.from_s=100")
     (tmp_path / "nosteps").mkdir()

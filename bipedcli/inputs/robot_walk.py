@@ -25,7 +25,7 @@ import pandas as pd
 import yaml
 
 from bipedcli.infra.errors import BipedError
-from bipedcli.infra.files import check_input
+from bipedcli.infra.files import check_input, shown
 from bipedcli.infra.outputs import write_set
 from bipedcli.settings.config import Config
 
@@ -64,8 +64,8 @@ def table_path(path: Path) -> Path:
         for suffix in SUFFIXES:
             if (path / (TIMESERIES + suffix)).is_file():
                 return path / (TIMESERIES + suffix)
-        raise BipedError(f"{path}: a folder, but no walk's {TIMESERIES}.parquet or {TIMESERIES}.csv in it "
-                         "(a demonstration is a file, or the output folder of `biped walk`)")
+        raise BipedError(f"demonstration file {shown(path)} is not a regular file (a folder), nor a walk's output "
+                         f"folder (no {TIMESERIES}.parquet or {TIMESERIES}.csv in it)")
     return path
 
 
