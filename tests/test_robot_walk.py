@@ -1,6 +1,8 @@
 """A walk of the robot as the demonstration (the paper's Section 6): bipedcli.inputs.robot_walk, `biped learn --demo`
 on a walk folder, the bundled demos/robot_walk/ (regenerated and compared), bad input (one line, exit 2)."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -135,3 +137,15 @@ def test_the_export_refuses_bad_input_in_one_line(tmp_path, capsys):
     assert export_main([str(tmp_path / "nowhere"), str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error:") and not (tmp_path / "out").exists()
+
+
+def test_a_bundled_demo_by_name_never_replaces_the_users_path(tmp_path, monkeypatch):
+    from bipedcli.infra.errors import BipedError
+    from bipedcli.infra.paths import demo_source
+
+    monkeypatch.chdir(tmp_path)
+    assert demo_source("robot_walk") == BUNDLED and demo_source(None).name == "moore2015_subject7_rawdata.txt"
+    with pytest.raises(BipedError, match="not found"):
+        api.learn(api.config(), tmp_path / "robot_walk")  # absolute: the user's, missing
+    _walk_folder(tmp_path / "robot_walk")  # a folder of the user's of that name wins over the bundled one
+    assert demo_source("robot_walk") == Path("robot_walk")
