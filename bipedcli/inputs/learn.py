@@ -93,6 +93,8 @@ def plausibility(means: dict[str, float], fmt: str, signs: dict[str, int] | None
         if fmt in ("csv", "mot"):
             now = (signs or {}).get(kind, 1)
             fix = f"its sign is demo.{fmt}.{kind}_sign (now {now}): try --set demo.{fmt}.{kind}_sign={-now}"
+        elif fmt == "walk":
+            fix = "a walk's angles are the robot's own, flexion positive: check the robot's robot.signs and zeros"
         else:
             fix = f"check the markers that define it (demo.markers.*) and the axes (demo.{fmt}.forward_axis)"
         out.append(f"the learned {kind} angle has mean {m:+.2f} rad, outside walking's {lo:g} to {hi:g} rad "
