@@ -90,16 +90,19 @@ def test_the_bundled_robot_walk_learns_with_phase_0_at_its_measured_strikes():
     assert set(learned.weights.joints) == {"hip", "knee"} and max(s["fit_nrmse"].values()) < 0.01
 
 
-def test_regenerating_the_bundled_robot_walk_gives_the_same_files(tmp_path, monkeypatch):
-    head = (BUNDLED / "timeseries.csv").read_text().splitlines()[:4]
-    walk_cmd = head[2].removeprefix("#   ").split()
-    assert walk_cmd[:2] == ["biped", "walk"] and walk_cmd[-2] == "--out"
+@pytest.mark.parametrize("name", ["robot_walk", "robot_walk_spring_boom"])
+def test_regenerating_a_bundled_robot_walk_gives_the_same_files(tmp_path, monkeypatch, name):
+    """The two commands in the header, run again: the same files, byte for byte."""
+    head = (DEMOS / name / "timeseries.csv").read_text().splitlines()[:4]
+    walk_cmd, export_cmd = head[2].removeprefix("#   ").split(), head[3].removeprefix("#   ").split()
+    assert walk_cmd[:2] == ["biped", "walk"] and walk_cmd[-2:] == ["--out", "W"]
+    assert export_cmd[:4] == ["python", "-m", "bipedcli.inputs.robot_walk", "W"]
     res = runner.invoke(app, ["walk", *walk_cmd[2:-1], str(tmp_path / "W"), "-q"])  # ... --out W
     assert res.exit_code == 0, res.output
     monkeypatch.chdir(tmp_path)
-    assert export_main([str(tmp_path / "W"), "demos/robot_walk", "R", "30"]) == 0
-    for name in ("timeseries.csv", "steps.csv"):
-        assert (tmp_path / "demos" / "robot_walk" / name).read_text() == (BUNDLED / name).read_text(), name
+    assert export_main([str(tmp_path / "W"), *export_cmd[4:]]) == 0  # OUT LEG FROM_S [BASE] as in the header
+    for table in ("timeseries.csv", "steps.csv"):
+        assert (tmp_path / "demos" / name / table).read_text() == (DEMOS / name / table).read_text(), table
 
 
 def _bad(tmp_path, demo, *sets):
@@ -149,3 +152,21 @@ def test_a_bundled_demo_by_name_never_replaces_the_users_path(tmp_path, monkeypa
         api.learn(api.config(), tmp_path / "robot_walk")  # absolute: the user's, missing
     _walk_folder(tmp_path / "robot_walk")  # a folder of the user's of that name wins over the bundled one
     assert demo_source("robot_walk") == Path("robot_walk")
+
+
+@pytest.mark.slow
+def test_the_papers_procedure_walks_on_the_spring_boom_variant_from_ten_seeds():
+    """configs/experiment_spring_boom_walk.yaml (the spring-boom robot's own walk as the demonstration, the paper's
+    hardware numbers): seeds 1..10 walk 60 s (measured: step period 0.330-0.343 s, the paper about 0.37 s), omega
+    lagging far below pi/T (K0 ln n)."""
+    from bipedcli.experiments.walk import run_walk
+    from bipedcli.runs.stages import weights_and_inputs
+    from bipedcli.settings.config import load_config
+
+    name = "experiment_spring_boom_walk.yaml"
+    weights, _ = weights_and_inputs(None, load_config(name))
+    assert weights.heel_strike_source == "events"
+    for seed in range(1, 11):
+        s = run_walk(load_config(name, [f"seed={seed}", "sim.duration_s=60", "sim.log_every=50"]), weights).summary
+        assert not s["fell"] and s["n_steps"] > 140, (seed, s["fall_time_s"], s["n_steps"])
+        assert 0.30 <= s["step_period_s"] <= 0.40 and s["pi_over_omega_s"] > 1.2 * s["step_period_s"], seed

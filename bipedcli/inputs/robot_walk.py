@@ -27,7 +27,7 @@ import yaml
 from bipedcli.infra.errors import BipedError
 from bipedcli.infra.files import check_input, shown
 from bipedcli.infra.outputs import write_set
-from bipedcli.settings.config import Config
+from bipedcli.settings.config import Config, load_config
 
 TIMESERIES = "timeseries"
 STEPS = "steps"
@@ -151,20 +151,21 @@ def _flat(tree: dict, prefix: str = "") -> dict:
     return out
 
 
-def walk_command(walk: Path) -> str:
+def walk_command(walk: Path, base: str | None = None) -> str:
     """The ``biped walk`` command that made the walk folder ``walk``: its config.yaml's keys that differ from the
-    defaults, as ``--set KEY=VALUE`` (the config written beside every walk is the one it ran)."""
+    defaults (or from the config ``base``, then ``--config BASE``), as ``--set KEY=VALUE`` (the config written
+    beside every walk is the one it ran)."""
     try:
         ran = _flat(yaml.safe_load((Path(walk) / "config.yaml").read_text(encoding="utf-8")))
     except (OSError, ValueError, AttributeError, yaml.YAMLError) as exc:
         raise BipedError(f"{walk}: no readable config.yaml of the walk ({type(exc).__name__})") from None
-    default = _flat(Config().model_dump(mode="json"))
+    default = _flat((load_config(base) if base else Config()).model_dump(mode="json"))
     sets = [f"--set {k}={yaml.safe_dump(v, default_flow_style=True).strip().removesuffix('...').strip()}"
             for k, v in ran.items() if default.get(k, object()) != v]
-    return " ".join(["biped walk", *sets, "--out W"])
+    return " ".join(["biped walk", *([f"--config {base}"] if base else []), *sets, "--out W"])
 
 
-def export(walk: Path, leg: str, from_s: float, out_name: str) -> dict[str, str]:
+def export(walk: Path, leg: str, from_s: float, out_name: str, base: str | None = None) -> dict[str, str]:
     """The CSV tables (name -> text) of the walk folder ``walk``'s ``leg`` from ``from_s`` on, as
     :func:`read_walk` reads them: timeseries.csv (time_s and the leg's measured angles) and steps.csv (every heel
     strike from ``from_s``: time_s, leg); each starts with ``#`` lines naming the commands that made them."""
@@ -173,7 +174,8 @@ def export(walk: Path, leg: str, from_s: float, out_name: str) -> dict[str, str]
     rec = read_walk(walk, leg, from_s)
     head = (f"# The robot's own walk: leg {leg}'s measured joint angles (rad, flexion positive) and the walk's "
             f"measured heel strikes,\n# from {from_s:g} s on (bipedcli.inputs.robot_walk). Made by:\n"
-            f"#   {walk_command(walk)}\n#   python -m bipedcli.inputs.robot_walk W {out_name} {leg} {from_s:g}\n")
+            f"#   {walk_command(walk, base)}\n#   python -m bipedcli.inputs.robot_walk W {out_name} {leg} {from_s:g}"
+            f"{' ' + base if base else ''}\n")
     cols = ["time_s"] + [angle_column(leg, k) for k in KINDS if angle_column(leg, k) in ts.columns]
     ts = ts.loc[ts["time_s"] >= rec.t[0], cols]
     steps = steps.loc[steps["time_s"] >= rec.t[0], ["time_s", "leg"]]
@@ -182,15 +184,18 @@ def export(walk: Path, leg: str, from_s: float, out_name: str) -> dict[str, str]
 
 
 def main(argv: list[str]) -> int:
-    """``python -m bipedcli.inputs.robot_walk WALK OUT [LEG FROM_S]``: OUT/timeseries.csv and steps.csv from the
-    walk folder WALK (default leg R from 30 s); bad input: one line on stderr, exit 2."""
-    if len(argv) not in (2, 4):
-        print("usage: python -m bipedcli.inputs.robot_walk WALK_FOLDER OUT_FOLDER [LEG FROM_S]", file=sys.stderr)
+    """``python -m bipedcli.inputs.robot_walk WALK OUT [LEG FROM_S [BASE]]``: OUT/timeseries.csv and steps.csv from
+    the walk folder WALK (default leg R from 30 s; BASE: the config the header's walk command starts from); bad
+    input: one line on stderr, exit 2."""
+    if len(argv) not in (2, 4, 5):
+        print("usage: python -m bipedcli.inputs.robot_walk WALK_FOLDER OUT_FOLDER [LEG FROM_S [BASE_CONFIG]]",
+              file=sys.stderr)
         return 2
     walk, out = Path(argv[0]), Path(argv[1])
     try:
-        leg, from_s = (argv[2], float(argv[3])) if len(argv) == 4 else ("R", 30.0)
-        write_set(out, export(walk, leg, from_s, out.as_posix()))  # staged, swapped in; nothing else in OUT
+        leg, from_s = (argv[2], float(argv[3])) if len(argv) >= 4 else ("R", 30.0)
+        base = argv[4] if len(argv) == 5 else None
+        write_set(out, export(walk, leg, from_s, out.as_posix(), base))  # staged, swapped in; nothing else in OUT
     except (BipedError, OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
