@@ -32,7 +32,8 @@ def test_reproduce_with_the_hardware_settings(tmp_path):
     assert "Section 6: the hardware settings in simulation" in page and "K0 ln n" in page
 
 
-@pytest.mark.parametrize("name", ["experiment.yaml", "experiment_spring_boom.yaml", "experiment_spring_boom_walk.yaml"])
+@pytest.mark.parametrize("name", ["experiment.yaml", "experiment_spring_boom.yaml",
+                                  "experiment_spring_boom_walk.yaml"])
 def test_experiment_yaml_holds_the_papers_hardware_settings(name):
     from bipedcli.settings import paper
     from bipedcli.settings.config import Config, load_config
