@@ -24,7 +24,18 @@
 # every downward slope steeper than 0.5 deg, every step (up 2-12 mm, down 2-40 mm). Without phase resetting
 # (and adaptation) the default robot falls on flat ground from every seed, so that condition has no limits.
 # The default robot crosses: flat ground, carpet (5/5), cork (4/5), metal (3/5), a 0.5 deg downward slope.
-# The spring-boom variant's table (the seesaw and slopes walked there): add --config spring_boom.yaml.
+# The paper's Section 6 procedure where it walks (the spring-boom robot's own walk as the demonstration, the
+# hardware numbers; configs/experiment_spring_boom_walk.yaml; the default robot's experiment.yaml falls on flat):
+#   biped study configs/studies/terrain.yaml --config experiment_spring_boom_walk.yaml --workers 2 --out T
+#   grep -E '^with|^without|^\| (flat|seesaw)' T/terrain_table.md
+#   with phase resetting: seeds walking flat ground [1, 2, 3, 4, 5]. Largest slope walked: up 4 deg (tried to 4), down -11.5 deg (tried to -15); largest step walked: up 8 mm (tried to 12), down -40 mm (tried to -40).
+#   without phase resetting: seeds walking flat ground [3, 5]; falling on flat ground too (left out): [1, 2, 4]. Largest slope walked: up 2.5 deg (tried to 4), down -3 deg (tried to -15); largest step walked: up 4 mm (tried to 12), down -6 mm (tried to -40).
+#   | flat, default | 5/5 | 0.3405 | +0.00 % | 2/5 | 0.5502 | +0.00 % |
+#   | flat, carpet | 5/5 | 0.3438 | +0.99 % | 2/2 | 0.5502 | -0.01 % |
+#   | flat, cork | 5/5 | 0.3424 | +0.58 % | 2/2 | 0.5502 | -0.01 % |
+#   | flat, metal | 5/5 | 0.3390 | -0.43 % | 2/2 | 0.5502 | -0.00 % |
+#   | seesaw (plate on a pivot) | 5/5 crossed |  |  | 2/2 crossed |  |  |
+# (the table's column order as for the default robot's above). The spring-boom variant itself: --config spring_boom.yaml.
 name: terrain
 description: surfaces, seesaw, slopes (0.5 deg) and steps (2 mm), with and without phase resetting -> what walks, the slope and step limits, the period change on each surface
 base:
