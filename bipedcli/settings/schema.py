@@ -46,8 +46,8 @@ class WalkDemoConfig(_Strict):
     angles: Literal["measured", "commanded"] = Field("measured", description="the joints' measured angles (q_*), or "
                                                     "the angles the controller commanded (des_*: the learned trajectory "
                                                     "the walk ran, not what the robot did)",
-        json_schema_extra={"assumption": "the paper says 'a trajectory recorded from ... successful walking', not whether "
-                           "the joints' measured or commanded angles (ours: measured, what a recording of a robot is)"})
+        json_schema_extra={"assumption": "the paper's 'trajectory recorded from ... successful walking' may be the measured "
+                           "or the commanded angles (ours: measured)"})
 
 
 class AngleColumns(_Strict):
