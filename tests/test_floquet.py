@@ -259,3 +259,27 @@ def test_the_report_flags_multipliers_that_do_not_describe_the_walks_push():
     assert "class='missing'" in flagged and "J^k predicts 0.761" in flagged and "own strides predict 0.822" in flagged
     fine = _walk_check_html(conds(0.83))
     assert "missing" not in fine and "J^k" not in fine and "within 0.05" in fine
+
+
+def test_the_prc_summary_of_a_direction_whose_pushes_all_fell_says_so():
+    """prc.json for a condition that walks but whose every backward push fell: that direction's shift is None
+    with the reason (not a crash on an all-NaN column), the other direction measured; the CLI line prints it."""
+    import pandas as pd
+
+    from bipedcli.cli.analyze import _shift
+    from bipedcli.experiments.stability.prc import prc_summary
+
+    nan = float("nan")
+    rows = []
+    for reset in (True, False):
+        for d, shifts in (("forward", [0.1, -0.3]), ("backward", [nan, nan])):
+            for ph, x in zip((0.0, 1.0), shifts):
+                rows.append({"phase_reset": reset, "direction": d, "phase_rad": ph, "phase_shift_rad": x,
+                             "phase_shift_half_rad": x / 2, "phase_shift_next_rad": x, "phase_shift_next_half_rad": x / 2,
+                             "gsn": abs(x), "gsn_half": abs(x) / 2})
+    s = prc_summary(pd.DataFrame(rows), {})
+    c = s["conditions"]["phase_reset"]
+    assert c["walking"] and c["pushes_fallen"] == 2 and c["max_abs_phase_shift_rad"] == pytest.approx(0.3)
+    assert c["forward"]["max_abs_at_phase_rad"] == 1.0 and c["forward"]["mean_phase_shift_rad"] == pytest.approx(-0.1)
+    assert c["backward"]["mean_phase_shift_rad"] is None and c["backward"]["error"] == "every push fell"
+    assert _shift(c, "backward") == "n/a (every push fell)" and _shift(c, "forward") == "-0.1000 rad"

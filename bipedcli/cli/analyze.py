@@ -120,6 +120,12 @@ def floquet(
     say.result(res)
 
 
+def _shift(c: dict, direction: str) -> str:
+    """A condition's mean phase shift for one push direction, as the PRC command prints it."""
+    m = (c.get(direction) or {}).get("mean_phase_shift_rad")
+    return "n/a (every push fell)" if m is None else f"{m:+.4f} rad"
+
+
 def _push_options(force, force_fraction, duration, strides, phase_step) -> dict:
     return {"prc_force_n": force, "prc_force_fraction": force_fraction, "prc_duration_s": duration,
             "prc_strides": strides, "prc_phase_step_rad": phase_step}
@@ -163,8 +169,8 @@ def prc(
             say(f"{name:<15} no walking gait: {c['error']}")
             continue
         lin = "n/a (no asymptotic shift)" if c["linearity_rel_error"] is None else f"{c['linearity_rel_error']:.1%}"
-        say(f"{name:<15} mean shift forward {c['forward']['mean_phase_shift_rad']:+.4f} rad, backward "
-            f"{c['backward']['mean_phase_shift_rad']:+.4f} rad; next stride max {c['max_abs_phase_shift_next_rad']:.4f} "
+        say(f"{name:<15} mean shift forward {_shift(c, 'forward')}, backward {_shift(c, 'backward')}; "
+            f"next stride max {c['max_abs_phase_shift_next_rad']:.4f} "
             f"rad; linearity {lin}; GSN {s['gsn'][name]:.4g}")
     say(f"push     {s['force_n']:.3g} N for {s['duration_s']:g} s ({s['force_source']}), {s['phases']} phases, "
         f"{s['strides']} strides")

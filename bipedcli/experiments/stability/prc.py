@@ -213,11 +213,16 @@ def prc_summary(df, meta: dict) -> dict:
                          "(no phase resetting), and the robot returns to its phase")
         for d in ("forward", "backward"):
             sd = sel[sel["direction"] == d]
-            if len(sd):
-                i = int(np.nanargmax(np.abs(sd["phase_shift_rad"].to_numpy())))
-                c[d] = {"max_abs_at_phase_rad": float(sd["phase_rad"].iloc[i]),
-                        "phase_shift_there_rad": float(sd["phase_shift_rad"].iloc[i]),
-                        "mean_phase_shift_rad": float(np.nanmean(sd["phase_shift_rad"]))}
+            v = sd["phase_shift_rad"].to_numpy(float)
+            if not len(sd):
+                continue
+            if not np.isfinite(v).any():  # every push of this direction fell: no shift to measure
+                c[d] = {"max_abs_at_phase_rad": None, "phase_shift_there_rad": None, "mean_phase_shift_rad": None,
+                        "error": "every push fell"}
+                continue
+            i = int(np.nanargmax(np.abs(v)))
+            c[d] = {"max_abs_at_phase_rad": float(sd["phase_rad"].iloc[i]), "phase_shift_there_rad": float(v[i]),
+                    "mean_phase_shift_rad": float(np.nanmean(v))}
         out[name] = c
     return {"conditions": out, **meta,
             "phase_shift_meaning": ("asymptotic phase shift of the gait (rad of the stride cycle, positive = ahead): "
