@@ -114,6 +114,26 @@ def test_weights_without_an_ankle_can_hold_the_ankles_at_their_offset_when_asked
     assert "\n" not in str(e.value)
 
 
+def test_a_joint_kinds_amplitude_factor_scales_its_cycle_about_its_offset_and_leaves_the_others(weights):
+    """cpg.hip_amplitude / knee_amplitude / ankle_amplitude (ours, 1 by default): the kind's desired trajectory about
+    its offset y_m is that factor times the learned one (eq 4-6 are linear in f); the other kinds are unchanged; the
+    defaults are the paper's one r0, the same tables bit for bit."""
+    bot = Biped(build_model(seven().robot))
+    learned = CPGController(seven(), weights, bot.torque_limit, 0.001, layout=bot.desc)
+    scaled = CPGController(seven("cpg.hip_amplitude=0.5", "cpg.ankle_amplitude=2"), weights, bot.torque_limit, 0.001,
+                           layout=bot.desc)
+    ones = CPGController(seven("cpg.hip_amplitude=1", "cpg.knee_amplitude=1.0"), weights, bot.torque_limit, 0.001,
+                         layout=bot.desc)
+    factor = {"hip": 0.5, "knee": 1.0, "ankle": 2.0}
+    for phi in np.linspace(0, 2 * np.pi, 13):
+        y, y0, y1 = scaled.desired_at(phi), learned.desired_at(phi), ones.desired_at(phi)
+        for i, k in enumerate(bot.desc.kinds):
+            m = learned.y_m[i]
+            assert abs((y[i] - m) - factor[k] * (y0[i] - m)) < 1e-9, (k, phi)
+        assert y1 == y0
+    assert learned.g == ones.g and scaled.g != learned.g
+
+
 @pytest.mark.slow
 def test_the_first_step_holds_the_ankles_with_the_soles_flat(weights):
     cfg = seven()

@@ -119,9 +119,11 @@ class PrimitiveTables:
     z: dict[str, np.ndarray]
 
     @classmethod
-    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE, kinds=("hip", "knee"), held=()) -> "PrimitiveTables":
+    def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE, kinds=("hip", "knee"), held=(),
+                     scale: dict | None = None) -> "PrimitiveTables":
         """``held``: kinds that may lack a primitive (cpg.ankle_without_primitive: hold): a zero table, so that the
-        joint stays at its offset y_m."""
+        joint stays at its offset y_m. ``scale``: a factor per kind on its pattern (cpg.<kind>_amplitude; eq 4-6 are
+        linear in f, so the cycle about y_m scales by it); a kind not in it, or at 1, is the learned one as it is."""
         g, y, z = {}, {}, {}
         missing = [k for k in dict.fromkeys(kinds) if k not in w.joints and k not in held]
         if missing:
@@ -131,6 +133,8 @@ class PrimitiveTables:
                              "(cpg.ankle_without_primitive=hold with cpg.ankle_offset_rad: our assumption)")
         for joint in dict.fromkeys(kinds):
             gj = w.primitive(joint).shape_table(n) if joint in w.joints else np.zeros(n)
+            if (scale or {}).get(joint, 1.0) != 1.0:
+                gj = gj * scale[joint]
             y[joint], z[joint] = steady_state_tables(gj, w.alpha_z, w.beta_z)
             g[joint] = gj.tolist() + [float(gj[0])]  # closed: g[n] = g[0] (plain floats)
         return cls(g, y, z)
@@ -145,6 +149,11 @@ class PrimitiveTables:
         yy = self.y[kind][i] * (1 - a) + self.y[kind][j] * a
         zz = self.z[kind][i] * (1 - a) + self.z[kind][j] * a
         return y_m + r0 * yy, r0 * zz
+
+
+def amplitudes(c) -> dict[str, float]:
+    """Each joint kind's factor on r0 (cpg.hip_amplitude, knee_amplitude, ankle_amplitude; 1 = the paper's one r0)."""
+    return {k: getattr(c, f"{k}_amplitude") for k in ("hip", "knee", "ankle")}
 
 
 def held_kinds(c) -> tuple[str, ...]:
@@ -188,7 +197,7 @@ class CPGController:
         self.kinds = tuple(layout.kinds)
         self.leg_of = tuple(layout.leg_of)
         self.nj = NJ = len(self.kinds)
-        self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds, held=held_kinds(c))
+        self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds, held=held_kinds(c), scale=amplitudes(c))
         self.y_m = [offset_of(k, c, weights) for k in self.kinds]
         self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
         self.mu = weights.mu

@@ -208,6 +208,10 @@ class LWRConfig(_Strict):
 
 
 # --------------------------------------------------------------------------- robot, CPG, walk
+_PER_KIND_AMPLITUDE = ("the paper scales every joint's learned pattern by one r0 (eq 2); a factor per joint kind (a "
+                       "recording whose hip swing is larger than another's, scaled to the same swing) is ours, 1 by default")
+
+
 class CPGConfig(_Strict):
     omega0_rad_s: Float = Field(4.83, ge=0.1, le=50, description="initial CPG frequency (paper: 4.83 rad/s, period 1.3 s)",
         json_schema_extra={"paper": "Sec. 5: the initial CPG frequency", "paper_value": "OMEGA0_RAD_S"})
@@ -231,6 +235,13 @@ class CPGConfig(_Strict):
                            "paper_value": "RESET_GAIN"})
     amplitude_r0: Float = Field(0.7, ge=0.01, le=2, description="r0 of eq 2 (paper: 0.7)",
         json_schema_extra={"paper": "Sec. 5: the amplitude r0 of eq 2", "paper_value": "R0"})
+    hip_amplitude: Float = Field(1.0, ge=0, le=5, description="the hips' amplitude as a multiple of r0: their "
+                                 "learned pattern is scaled by r0 times this (1 = the paper's one r0 for every joint)",
+        json_schema_extra={"assumption": _PER_KIND_AMPLITUDE})
+    knee_amplitude: Float = Field(1.0, ge=0, le=5, description="the knees' amplitude as a multiple of r0 (1 = the paper's)",
+        json_schema_extra={"assumption": _PER_KIND_AMPLITUDE})
+    ankle_amplitude: Float = Field(1.0, ge=0, le=5, description="the ankles' amplitude as a multiple of r0 (1 = the paper's)",
+        json_schema_extra={"assumption": _PER_KIND_AMPLITUDE})
     knee_offset_rad: Float = Field(0.375, ge=-3.2, le=3.2, description="y_m of the knees (paper: 0.375 rad)",
         json_schema_extra={"paper": "Sec. 5: the knees' offset y_m", "paper_value": "KNEE_OFFSET_RAD"})
     hip_offset_rad: Float | None = Field(-0.1, ge=-3.2, le=3.2, description="y_m of the hips; null = the demo's mean (paper: not given)",
