@@ -22,7 +22,19 @@
 # (air time above min_air_s, after refractory_s) counts as a second strike of the same leg and resets the phase
 # again (about 1 strike in 4 is one); with heel_strike.alternate on (such bounces refused) every seed falls at
 # 1.7-2.9 s on these values. The OpenSim subject01 .mot's weights fall at 1.2-2.7 s from every seed (also with r0
-# 0.8-0.9 for its 1.6 times larger hip swing).
+# 0.8-0.9 for its 1.6 times larger hip swing; also scaled per joint kind to the bundled demo's swings with
+# cpg.hip_amplitude 0.6, knee_amplitude 0.85, ankle_amplitude 1.8: 1.9-3.8 s).
+# Measured in a second round (2026-12-23, about 2,000 walks of 20 s, seeds 1-10, mutations on the same grid; not
+# adopted, these values are unchanged): with heel_strike.alternate on (a regular gait: every strike alternates)
+# the search reached 8 of 10 seeds over 20 s (omega0 4.3, r0 1.15, hip offset -0.38, kd_hip 10, kd_knee 11,
+# kp_ankle 30), but over 60 s only 1 of 10 walks (4 of seeds 11-20): the gait limps (left steps 0.94 s, right
+# 0.60 s) and drifts (omega 4.05 -> 5.5 rad/s, 0.74 -> 0.98 m/s over 45 s) until it falls at 26-59 s (seeds 2
+# and 3 at 2.8 and 1.7 s); the annealed K of Sec. 6 (K0 0.05-0.5) or K 0.1 fall sooner. The .mot, same rule, its
+# own search (per-kind amplitudes 0.6/0.5/2.0): 8 of 10 over 20 s, 0 of 10 over 60 s (the same drift, 22-27 s).
+# Seed 3 falls at 1.7 s in every one: its first step. Without the rule, 330 mutations of the values below walked
+# no more seeds over 20 s. The swing leg's pendulum frequency (the paper's omega -> "natural frequency of the
+# swing leg"), from the model: 10.0 kg, centre of mass 0.59 m below the hip, 4.6 kg m^2 about it: 3.5 rad/s (a
+# step of 0.89 s); omega0 3.5 on the alternate-on values falls at 2.5-3.3 s, omega0 5.0 on these at 1.7-5.4 s.
 seed: 2                      # a seed from which this config walks 60 s (see above): the walk, the sweep's
                              # warm-up and the analyses start from it (seeds 0 and 1 fall)
 robot:
