@@ -208,8 +208,8 @@ class LWRConfig(_Strict):
 
 
 # --------------------------------------------------------------------------- robot, CPG, walk
-_PER_KIND_AMPLITUDE = ("the paper scales every joint's learned pattern by one r0 (eq 2); a factor per joint kind (a "
-                       "recording whose hip swing is larger than another's, scaled to the same swing) is ours, 1 by default")
+_PER_KIND_AMPLITUDE = ("the paper scales every joint by one r0 (eq 2): a factor per joint kind (a recording's larger "
+                       "hip swing scaled down) is ours, 1 by default")
 
 
 class CPGConfig(_Strict):
