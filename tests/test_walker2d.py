@@ -174,9 +174,9 @@ def test_walker2d_walks_a_few_seconds_forward(weights):
 
 @pytest.mark.slow
 @needs_gymnasium
-@pytest.mark.xfail(reason="issue 27 not met: configs/walker2d.yaml walks 60 s from seeds 2, 4, 6, 7, 8 and 10 (the others "
-                   "fall within 1.7-14 s); see the README's Walker2d section", strict=False)
-@pytest.mark.parametrize("seed", range(1, 11))
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.xfail(
+    reason="issue 27 not met for seed 3: configs/walker2d.yaml walks 60 s from seeds 1, 2 and 4-10; seed 3 falls at "
+           "1.69 s in its first step (see the config's comments)", strict=True)) if s == 3 else s for s in range(1, 11)])
 def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
     from bipedcli.sim.loop import WalkSimulation
 
