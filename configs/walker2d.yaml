@@ -25,6 +25,9 @@
 # -0.05 rad); first steps that walk seed 3 (11 of 170 tried) fall from the others at 1.0-4.8 s. On the way:
 # K = 0.25 with hip offset -0.38 walked 8 of 10 over 20 s but drifted (omega 4.05 -> 5.5 rad/s, 0.74 -> 0.98 m/s
 # over 45 s) and fell at 26-59 s; the annealed K of Sec. 6 (K0 0.05-0.5) falls sooner.
+# On these values (seeds 1-10, 60 s): K 0.05 and 0.15-0.2 walk 9 and 8 of 10 (K 0.2 loses seed 2 at 2.8 s, so
+# reproduce's Fig. 5 walks, K 0.2/0.5/0.8 from seed 2, fall at 2.6-2.8 s); without eq 18 9 of 10; without
+# phase resetting (and eq 18) every seed falls at 3.3-4.2 s.
 # The OpenSim subject01 .mot's weights (its hip swing 1.6x, its ankle's 0.56x the bundled demo's) did not walk:
 # 1.2-2.7 s on the former values (also with r0 0.8-0.9, and with cpg.hip_amplitude 0.6, knee_amplitude 0.85,
 # ankle_amplitude 1.8: 1.9-3.8 s); a search of its own with K = 0.25 (amplitudes 0.6/0.5/2.0) walked 8 of 10 over
