@@ -212,3 +212,20 @@ def test_the_multiplier_and_the_walks_decay_agree_on_the_spring_boom(tmp_path):
     assert res.exit_code == 0, res.output
     c = json.loads((out / "floquet.json").read_text())["conditions"]["phase_reset"]
     assert c["walk_agreement"]["agrees"], (c["max_abs"], c["walk_decay"]["decay_per_stride"])
+
+
+def test_floquet_command_says_why_a_walking_condition_has_no_multipliers(tmp_path, monkeypatch):
+    """A condition that walks but whose self-check refused the multipliers (max_abs None, no eigenvectors) is one
+    line with the reason, not a traceback (found on the defaults at cpg.reset_gain 0.75)."""
+    from bipedcli.runs import analyses
+
+    refused = {"walking": True, "max_abs": None, "eigenvectors": [], "error": "the self-check failed (relative "
+               "error 0.754, more than analyze.selfcheck_max_error = 0.5)"}
+
+    def fake_stage(cfg, w, out, **_):
+        return {"conditions": {"phase_reset": refused}, "wall_time_s": 0.0, "workers": 1}
+
+    monkeypatch.setattr(analyses, "floquet_stage", fake_stage)
+    res = runner.invoke(app, ["analyze", "floquet", "--out", str(tmp_path / "f")])
+    assert res.exit_code == 0, res.output
+    assert "phase_reset     no multipliers: the self-check failed (relative error 0.754" in res.output

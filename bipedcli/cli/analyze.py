@@ -106,6 +106,9 @@ def floquet(
         if not c.get("walking", True):
             say(f"{name:<15} no walking gait: {c['error']}")
             continue
+        if c.get("max_abs") is None:  # walks, but the self-check or the eps2 check refused the multipliers
+            say(f"{name:<15} no multipliers: {c['error']}")
+            continue
         lead = c["eigenvectors"][0]
         e2 = "not checked" if c["max_abs_eps2"] is None else f"{c['max_abs_eps2']:.4f}"
         say(f"{name:<15} max |lambda| {c['max_abs']:.4f} (eps2 {e2}), self-check "
