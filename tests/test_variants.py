@@ -11,7 +11,15 @@ runner = CliRunner()
 
 
 @pytest.mark.slow
-def test_variants_walk_sweep_and_stand_side_by_side_in_the_report(tmp_path):
+def test_variants_walk_sweep_and_stand_side_by_side_in_the_report(tmp_path, monkeypatch):
+    """The free variant and one that falls (the defaults with a locked pitch, as a variant of this test: the
+    bundled locked variant is the locked boom's own point, which walks) side by side."""
+    from bipedcli.runs import variants as rv
+    from bipedcli.settings.variants import VARIANTS
+
+    assert dict((v[0], v[1]) for v in VARIANTS)["locked"] == "locked_boom.yaml"
+    falls = ("locked", "default.yaml", ["robot.boom.pitch=locked"], ["a locked pitch on the defaults"])
+    monkeypatch.setattr(rv, "VARIANTS", (VARIANTS[0], falls))
     out = tmp_path / "results" / "variants"
     (tmp_path / "set.yaml").write_text(  # the robustness columns from a small set (the bundled one takes minutes)
         "quick: {seeds: 1, duration_s: 3}\nconditions:\n  - name: as configured\n  - name: com x +1 cm\n"
