@@ -202,6 +202,18 @@ def build(spec, t: TerrainConfig, robot: RobotConfig) -> None:
 
 
 # --------------------------------------------------------------------------- results
+def crossing_strike(strikes, feature_end_x: float):
+    """The heel strike that completed the crossing of a feature ending at ``feature_end_x``: the first by which
+    CROSS_STEPS strikes of both feet (``leg`` "L" and "R") have landed beyond it by CROSS_MARGIN_M; None if none."""
+    beyond: list[str] = []
+    for s in strikes:
+        if s.x_m > feature_end_x + CROSS_MARGIN_M:
+            beyond.append(s.leg)
+            if set(beyond) == {"L", "R"} and len(beyond) >= CROSS_STEPS:
+                return s
+    return None
+
+
 @dataclass
 class TerrainSummary:
     """Where the robot got to relative to the terrain's feature: summary.json's terrain keys (``to_dict``).
@@ -228,10 +240,9 @@ class TerrainSummary:
         if feature is None:
             return out
         a, b = feature
-        beyond = [s.leg for s in strikes if s.x_m > b + CROSS_MARGIN_M]
         out.feature_start_x_m, out.feature_end_x_m, out.torso_x_past_feature_m = a, b, torso_x - b
         out.steps_on_feature = sum(1 for s in strikes if a <= s.x_m <= b)
-        out.crossed_feature = set(beyond) == {"L", "R"} and len(beyond) >= CROSS_STEPS
+        out.crossed_feature = crossing_strike(strikes, b) is not None
         return out
 
     def to_dict(self) -> dict:

@@ -9,8 +9,7 @@ completed (``crossed_at_s``), which the logged rows alone do not say.
 
 from __future__ import annotations
 
-from bipedcli.robot.terrain import CROSS_MARGIN_M, CROSS_STEPS, Terrain, TerrainSummary
-from bipedcli.sim.records import Strike
+from bipedcli.robot.terrain import Terrain, TerrainSummary, crossing_strike
 from bipedcli.sim.task import Walk
 
 
@@ -21,24 +20,13 @@ def judge(sim) -> TerrainSummary:
 
 class Crossing(Walk):
     """Walk ``duration_s`` over the terrain (``Walk``'s stretch and logging: the same rows); the result is
-    ``judge``'s verdict, and ``crossed_at_s`` the time of the heel strike that completed the crossing (None
-    while not crossed, or on flat ground)."""
+    ``judge``'s verdict, and ``crossed_at_s`` the time of the heel strike that completed the crossing
+    (``robot.terrain.crossing_strike``; None when not crossed, or on flat ground)."""
 
-    def __init__(self, duration_s: float, log_every: int | None = None, progress=None):
-        super().__init__(duration_s, log_every=log_every, progress=progress)
-        self.crossed_at_s: float | None = None
-        self._beyond: list[str] = []
-
-    def initialize_episode(self, sim) -> None:
-        feature = Terrain.of(sim.cfg.terrain).feature
-        self._end = None if feature is None else feature[1] + CROSS_MARGIN_M
-
-    def on_strike(self, sim, strike: Strike) -> None:
-        if self._end is None or self.crossed_at_s is not None or strike.x_m <= self._end:
-            return
-        self._beyond.append(strike.leg)
-        if set(self._beyond) == {"L", "R"} and len(self._beyond) >= CROSS_STEPS:
-            self.crossed_at_s = strike.time_s
+    crossed_at_s: float | None = None
 
     def result(self, sim) -> TerrainSummary:
+        feature = Terrain.of(sim.cfg.terrain).feature
+        strike = crossing_strike(sim.strikes, feature[1]) if feature is not None else None
+        self.crossed_at_s = strike.time_s if strike is not None else None
         return judge(sim)
