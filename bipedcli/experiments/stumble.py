@@ -206,7 +206,7 @@ def run_stumble(cfg: Config, weights: WeightFile, out, executor=None, workers: i
                                   in_flight=in_flight, trial_fn=stumble_trial, fp=fingerprint(cfg, weights))
     bw = body_weight_n(cfg)
     df = with_catches(scfg, weights, df, bw)
-    return stumble_summary(cfg, summary, df, bw), df
+    return StumbleSummary.of(cfg, summary, df, bw).to_dict(), df
 
 
 def with_catches(cfg: Config, weights: WeightFile, df, bw: float):
@@ -224,9 +224,3 @@ def with_catches(cfg: Config, weights: WeightFile, df, bw: float):
     df["chosen_by"] = [r[2] for r in rows]
     df["max_force_bw"] = df["max_force_n"] / bw
     return df
-
-
-def stumble_summary(cfg: Config, summary: dict, df, bw: float) -> dict:
-    """The sweep's summary, told as a stumble (``StumbleSummary``): what was applied where, magnitudes in N and
-    body weights."""
-    return StumbleSummary.of(cfg, summary, df, bw).to_dict()
