@@ -5,7 +5,9 @@ suggested, and a config written back as YAML. The schema: ``settings.schema``.
 
 from __future__ import annotations
 
+import copy
 import difflib
+import functools
 import os
 from pathlib import Path
 from typing import Any
@@ -32,9 +34,16 @@ class _NoAliasLoader(yaml.SafeLoader):
         return super().compose_node(parent, index)
 
 
-def safe_yaml(text: str) -> Any:
-    """``yaml.safe_load`` without aliases (raises yaml.YAMLError)."""
+@functools.lru_cache(maxsize=64)
+def _parsed(text: str) -> Any:
     return yaml.load(text, Loader=_NoAliasLoader)  # noqa: S506 (a SafeLoader subclass)
+
+
+def safe_yaml(text: str) -> Any:
+    """``yaml.safe_load`` without aliases (raises yaml.YAMLError). The same text is parsed once (a study reads its
+    base config once a point: the pure-Python parser takes about 50 ms for a bundled config); each call gets its own
+    copy, so a caller may change what it gets."""
+    return copy.deepcopy(_parsed(text))
 
 
 def short(value: Any) -> str:
