@@ -7,8 +7,12 @@ import os
 import warnings
 from pathlib import Path
 
-import numpy as np
-import pytest
+from bipedcli.infra.threads import single_threaded_blas
+
+single_threaded_blas()  # as the command line does, before numpy is imported: the workers' BLAS threads would spin
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 # --------------------------------------------------------------------------- the order xdist hands modules out in
 # Seconds of each module in the full suite on the 2-core machine (2026-12-23, the end of issue 28's round: the sum of

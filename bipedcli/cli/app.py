@@ -8,19 +8,23 @@ and exit code 2.
 
 import sys
 
-import typer
-from typer.exceptions import TyperException
+from bipedcli.infra.threads import single_threaded_blas
+
+single_threaded_blas()  # before anything imports numpy (infra/threads.py says why)
+
+import typer  # noqa: E402
+from typer.exceptions import TyperException  # noqa: E402
 
 # the order in which the modules register their commands is the order of `biped -h`
 # isort: off
-from bipedcli.cli import commands  # noqa: F401
-from bipedcli.cli import stumble  # noqa: F401
-from bipedcli.cli import study  # noqa: F401
-from bipedcli.cli import robustness  # noqa: F401
-from bipedcli.cli import analyze  # noqa: F401
-from bipedcli.cli import view  # noqa: F401
+from bipedcli.cli import commands  # noqa: F401, E402
+from bipedcli.cli import stumble  # noqa: F401, E402
+from bipedcli.cli import study  # noqa: F401, E402
+from bipedcli.cli import robustness  # noqa: F401, E402
+from bipedcli.cli import analyze  # noqa: F401, E402
+from bipedcli.cli import view  # noqa: F401, E402
 # isort: on
-from bipedcli.cli.common import app, fail_line
+from bipedcli.cli.common import app, fail_line  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
