@@ -181,6 +181,11 @@ def _free_port():
         return s.getsockname()[1]
 
 
+def _listening(port: int) -> bool:
+    with socket.socket() as s:
+        return s.connect_ex(("127.0.0.1", port)) == 0
+
+
 def test_a_dask_cluster_gives_the_same_table(reference, tmp_path):
     pytest.importorskip("distributed")
     _, _, df_ref = reference
@@ -192,7 +197,10 @@ def test_a_dask_cluster_gives_the_same_table(reference, tmp_path):
                                "--dashboard-address", ":0"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                               env=env, cwd=tmp_path)]
     try:
-        time.sleep(2.0)
+        deadline = time.monotonic() + 60
+        while not _listening(port):  # the scheduler is up (the workers connect by themselves, the study waits)
+            assert time.monotonic() < deadline and procs[0].poll() is None, "the dask scheduler did not start"
+            time.sleep(0.1)
         procs.append(subprocess.Popen([dask, "worker", f"tcp://127.0.0.1:{port}", "--nworkers", "2", "--nthreads",
                                        "1", "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                       env=env, cwd=tmp_path))
