@@ -28,6 +28,12 @@ def robot_scale(model) -> float:
     return max(1.0, z / FRAMED_HEIGHT_M)
 
 
+#: drawn without shadows and the floor's reflection: on a machine without a GPU (Mesa's software OpenGL) they are
+#: most of a frame's cost (67 ms against 11 ms for a 300 x 300 frame of the bundled robot), and a walk renders its
+#: filmstrip every time
+PLAIN_SCENE = (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION)
+
+
 def frame_times(t_start: float, t_end: float, fps: float = 15.0) -> np.ndarray:
     return np.arange(t_start, t_end + 1e-9, 1.0 / fps)
 
@@ -47,6 +53,8 @@ def _render(model, qpos_rows: np.ndarray, width: int = 300, height: int = 300) -
             mujoco.mj_forward(model, d)
             cam.lookat[:] = (q[0], 0.0, 0.2 * s)
             renderer.update_scene(d, camera=cam)
+            for flag in PLAIN_SCENE:
+                renderer.scene.flags[flag] = False
             frames.append(renderer.render().copy())
     finally:
         renderer.close()
