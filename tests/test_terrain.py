@@ -2,6 +2,7 @@
 
 import json
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -256,11 +257,16 @@ def test_terrain_study_end_to_end(tmp_path):
     summary = json.loads(res.stdout)
     assert summary["computed_now"]["walks_reused"] == 16
     assert summary["terrain"]["with phase resetting"]["slope_limits"]["up"] == 1.0
-    # reproducible: computed again elsewhere on one worker, the same table to the byte
-    res = runner.invoke(app, ["study", str(study), "--out", str(tmp_path / "again"), "--workers", "1", "-q"])
-    assert res.exit_code == 0, res.output
+    # the table is a function of the walks: made again from them (in another folder, on one worker), the same bytes
+    # (a study's walks computed again on another number of workers are equal: test_study's dask and killed tests)
+    again = shutil.copytree(results / "terrain", tmp_path / "again", symlinks=True)
     for name in ("terrain_table.json", "terrain_table.md"):
-        assert (tmp_path / "again" / name).read_bytes() == (results / "terrain" / name).read_bytes()
+        (again / name).unlink()
+    res = runner.invoke(app, ["study", str(study), "--out", str(again), "--workers", "1", "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["computed_now"]["walks_reused"] == 16
+    for name in ("terrain_table.json", "terrain_table.md"):
+        assert (again / name).read_bytes() == (results / "terrain" / name).read_bytes()
     # the report: its Terrain section (the study is not repeated among the assumption studies)
     res = runner.invoke(app, ["walk", "--duration", "3", "--out", str(results / "walk_K0.5")])
     assert res.exit_code == 0, res.output
