@@ -210,3 +210,79 @@ def test_dm_controls_walker_runs_through_the_cli_and_ends_in_one_line(tmp_path):
     assert res.exit_code == 0, res.output
     assert ("FELL" in res.output and "at t =" in res.output) or "walked" in res.output.lower()
     assert "Traceback" not in res.output
+
+
+# --------------------------------------------------------------------------- the adversarial pass (issue 27)
+def _cli(args, tmp_path, capsys):
+    """``biped`` as the console script runs it (main: usage errors and warnings on stderr): (exit code, stderr)."""
+    from bipedcli.cli.app import main
+
+    code = main(args + ["--out", str(tmp_path / "out")])
+    return code, capsys.readouterr().err
+
+
+@needs_gymnasium
+@pytest.mark.parametrize("model", ["humanoid.xml", "ant.xml"])
+def test_a_3d_model_names_its_free_root_in_one_line(model):
+    """Gymnasium's humanoid and ant, given the robot section a user would guess: their root is a free joint."""
+    cfg = load_config(None, [f"robot.model=gymnasium:envs/mujoco/assets/{model}", "robot.root=free",
+                             "robot.legs='L: hip=hip_1 knee=ankle_1 foot=left_ankle_geom; R: hip=hip_2 knee=ankle_2 "
+                             "foot=right_ankle_geom'" if model == "ant.xml" else
+                             "robot.legs='L: hip=left_hip_y knee=left_knee foot=left_foot; R: hip=right_hip_y "
+                             "knee=right_knee foot=right_foot'"])
+    with pytest.raises(BipedError) as exc:
+        build_model(cfg.robot)
+    msg = str(exc.value)
+    assert "no joint 'rootx'" in msg and "free joint 'root', not planar" in msg and "\n" not in msg
+
+
+@pytest.mark.parametrize("text", ["not xml at all\n", "<mujoco><worldbody>\n"])
+def test_a_model_file_that_is_not_xml_is_one_line_with_the_parsers_whole_message(tmp_path, text):
+    bad = tmp_path / "bad.xml"
+    bad.write_text(text)
+    with pytest.raises(BipedError) as exc:
+        build_model(load_config(None, [f"robot.model={bad}"]).robot)
+    msg = str(exc.value)
+    assert "cannot be read: XML parse error" in msg and "Line number=1" in msg and "\n" not in msg
+
+
+def test_a_model_without_joints_says_what_it_lacks_not_numpys_words(tmp_path):
+    empty = tmp_path / "empty.xml"
+    empty.write_text('<mujoco><worldbody><body><geom size="0.1"/></body></worldbody></mujoco>\n')
+    with pytest.raises(BipedError) as exc:
+        build_model(load_config(None, [f"robot.model={empty}"]).robot)
+    msg = str(exc.value)
+    assert "no joint 'rootx'" in msg and "no slide joints" in msg and "reshape" not in msg
+
+
+@needs_gymnasium
+def test_a_robot_standing_below_the_fall_height_is_one_line_naming_the_value(weights):
+    """Gymnasium's half cheetah given walker2d's section (its torso stands at about 0.6 m, fall_height_m 0.7): not a
+    'fall' at t = 0 but the value out of range; with the fall height below it, it runs."""
+    from bipedcli.sim.loop import WalkSimulation
+
+    sets = ["robot.model=gymnasium:envs/mujoco/assets/half_cheetah.xml",
+            "robot.legs='L: hip=fthigh knee=fshin ankle=ffoot foot=ffoot; R: hip=bthigh knee=bshin ankle=bfoot foot=bfoot'"]
+    with pytest.raises(BipedError) as exc:
+        WalkSimulation(walker(*sets), weights, seed=0)
+    msg = str(exc.value)
+    assert "below sim.fall_height_m 0.7" in msg and "\n" not in msg
+    assert 0.5 < float(msg.split("torso at ")[1].split(" m")[0]) < 0.7
+    sim = WalkSimulation(walker(*sets, "sim.fall_height_m=0.3"), weights, seed=0)
+    sim.run(0.05, log_every=0)
+    assert not sim.fell
+
+
+@needs_gymnasium
+def test_a_python_warning_of_the_model_is_one_line_once_on_the_command(tmp_path, capsys):
+    """The half cheetah's settotalmass: MuJoCo's compiler warns (a Python DeprecationWarning-like UserWarning) at
+    each of its three compiles; the command says it once, on one line, then the out-of-range line, exit 2."""
+    code, err = _cli(["walk", "--config", "walker2d.yaml", "--duration", "1",
+                      "--set", "robot.model=gymnasium:envs/mujoco/assets/half_cheetah.xml",
+                      "--set", "robot.legs=L: hip=fthigh knee=fshin ankle=ffoot foot=ffoot; R: hip=bthigh knee=bshin "
+                      "ankle=bfoot foot=bfoot"], tmp_path, capsys)
+    lines = err.strip().splitlines()
+    assert code == 2 and "Traceback" not in err
+    assert [ln for ln in lines if "settotalmass" in ln] == [next(ln for ln in lines if "settotalmass" in ln)]
+    assert all(ln.startswith(("warning  ", "error: ")) for ln in lines), lines
+    assert lines[-1].startswith("error: ") and "fall_height_m" in lines[-1]

@@ -7,6 +7,7 @@ and exit code 2.
 """
 
 import sys
+import warnings
 
 from bipedcli.infra.threads import single_threaded_blas
 
@@ -27,9 +28,23 @@ from bipedcli.cli import view  # noqa: F401, E402
 from bipedcli.cli.common import app, fail_line  # noqa: E402
 
 
+_SHOWN: set[str] = set()
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A Python warning (a library's: MuJoCo's compiler deprecating an attribute of the user's model, say) as one
+    line on stderr, ``warning  ...`` like the command's own, each message once (not the source line it came from)."""
+    text = " ".join(str(message).split())
+    if text in _SHOWN:
+        return
+    _SHOWN.add(text)
+    print(f"warning  {text}", file=sys.stderr if file is None else file)
+
+
 def main(argv: list[str] | None = None) -> int:
     """The ``biped`` command: a usage error (unknown option, bad value, unknown command) is one line on
     stderr and exit code 2, like every other bad input; ``biped`` or a group alone prints its help."""
+    warnings.showwarning = _one_line_warning
     try:
         code = app(argv, standalone_mode=False, prog_name="biped")
     except typer.Abort:  # Ctrl-C outside a command's own handling (while parsing, say)

@@ -44,6 +44,8 @@ def check_finite(model: mujoco.MjModel) -> str | None:
     """The first non-finite mass, inertia or other physical value of the compiled model, or None."""
     for field in _FINITE:
         values = np.asarray(getattr(model, field))
+        if values.size == 0:  # a model without joints (or geoms): nothing to check here
+            continue
         bad = np.argwhere(~np.isfinite(values.reshape(len(values), -1)))
         if len(bad):
             i = int(bad[0][0])

@@ -22,6 +22,8 @@ from bipedcli.robot import model_source
 from bipedcli.robot.actuation import SIGNS_TEXT, ZEROS_TEXT, Actuation, format_frames, spec_actuator
 from bipedcli.robot.description import (
     LEGS_TEXT,
+    ROOT_JOINTS,
+    ROOT_TEXT,
     RobotDescription,
     describe,
     missing_parts,
@@ -140,7 +142,7 @@ def _spec(cfg: RobotConfig) -> tuple[Path, mujoco.MjSpec, RobotDescription]:
         except BipedError as exc:
             raise BipedError(f"robot model {path}: {exc}{said(warned)}") from None
         except Exception as exc:  # mujoco raises a bare ValueError with the parser message
-            raise BipedError(f"robot model {path} cannot be read: {str(exc).splitlines()[0]}{said(warned)}") from None
+            raise BipedError(f"robot model {path} cannot be read: {one_line(str(exc))}{said(warned)}") from None
     for w in warned:
         _MUJOCO_LOG.warning("MuJoCo: %s", w)
     return path, spec, desc
@@ -154,6 +156,24 @@ def _describe_file(model: str | None, legs: str | None) -> RobotDescription:
 def describe_config(cfg: RobotConfig) -> RobotDescription:
     """The description of the configured robot (``robot.model``, ``robot.legs``) without building it."""
     return _describe_file(cfg.model, cfg.legs)
+
+
+def one_line(message: str) -> str:
+    """MuJoCo's message (the parser's spans lines: "XML parse error 8:\nError=... Line number=1") on one line."""
+    return " ".join(part.strip() for part in message.splitlines() if part.strip()) or "(no message)"
+
+
+def root_hint(spec: mujoco.MjSpec, desc: RobotDescription, name: str) -> str:
+    """Why a root joint is missing, for the message: the model's own root (a free joint: a 3-D root; none at all)."""
+    if name not in desc.root:
+        return ""
+    what = ("x", "z", "pitch")[desc.root.index(name)]
+    free = [j.name or "(unnamed)" for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_FREE]
+    own = (f"its root is the free joint '{free[0]}', not planar" if free
+           else "it has no slide joints for the root" if not any(j.type == mujoco.mjtJoint.mjJNT_SLIDE for j in spec.joints)
+           else "name its root joints")
+    return (f" (the root's {what}): {own}; the controller needs a planar root, a slide x, a slide z and a hinge "
+            f"pitch joint (the defaults {', '.join(ROOT_JOINTS)}, or <text name=\"{ROOT_TEXT}\" data=\"x=J z=J pitch=J\"/>)")
 
 
 def build_model(cfg: RobotConfig, timestep: float | None = 0.001, pd: PDConfig | None = None,
@@ -171,7 +191,7 @@ def build_model(cfg: RobotConfig, timestep: float | None = 0.001, pd: PDConfig |
     names = {j.name for j in spec.joints}
     missing = [n for n in desc.qpos_names if n not in names]
     if missing:
-        raise BipedError(f"robot model {path} has no joint '{missing[0]}'")
+        raise BipedError(f"robot model {path} has no joint '{missing[0]}'{root_hint(spec, desc, missing[0])}")
     if cfg.root == "boom":
         _apply_boom(spec, cfg, desc)
     kp, kd = desc.gains(pd or PDConfig())

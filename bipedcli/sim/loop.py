@@ -149,6 +149,21 @@ class WalkSimulation:
         self.stop_requested = False
         self.stop = Stop(self.stop_at) if self.stop_at is not None else None  # its hooks: sim/stop.py
         self.task = None  # the task being run (sim/task.run_task): its on_strike hook is called at each strike
+        self._check_start()
+
+    def _check_start(self) -> None:
+        """A robot that stands fallen in its initial posture (sim.fall_height_m above a torso that stands lower,
+        a first-step pitch beyond sim.fall_pitch_rad) would "fall" at its first step: one line naming the value."""
+        q, s = list(self.d.qpos), self.cfg.sim
+        why = self._fall_reason(q, list(self.d.qvel), self._warnings())
+        if why == "torso too low":
+            z = q[self.bot.qpos_z] + self.z0 - (self.terrain.height_at(q[self.bot.qpos_x]) if self.terrain.xs else 0.0)
+            raise BipedError(f"the robot stands with its torso at {z:.3g} m in its initial posture, below "
+                             f"sim.fall_height_m {s.fall_height_m:g}: every walk would be a fall at once (set "
+                             f"sim.fall_height_m below the standing height)")
+        if why == "torso pitched over":
+            raise BipedError(f"the initial posture's torso pitch {q[self.bot.qpos_pitch]:+.3g} rad is beyond "
+                             f"sim.fall_pitch_rad {s.fall_pitch_rad:g}: every walk would be a fall at once")
 
     def _limit_warnings(self) -> list[str]:
         """The CPG's limit cycle (y_m + r0 Y(phi)) and the first step against the model's joint ranges."""
