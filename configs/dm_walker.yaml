@@ -4,8 +4,11 @@
 # (flexion positive, as the paper's), knees -150..0 deg (flex negative: sign -1), ankles -45..45 deg, motors
 # gear 100/50/20 (hip/knee/ankle) with ctrlrange -1..1, 2.5 ms Euler step, feet as capsule geoms, no contact sensor.
 #   biped walk --config dm_walker.yaml --set seed=1
-# The gait values are ours and not tuned for it beyond a short search (walks from seeds 1-2 over 15 s): see the
-# README's Walker2d section for what it does.
+# The gait values are ours and not tuned for it beyond a short search: see the README's Walker2d section.
+# Measured 2026-12-24 on dm_control 1.0.54's walker.xml read from its wheel unpacked outside any venv (pip download
+# dm-control --no-deps; --set robot.model=PATH/dm_control/suite/walker.xml): it does NOT walk; seeds 1-3 fall in the
+# first step at 1.18-1.35 s (torso pitched over, 0 heel strikes), and so did 310 random first steps with omega0
+# 4-7 rad/s, hip offset -0.3..0.2, knee offset 0..0.4 (seeds 1-2, 6 s; the longest 3.2 s).
 robot:
   foot_radius_m: null  # the former default, pinned (issue 26)
   model: dm_control:suite/walker.xml

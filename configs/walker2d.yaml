@@ -22,7 +22,19 @@
 # 0.77 m/s, omega 4.19 rad/s at the end on every seed; the stride is regular but the steps are not equal: it
 # limps, left steps 0.905 s, right 0.629 s (std 0.005 s each over the last 38), step-period cv 0.18. NOT YET EVERY
 # SEED: seed 3 falls at 1.69 s in its first step (its perturbation: the front hip +0.04 rad, the front knee
-# -0.05 rad); first steps that walk seed 3 (11 of 170 tried) fall from the others at 1.0-4.8 s. On the way:
+# -0.05 rad); first steps that walk seed 3 (11 of 170 tried) fall from the others at 1.0-4.8 s. Why the basin is
+# thin (measured 2026-12-23/24): the initial posture stands on the front foot alone (the rear foot 0.18 m up), the
+# centre of mass 1.8 cm behind the front sole's heel end, so it tips back from t = 0; the PD restores the perturbed
+# joint angles within 0.1 s, but with the front foot planted the error goes into the torso's pitch, which no motor
+# holds (seed 3's front hip +0.04 puts the front foot 6 cm further ahead: pitch rate -0.88 rad/s at 0.11 s against
+# seed 0's -0.54), and the script, feed-forward, meets another state on each seed. Seed 3's first CPG step: the left
+# swing foot lands at 1.25 s 8.5 cm behind the right one (must_lead: no strike), stays and the torso pitches over.
+# A longer settle does not settle (0.3 s: 3 of 10 walk; 0.6 and 1.0 s: none); there is no statically stable start
+# to settle in: on one foot the compliant ankle (kp 30) does not hold the body (a centred foot, front hip -0.4, falls
+# within 1.4 s), in double support (the rear toe down, rear ankle -0.3) the perturbed feet's spacing stays and the
+# seeds still differ; 600 random scripts from double support walked none (seed 3, 6 s); mode trajectory (189 of
+# settle_s/step_s/lean_gain) falls at 1.5-2.9 s on every seed alike; local mutations of the script below (57), front
+# hip x settle (48), pitch x settle (30): at most 9 of seeds 1-10 over 6 s, seed 3 never with all others. On the way:
 # K = 0.25 with hip offset -0.38 walked 8 of 10 over 20 s but drifted (omega 4.05 -> 5.5 rad/s, 0.74 -> 0.98 m/s
 # over 45 s) and fell at 26-59 s; the annealed K of Sec. 6 (K0 0.05-0.5) falls sooner.
 # On these values (seeds 1-10, 60 s): K 0.05 and 0.15-0.2 walk 9 and 8 of 10 (K 0.2 loses seed 2 at 2.8 s, so
@@ -31,7 +43,8 @@
 # The OpenSim subject01 .mot's weights (its hip swing 1.6x, its ankle's 0.56x the bundled demo's) did not walk:
 # 1.2-2.7 s on the former values (also with r0 0.8-0.9, and with cpg.hip_amplitude 0.6, knee_amplitude 0.85,
 # ankle_amplitude 1.8: 1.9-3.8 s); a search of its own with K = 0.25 (amplitudes 0.6/0.5/2.0) walked 8 of 10 over
-# 20 s and 0 of 10 over 60 s (the same drift, 22-27 s); on these values 1.6-2.5 s (with 0.6/0.85/1.8: 1.9-5.7 s).
+# 20 s and 0 of 10 over 60 s (the same drift, 22-27 s); on these values 1.6-2.5 s (with 0.6/0.85/1.8: 1.9-5.7 s;
+# hip 0.5-0.7 x knee 0.7-1.0 x ankle 1.0-1.8 x omega0 4.3/5.0, 72 points: at most 1 of seeds 1-3 walks 8 s).
 # The swing leg's pendulum frequency (the paper's omega -> "natural frequency of the swing leg"), from the model:
 # 10.0 kg, centre of mass 0.59 m below the hip, 4.6 kg m^2 about it: 3.5 rad/s (a step of 0.89 s); omega0 3.5
 # falls at 2.5-3.3 s on the K = 0.25 values.

@@ -186,6 +186,33 @@ def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
     assert sim.forward_speed() > 0.1
 
 
+@pytest.mark.slow
+@needs_gymnasium
+@pytest.mark.xfail(reason="issue 27 not met for the OpenSim recording: its weights (hip swing 1.6x, ankle 0.56x the "
+                   "bundled demo's) fall at 1.6-2.5 s on configs/walker2d.yaml, also with cpg.hip/knee/ankle_amplitude "
+                   "0.5-0.7/0.7-1.0/1.0-1.8 (at most 1 of seeds 1-3 over 8 s; see the config's comments)", strict=True)
+def test_walker2d_walks_60_s_from_seeds_1_to_10_learned_from_the_opensim_mot():
+    """The OpenSim subject01 IK file of ../shared/data (skipped where it is absent), learned with walker2d.yaml's
+    cpg/learn sections as `biped learn` would (the recording's own period and heel strikes)."""
+    from conftest import shared
+
+    from bipedcli.inputs.demonstration import load_demonstration
+    from bipedcli.inputs.learn import learn
+    from bipedcli.sim.loop import WalkSimulation
+
+    cfg = walker()
+    weights = learn(cfg, load_demonstration(shared("opensim-subject01/subject01_walk1_ik.mot"), cfg.demo)).weights
+    falls = {}
+    for seed in range(1, 11):
+        sim = WalkSimulation(cfg, weights, seed=seed)
+        sim.run(60.0, log_every=0)
+        if sim.fell:
+            falls[seed] = (sim.fall_reason, round(sim.fall_time, 2))
+        if len(falls) >= 2:  # a failing run need not walk every seed
+            break
+    assert not falls, f"falls (seed: reason, time): {falls}"
+
+
 # --------------------------------------------------------------------------- other outside models
 @needs_gymnasium
 def test_a_one_legged_model_stops_with_one_line_naming_what_it_lacks():
