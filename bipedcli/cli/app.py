@@ -44,7 +44,15 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
 def main(argv: list[str] | None = None) -> int:
     """The ``biped`` command: a usage error (unknown option, bad value, unknown command) is one line on
     stderr and exit code 2, like every other bad input; ``biped`` or a group alone prints its help."""
-    warnings.showwarning = _one_line_warning
+    shown_before, warnings.showwarning = warnings.showwarning, _one_line_warning
+    _SHOWN.clear()
+    try:
+        return _run(argv)
+    finally:
+        warnings.showwarning = shown_before  # (main called from Python: its own warnings as they were)
+
+
+def _run(argv: list[str] | None) -> int:
     try:
         code = app(argv, standalone_mode=False, prog_name="biped")
     except typer.Abort:  # Ctrl-C outside a command's own handling (while parsing, say)
