@@ -8,7 +8,9 @@
 # Measured 2026-12-24 on dm_control 1.0.54's walker.xml read from its wheel unpacked outside any venv (pip download
 # dm-control --no-deps; --set robot.model=PATH/dm_control/suite/walker.xml): it does NOT walk; seeds 1-3 fall in the
 # first step at 1.18-1.35 s (torso pitched over, 0 heel strikes), and so did 310 random first steps with omega0
-# 4-7 rad/s, hip offset -0.3..0.2, knee offset 0..0.4 (seeds 1-2, 6 s; the longest 3.2 s).
+# 4-7 rad/s, hip offset -0.3..0.2, knee offset 0..0.4 (seeds 1-2, 6 s; the longest 3.2 s), and 219 more that drew
+# the pd gains (hip kp 100-800, knee 100-500, ankle 10-120), r0 0.5-1.1, K 0.1-0.5, the ankle offset and
+# heel_strike.alternate as well (seed 1, 8 s; the longest 3.6 s).
 robot:
   foot_radius_m: null  # the former default, pinned (issue 26)
   model: dm_control:suite/walker.xml
