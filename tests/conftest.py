@@ -15,20 +15,20 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 # --------------------------------------------------------------------------- the order xdist hands modules out in
-# Seconds of each module in the full suite on the 2-core machine (2026-12-23, the end of issue 28's round: the sum of
+# Seconds of each module in the full suite on the 2-core machine (2026-12-24, issue 28's item 7: the sum of
 # its tests' setup, call and teardown times of `pytest -n 2 --dist loadfile --durations=0`, idle). Only the order
 # matters: with --dist loadfile a worker takes whole modules, heaviest first, so a long module never starts last
 # while the other worker idles (longest-processing-time-first list scheduling). A module not named here weighs 0
 # and comes last; a weight that is off only changes the order, never what runs.
 MODULE_CPU_S = {
-    "test_study": 84, "test_sweep": 81, "test_reproduce": 58, "test_terrain": 50, "test_analyze": 29,
-    "test_reliability3": 27, "test_study_analyses": 26, "test_first_step": 25, "test_calibrate": 25,
-    "test_biped7": 24, "test_bundled_studies": 24, "test_first_contact": 23, "test_cli_options": 23,
-    "test_outputs": 22, "test_report": 22, "test_walk": 20, "test_experiment": 17, "test_learn_cli": 17,
-    "test_stop": 16, "test_robot_walk": 13, "test_robustness": 12, "test_variants": 11, "test_walker2d": 10,
-    "test_c3d": 8, "test_floquet": 8, "test_reliability2": 7, "test_stumble": 5, "test_recording": 4,
-    "test_demonstration": 4, "test_ankle": 4, "test_config": 3, "test_api": 2, "test_robot": 2, "test_lwr": 1,
-    "test_period": 1, "test_task": 1, "test_cpg": 1, "test_description": 1,
+    "test_study": 65, "test_sweep": 63, "test_reproduce": 49, "test_analyze": 26, "test_reliability3": 24,
+    "test_first_step": 23, "test_terrain": 22, "test_report": 21, "test_study_analyses": 20, "test_outputs": 17,
+    "test_first_contact": 17, "test_cli_options": 16, "test_calibrate": 16, "test_biped7": 16, "test_stop": 15,
+    "test_robot_walk": 13, "test_experiment": 13, "test_walk": 12, "test_robustness": 12, "test_walker2d": 11,
+    "test_learn_cli": 10, "test_variants": 9, "test_reliability2": 9, "test_floquet": 8, "test_c3d": 8,
+    "test_stumble": 6, "test_recording": 4, "test_demonstration": 3, "test_ankle": 3, "test_robot": 2,
+    "test_config": 2, "test_api": 2, "test_viewer": 1, "test_threads": 1, "test_task": 1, "test_period": 1,
+    "test_lwr": 1, "test_description": 1, "test_cpg": 1, "test_bundled_studies": 1,
 }
 
 
