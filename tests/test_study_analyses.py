@@ -1,5 +1,7 @@
 """The stability analyses as study stages: max |lambda| against the reset gain k (issue 12, item 6)."""
 
+import json
+
 import pandas as pd
 import pytest
 from typer.testing import CliRunner
@@ -23,6 +25,11 @@ def test_floquet_as_a_study_stage_maps_max_lambda_against_k(tmp_path):
     lam = df["max_abs_lambda_phase_reset"].to_numpy()
     assert ((lam > 0) & (lam < 1)).all()  # both walk, both stable
     assert lam[0] > lam[1]  # a larger K: a faster adaptation mode
+    for _, row in df.iterrows():  # floquet.json's check against the walk, in the table
+        fq = json.loads((out / "floquet" / row["sweep_fp"] / "floquet.json").read_text())["conditions"]["phase_reset"]
+        assert row["walk_decay_phase_reset"] == fq["walk_decay"]["decay_per_stride"]
+        assert row["map_decay_phase_reset"] == fq["walk_decay_predicted"]["decay_per_stride"]
+        assert row["walk_check_agrees_phase_reset"] == float(fq["walk_agreement"]["agrees"])
     folders = sorted(p for p in (out / "floquet").iterdir() if not p.name.startswith("."))
     assert [p.name for p in folders] == sorted(set(df["sweep_fp"]))
     stamps = [(p / "floquet.json").stat().st_mtime_ns for p in folders]

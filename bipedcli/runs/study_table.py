@@ -99,6 +99,20 @@ def point_row(p: Point, walk: dict | None, sweep: dict | None, sweep_df, failed:
     return row
 
 
+def _walk_check(c: dict, cond: str) -> dict:
+    """floquet.json's check against the walk, for one condition: the walk's decay per stride, the stride map's
+    prediction of it, whether they agree (1, 0; NaN: not checked) and the walk's own noise (rad/s)."""
+    nan = float("nan")
+    walk, pred, agree = c.get("walk_decay") or {}, c.get("walk_decay_predicted") or {}, c.get("walk_agreement") or {}
+
+    def num(v):
+        return nan if v is None else float(v)
+    return {f"walk_decay_{cond}": num(walk.get("decay_per_stride")),
+            f"map_decay_{cond}": num(pred.get("decay_per_stride")),
+            f"walk_check_agrees_{cond}": num(agree.get("agrees")),
+            f"walk_noise_{cond}_rad_s": num(walk.get("noise_rad_s"))}
+
+
 def analysis_metrics(out: Path, study: StudyFile, p: Point) -> dict:
     """max |lambda| per condition (floquet) and the mean asymptotic phase shifts (prc) of a point, where run."""
     nan = float("nan")
@@ -106,8 +120,10 @@ def analysis_metrics(out: Path, study: StudyFile, p: Point) -> dict:
     if "floquet" in study.stages:
         fq = _read_json(out / "floquet" / p.sweep_fp / "floquet.json") or {}
         for cond in ("phase_reset", "no_phase_reset"):
-            v = ((fq.get("conditions") or {}).get(cond) or {}).get("max_abs")
+            c = (fq.get("conditions") or {}).get(cond) or {}
+            v = c.get("max_abs")
             row[f"max_abs_lambda_{cond}"] = nan if v is None else float(v)
+            row.update(_walk_check(c, cond))
     if "prc" in study.stages:
         prc = _read_json(out / "prc" / p.sweep_fp / "prc.json") or {}
         for cond in ("phase_reset", "no_phase_reset"):
