@@ -309,17 +309,17 @@ class HeelStrikeConfig(_Strict):
 class FirstStepConfig(_Strict):
     """The hand-designed first step from standing (paper, Section 5; its shape is not given)."""
 
-    front_hip_rad: Float = Field(0.34, ge=-0.8, le=0.8, description="initial double support: front (left) hip",
+    front_hip_rad: Float = Field(0.34, ge=-1.2, le=0.8, description="initial double support: front (left) hip",
         json_schema_extra={"assumption": "the paper's first step is hand-designed and not given: the front hip of the initial posture"})
     front_knee_rad: Float = Field(0.07, ge=0, le=1.0, description="initial front knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the front knee of the initial posture"})
-    rear_hip_rad: Float = Field(-0.01, ge=-0.8, le=0.8, description="initial rear (right) hip",
+    rear_hip_rad: Float = Field(-0.01, ge=-1.2, le=0.8, description="initial rear (right) hip",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip of the initial posture"})
     rear_knee_rad: Float = Field(0.0, ge=0, le=1.0, description="initial rear knee",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear knee of the initial posture"})
     settle_s: Float = Field(0.18, le=10, ge=0, description="hold the initial posture",
         json_schema_extra={"assumption": "the paper's first step is not given: how long the initial posture is held"})
-    shift_front_hip_rad: Float = Field(-0.35, ge=-0.8, le=0.8, description="front hip at the end of the shift",
+    shift_front_hip_rad: Float = Field(-0.35, ge=-1.2, le=0.8, description="front hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the front hip after the weight shift"})
     shift_rear_hip_rad: Float = Field(-0.3, ge=-1.2, le=0.5, description="rear hip at the end of the shift",
         json_schema_extra={"assumption": "the paper's first step is not given: the rear hip after the weight shift"})
@@ -353,6 +353,18 @@ class FirstStepConfig(_Strict):
                                    "(positive = forward lean)",
         json_schema_extra={"assumption": "the paper's first step is not given: its robot starts upright (0); Walker2d's hips "
                            "cannot flex ahead of its torso, so it starts leaning back"})
+    kp_ankle: Float | None = Field(None, ge=0, le=1e4, description="torque motors: the ankles' kp during the first "
+                                   "step (as long as first_step.ankle_gains_until says; null = pd.kp_ankle throughout)",
+        json_schema_extra={"assumption": "the paper's robot has no ankles: stiffer first-step ankles hold a standing start "
+                           "that the gait's compliant ones let tip (off by default)"})
+    kd_ankle: Float | None = Field(None, ge=0, le=1e3, description="torque motors: the ankles' kd during the first "
+                                   "step (null = pd.kd_ankle)",
+        json_schema_extra={"assumption": "the paper's first step's gains are not given: the ankles' damping during it"})
+    ankle_gains_until: Literal["hand_over", "shift"] = Field("hand_over", description="how long first_step.kp_ankle / "
+                                                            "kd_ankle hold: hand_over = the whole script, until the CPG starts; shift = "
+                                                            "through the settle only (from the shift on, the gait's pd gains)",
+        json_schema_extra={"assumption": "the paper's first step is not given: stand still on a stiff ankle (a statically "
+                           "stable start), step off on the gait's compliant one"})
     timeout_s: Float = Field(1.0, le=10, ge=0.01, description="after the script, wait this long for the first heel strike",
         json_schema_extra={"assumption": "the paper's first step is not given: how long to wait for its heel strike"})
 

@@ -90,6 +90,16 @@ class _Run:
 
 
 
+def first_step_gains(fs, kinds, ctrl) -> tuple[list[float], list[float]] | None:
+    """Torque motors: the ankles' PD during the first step (first_step.kp_ankle / kd_ankle), the others the
+    controller's; None where neither is set (the controller's gains throughout)."""
+    if fs.kp_ankle is None and fs.kd_ankle is None:
+        return None
+    kp = [fs.kp_ankle if (k == "ankle" and fs.kp_ankle is not None) else g for g, k in zip(ctrl.kp, kinds)]
+    kd = [fs.kd_ankle if (k == "ankle" and fs.kd_ankle is not None) else g for g, k in zip(ctrl.kd, kinds)]
+    return kp, kd
+
+
 # --------------------------------------------------------------------------- the simulation
 class WalkSimulation:
     """The closed loop of one robot (``bot.desc``: its joints, legs and log ``columns``).
@@ -113,9 +123,12 @@ class WalkSimulation:
         self.motor = self.bot.motor
         gains = self.desc.gains(cfg.pd) if self.motor else (self.bot.joint_kp, self.bot.joint_kd)
         self.ctrl = CPGController(cfg, weights, self.bot.torque_limit, self.dt, layout=self.desc, gains=gains)
+        self._script_gains = first_step_gains(cfg.first_step, self.desc.kinds, self.ctrl) if self.motor else None
         self.handover_phase = math.pi + cfg.cpg.reset_offset_rad
         self._played = played_start(self.bot, self.desc, cfg, traj := self.ctrl.desired_at)  # (None, 0) for a script
         self.script = FirstStep(cfg.first_step, traj(self.handover_phase), self.desc, traj, cfg.cpg.reset_offset_rad, self._played[0])
+        # first_step.ankle_gains_until: the first step's ankle gains through the settle only, or until the CPG starts
+        self._script_gains_end = float(self.script.times[1]) if cfg.first_step.ankle_gains_until == "shift" else math.inf
         self.push_body, self.push_axis = self.bot.torso_body, 0  # the push: a force along x on the torso
         # the PD servo in the actuators: ctrl = (kp y + kd dy/dt) / gear (see models/biped5.xml); motors: _servo
         self.servo_kp = [float(x) for x in self.bot.ctrl_kp] if not self.motor else [0.0] * self.ctrl.nj
@@ -313,7 +326,7 @@ class WalkSimulation:
                     r.stopped = True
                     return
                 target, target_v = self.script.target(t)
-            self._servo(target, target_v)
+            self._servo(target, target_v, self._script_gains if t < self._script_gains_end else None)
             self._push_edge(r, t)
             if r.log_every and r.k % r.log_every == 0:
                 self._log(r, t, q, v, force, target, target_v)
@@ -360,15 +373,17 @@ class WalkSimulation:
         if abs(d.time - t - frac) > 1e-12 or abs(c.phi_ref - pr0 - frac * c.omega_ref) > 1e-9:
             raise BipedError("internal: a shortened step did not advance the simulation as expected")
 
-    def _servo(self, target, target_v) -> None:
+    def _servo(self, target, target_v, gains=None) -> None:
         """The servo references: ctrl = (kp y + kd dy/dt) / gear; the actuators close the PD loop. Torque motors:
-        the PD here, ctrl = sign tau / gear clipped to the ctrlrange (robot/actuation.motor_ctrl)."""
+        the PD here, ctrl = sign tau / gear clipped to the ctrlrange (robot/actuation.motor_ctrl), with ``gains``
+        (kp, kd) or the controller's."""
         u = self.d.ctrl
         if self.motor:
             q, v, c, act = self.d.qpos, self.d.qvel, self.ctrl, self.bot.act
+            kp, kd = gains or (c.kp, c.kd)
             for i, a in enumerate(self.bot.actuator_ids):
                 s, z, qa, va = self._frames[i]
-                u[a] = motor_ctrl(c.kp[i], c.kd[i], s, z, act.scale[i], act.ctrl_lo[i], act.ctrl_hi[i],
+                u[a] = motor_ctrl(kp[i], kd[i], s, z, act.scale[i], act.ctrl_lo[i], act.ctrl_hi[i],
                                   target[i], target_v[i], float(q[qa]), float(v[va]))
             return
         for i, a in enumerate(self.bot.actuator_ids):
