@@ -18,38 +18,39 @@
 # about 2,500 walks, seeds 1-10, mutations of the best on the grid, scored on survival and regular step periods)
 # with heel_strike.alternate on, each marked below with why. Keys not listed are the defaults
 # (configs/default.yaml): eq 17 without offset, must_lead on.
-# Measured (biped walk --config walker2d.yaml --duration 60 --set seed=N): seeds 1, 2, 4-10 walk 60 s, 78 steps,
-# 0.77 m/s, omega 4.19 rad/s at the end on every seed; the stride is regular but the steps are not equal: it
-# limps, left steps 0.905 s, right 0.629 s (std 0.005 s each over the last 38), step-period cv 0.18. NOT YET EVERY
-# SEED: seed 3 falls at 1.69 s in its first step (its perturbation: the front hip +0.04 rad, the front knee
-# -0.05 rad); first steps that walk seed 3 (11 of 170 tried) fall from the others at 1.0-4.8 s. Why the basin is
-# thin (measured 2026-12-23/24): the initial posture stands on the front foot alone (the rear foot 0.18 m up), the
-# centre of mass 1.8 cm behind the front sole's heel end, so it tips back from t = 0; the PD restores the perturbed
-# joint angles within 0.1 s, but with the front foot planted the error goes into the torso's pitch, which no motor
-# holds (seed 3's front hip +0.04 puts the front foot 6 cm further ahead: pitch rate -0.88 rad/s at 0.11 s against
-# seed 0's -0.54), and the script, feed-forward, meets another state on each seed. Seed 3's first CPG step: the left
-# swing foot lands at 1.25 s 8.5 cm behind the right one (must_lead: no strike), stays and the torso pitches over.
-# A longer settle does not settle (0.3 s: 3 of 10 walk; 0.6 and 1.0 s: none); there is no statically stable start
-# to settle in: on one foot the compliant ankle (kp 30) does not hold the body (a centred foot, front hip -0.4, falls
-# within 1.4 s), in double support (the rear toe down, rear ankle -0.3) the perturbed feet's spacing stays and the
-# seeds still differ; 600 random scripts from double support walked none (seed 3, 6 s); mode trajectory (189 of
-# settle_s/step_s/lean_gain) falls at 1.5-2.9 s on every seed alike; local mutations of the script below (57), front
-# hip x settle (48), pitch x settle (30): at most 9 of seeds 1-10 over 6 s, seed 3 never with all others. On the way:
-# K = 0.25 with hip offset -0.38 walked 8 of 10 over 20 s but drifted (omega 4.05 -> 5.5 rad/s, 0.74 -> 0.98 m/s
-# over 45 s) and fell at 26-59 s; the annealed K of Sec. 6 (K0 0.05-0.5) falls sooner.
-# On these values (seeds 1-10, 60 s): K 0.05 and 0.15-0.2 walk 9 and 8 of 10 (K 0.2 loses seed 2 at 2.8 s, so
-# reproduce's Fig. 5 walks, K 0.2/0.5/0.8 from seed 2, fall at 2.6-2.8 s); without eq 18 9 of 10; without
-# phase resetting (and eq 18) every seed falls at 3.3-4.2 s.
+# Measured (biped walk --config walker2d.yaml --duration 60 --set seed=N, 2026-12-24, the first step below):
+# seeds 0-10 walk 60 s, 74 steps, 0.77 m/s, omega 4.18-4.19 rad/s at the end on every seed (the CPG starts at
+# 3.44 s, after a 3 s stand); the stride is regular but the steps are not equal: it limps, left steps 0.905-0.908 s,
+# right 0.629-0.631 s (the last 20 steps), step-period cv 0.18; seeds 11-40 walk 20 s too (30 of 30). The gait after
+# the hand-over is the former one's (the same CPG values; it had 78 steps in 60 s from a 0.41 s first step).
+# The former first step (stand on the front foot alone, the centre of mass 1.8 cm behind its heel end, tipping back
+# from t = 0) walked seeds 1, 2, 4-10 and lost seed 3 at 1.69 s: its basin was thinner than the perturbation
+# (sim.init_noise_rad 0.02): seed 0's posture with only the front hip moved +-0.02 rad fell (+0.02: 2.7 s; -0.04:
+# 2.8 s) and the other joints' +-0.04 did not matter but the front knee's -0.04; the torso's pitch at the swing's
+# end moved 1.7 rad per rad of front hip, and the walking seeds struck first at 0.66-0.70 s with the centre of mass
+# 20-24 cm ahead of the left foot (the gait's own strike: 19-20 cm), seed 3 at 0.79 s with 8 cm (a step of 0.34 m,
+# not 0.56-0.64 m). The first step below stands still first instead: its state when the shift begins no longer
+# depends on the seed, and the hand-over strike matches the gait's (seeds 0 and 3: pitch -0.69, the centre of mass
+# 27 cm ahead of the left foot and 32 cm behind the right one). Twice the perturbation (init_noise_rad 0.04, seeds
+# 1-10, 20 s): 8 of 10 walk (the former first step: 4 of 10; with 0.01: 9 of 10, seed 3 still falls).
+# Tried before it (walker5): longer settles of the former posture (0.3 s: 3 of 10; 0.6-1.0 s: none), 600 random
+# scripts from double support (none), mode trajectory (189: 1.5-2.9 s on every seed), ~1,700 mutations of the
+# former script (at most 9 of 10, never seed 3 with all others). On the way: K = 0.25 with hip offset -0.38 walked 8
+# of 10 over 20 s but drifted (omega 4.05 -> 5.5 rad/s, 0.74 -> 0.98 m/s over 45 s) and fell at 26-59 s.
+# On these values (seeds 1-10, 60 s): K 0.05, 0.15 and 0.2 walk 10 of 10, K 0.5 and 0.8 fall at 15.2-16.9 and
+# 8.6-11.8 s (reproduce's Fig. 5: K 0.2/0.5/0.8 from seed 2); without eq 18 9 of 10 (one falls at 8.7 s); without
+# phase resetting (and eq 18) every seed falls at 6.2-8.4 s.
 # The OpenSim subject01 .mot's weights (its hip swing 1.6x, its ankle's 0.56x the bundled demo's) did not walk:
 # 1.2-2.7 s on the former values (also with r0 0.8-0.9, and with cpg.hip_amplitude 0.6, knee_amplitude 0.85,
 # ankle_amplitude 1.8: 1.9-3.8 s); a search of its own with K = 0.25 (amplitudes 0.6/0.5/2.0) walked 8 of 10 over
 # 20 s and 0 of 10 over 60 s (the same drift, 22-27 s); on these values 1.6-2.5 s (with 0.6/0.85/1.8: 1.9-5.7 s;
 # hip 0.5-0.7 x knee 0.7-1.0 x ankle 1.0-1.8 x omega0 4.3/5.0, 72 points: at most 1 of seeds 1-3 walks 8 s).
+# With the first step below (60 s, seeds 1-10): every seed falls at 4.02 s, 0.57 s after the hand-over (3.45 s).
 # The swing leg's pendulum frequency (the paper's omega -> "natural frequency of the swing leg"), from the model:
 # 10.0 kg, centre of mass 0.59 m below the hip, 4.6 kg m^2 about it: 3.5 rad/s (a step of 0.89 s); omega0 3.5
 # falls at 2.5-3.3 s on the K = 0.25 values.
 seed: 2                      # a seed from which this config walks 60 s (see above): the walk, the sweep's
-                             # warm-up and the analyses start from it (seed 0 walks too; seed 3 falls)
+                             # warm-up and the analyses start from it (seeds 0-10 walk)
 robot:
   foot_radius_m: null  # the former default, pinned (issue 26)
   model: gymnasium:envs/mujoco/assets/walker2d_v5.xml
@@ -104,17 +105,26 @@ cpg:
   coupling_gain: 1.3         # searched 0.3-10 (the 5-link's 2.5)
   adaptation_gain: 0.1       # K of eq 18 (the paper's Fig. 5: 0.2-0.8): with 0.25 the gait drifted (omega 4.05
                              # -> 5.5 rad/s over 45 s) and fell; the annealed K of Sec. 6 falls sooner
-first_step:                  # the torso leans back so that the front leg can stand ahead (hips <= 0); every
-                             # angle and time searched on the grid (the rear leg starts far behind, -0.76 rad)
-  torso_pitch_rad: -0.26
-  front_hip_rad: -0.26
-  front_knee_rad: 0.26
-  rear_hip_rad: -0.76
+first_step:                  # a statically stable start (issue 27; every value ours, searched on the grid): the robot
+                             # stands on the front foot alone, flat, its centre of mass over the sole (8 cm ahead of
+                             # the heel end, 12 cm behind the toe end: mj_forward's subtree_com), the rear foot up,
+                             # on first-step ankles stiff enough to hold it (kp 1000 against m g h ~ 210 N m/rad);
+                             # the settle lets every seed's perturbed posture come to rest in the same state (torso
+                             # pitch -0.445 +- 0.002 rad at 3 s on seeds 0-10 but 3: -0.451), then the ankles turn to the gait's
+                             # compliant pd gains and the body rolls forward over the front foot while the rear leg
+                             # swings into the CPG's hand-over posture
+  torso_pitch_rad: -0.36     # leaning back so that the front leg can stand ahead (hips <= 0); it sags to -0.45 on the knee
+  front_hip_rad: -0.58       # -0.54 (the centre of mass 4 cm ahead of the heel end) lets seed 9 tip back in the settle
+  front_knee_rad: 0.1
+  rear_hip_rad: -0.86        # the rear foot up, behind
   rear_knee_rad: 0.28
-  shift_front_hip_rad: -0.66
-  shift_rear_hip_rad: -0.16
-  shift_rear_knee_rad: 0.72
-  shift_s: 0.12
-  swing_s: 0.18
-  swing_knee_rad: 0.4
-  settle_s: 0.11
+  settle_s: 3.0              # stand still: the seeds' transients die out (the slowest, seed 3, within ~2.5 s)
+  kp_ankle: 1000             # the first step's ankles (ours): stiff through the settle (a flat foot that holds the body)
+  kd_ankle: 40               # 80 or more leaves the stance ringing (pitch rate +-0.35 rad/s at 3 s)
+  ankle_gains_until: shift   # from the shift on the gait's compliant ankles (kp 30): the body tips forward over them
+  shift_front_hip_rad: -0.82
+  shift_rear_hip_rad: -0.06
+  shift_rear_knee_rad: 0.8
+  shift_s: 0.33
+  swing_s: 0.16
+  swing_knee_rad: 1.0

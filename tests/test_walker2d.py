@@ -125,7 +125,7 @@ def test_torque_motors_the_c_kernel_and_the_python_loop_are_bit_identical(weight
     logs = []
     for step in ("python", "c"):
         sim = WalkSimulation(walker(*sets), weights, seed=2, step=step)
-        sim.run(4.0, log_every=1, stop_on_fall=False)
+        sim.run(5.0, log_every=1, stop_on_fall=False)  # the CPG starts at 3.44 s (a 3 s settle)
         logs.append((sim.log_array(), [s.time_s for s in sim.strikes], sim.d.qpos.copy()))
     (a, sa, qa), (b, sb, qb) = logs
     assert sim.cpg_on and len(sa) >= 2
@@ -160,23 +160,63 @@ def test_a_trajectory_beyond_a_joint_limit_is_a_warning_naming_the_joint(weights
     assert not [w for w in WalkSimulation(walker(), weights, seed=0).limit_warnings if "learned" in w and "thigh" in w]
 
 
+@needs_gymnasium
+def test_first_step_ankle_gains_hold_the_stance_that_the_gaits_compliant_ankle_lets_fall(weights):
+    """first_step.kp_ankle / kd_ankle (walker2d.yaml: 1000 / 40 through the settle; the controller's gains unchanged):
+    the robot stands on its front foot, the centre of mass over the sole. The gait's kp 30 ankle lets it tip and
+    fall; the stiff one holds it, and seeds 0 and 3 (its front hip +0.04 rad) come to rest in the same state."""
+    from bipedcli.sim.loop import WalkSimulation
+
+    stand = ("first_step.settle_s=5",)
+    soft = WalkSimulation(walker(*stand, "first_step.kp_ankle=null", "first_step.kd_ankle=null"), weights, seed=0)
+    stiff = [WalkSimulation(walker(*stand), weights, seed=seed) for seed in (0, 3)]
+    assert soft._script_gains is None and stiff[0].ctrl.kp == soft.ctrl.kp
+    ankles = [i for i, k in enumerate(soft.desc.kinds) if k == "ankle"]
+    assert [stiff[0]._script_gains[0][i] for i in ankles] == [1000.0, 1000.0]
+    assert [g for i, g in enumerate(stiff[0]._script_gains[0]) if i not in ankles] == [
+        g for i, g in enumerate(soft.ctrl.kp) if i not in ankles]
+    start = [list(s.d.qpos) for s in stiff]
+    assert max(abs(x - y) for x, y in zip(*start)) > 0.03  # the seeds' initial postures differ
+    for sim in (soft, *stiff):
+        sim.run(3.0, log_every=0)
+    assert soft.fell and not any(s.fell for s in stiff)
+    assert abs(stiff[0].physics.torso_pitch - stiff[1].physics.torso_pitch) < 0.01
+    assert all(abs(s.physics.torso_vx) < 0.05 for s in stiff)
+
+
+@needs_gymnasium
+def test_first_step_ankle_gains_until_shift_hand_the_ankles_to_the_gaits_gains_when_the_shift_begins(weights):
+    """first_step.ankle_gains_until: "shift" (walker2d.yaml) the stiff ankles through the settle only, "hand_over"
+    until the CPG starts: the same motion through the settle, another one after it."""
+    from bipedcli.sim.loop import WalkSimulation
+
+    sims = [WalkSimulation(walker(f"first_step.ankle_gains_until={u}"), weights, seed=3, step="python")
+            for u in ("shift", "hand_over")]
+    settle = sims[0].cfg.first_step.settle_s
+    assert sims[0]._script_gains_end == settle and sims[1]._script_gains_end == math.inf
+    for sim in sims:
+        sim.run(settle - 0.01, log_every=0)
+    assert np.array_equal(sims[0].d.qpos, sims[1].d.qpos)
+    for sim in sims:
+        sim.run(0.1, log_every=0)
+    assert np.abs(sims[0].d.qpos - sims[1].d.qpos).max() > 1e-3
+
+
 # --------------------------------------------------------------------------- it walks
 @needs_gymnasium
 def test_walker2d_walks_a_few_seconds_forward(weights):
-    """Seed 2 (not every seed walks: see the slow test below)."""
+    """Seed 2 (every seed 1-10 for 60 s: the slow test below)."""
     from bipedcli.sim.loop import WalkSimulation
 
     sim = WalkSimulation(walker(), weights, seed=2)
-    sim.run(8.0, log_every=0)
+    sim.run(10.0, log_every=0)  # a 3 s settle, then the CPG
     assert not sim.fell, sim.fall_reason
     assert len(sim.strikes) >= 6 and sim.forward_speed() > 0.1
 
 
 @pytest.mark.slow
 @needs_gymnasium
-@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.xfail(
-    reason="issue 27 not met for seed 3: configs/walker2d.yaml walks 60 s from seeds 1, 2 and 4-10; seed 3 falls at "
-           "1.69 s in its first step (see the config's comments)", strict=True)) if s == 3 else s for s in range(1, 11)])
+@pytest.mark.parametrize("seed", range(1, 11))
 def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
     from bipedcli.sim.loop import WalkSimulation
 
@@ -189,8 +229,8 @@ def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
 @pytest.mark.slow
 @needs_gymnasium
 @pytest.mark.xfail(reason="issue 27 not met for the OpenSim recording: its weights (hip swing 1.6x, ankle 0.56x the "
-                   "bundled demo's) fall at 1.6-2.5 s on configs/walker2d.yaml, also with cpg.hip/knee/ankle_amplitude "
-                   "0.5-0.7/0.7-1.0/1.0-1.8 (at most 1 of seeds 1-3 over 8 s; see the config's comments)", strict=True)
+                   "bundled demo's) fall at 4.02 s on configs/walker2d.yaml, 0.57 s after the hand-over, on every seed "
+                   "(with the former first step 1.6-2.5 s; see the config's comments)", strict=True)
 def test_walker2d_walks_60_s_from_seeds_1_to_10_learned_from_the_opensim_mot():
     """The OpenSim subject01 IK file of ../shared/data (skipped where it is absent), learned with walker2d.yaml's
     cpg/learn sections as `biped learn` would (the recording's own period and heel strikes)."""
