@@ -20,8 +20,8 @@
 # (configs/default.yaml): eq 17 without offset, must_lead on.
 # Measured (biped walk --config walker2d.yaml --duration 60 --set seed=N, 2026-12-24, the first step below):
 # seeds 0-10 walk 60 s, 74 steps, 0.77 m/s, omega 4.18-4.19 rad/s at the end on every seed (the CPG starts at
-# 3.44 s, after a 3 s stand); the stride is regular but the steps are not equal: it limps, left steps 0.905-0.908 s,
-# right 0.629-0.631 s (the last 20 steps), step-period cv 0.18; seeds 11-40 walk 20 s too (30 of 30). The gait after
+# 3.43 s, after a 3 s stand); the stride is regular but the steps are not equal: it limps, left steps 0.904-0.908 s,
+# right 0.628-0.631 s (the last 20 steps), step-period cv 0.18; seeds 1-40 walk 20 s too (40 of 40). The gait after
 # the hand-over is the former one's (the same CPG values; it had 78 steps in 60 s from a 0.41 s first step).
 # The former first step (stand on the front foot alone, the centre of mass 1.8 cm behind its heel end, tipping back
 # from t = 0) walked seeds 1, 2, 4-10 and lost seed 3 at 1.69 s: its basin was thinner than the perturbation
@@ -30,22 +30,23 @@
 # end moved 1.7 rad per rad of front hip, and the walking seeds struck first at 0.66-0.70 s with the centre of mass
 # 20-24 cm ahead of the left foot (the gait's own strike: 19-20 cm), seed 3 at 0.79 s with 8 cm (a step of 0.34 m,
 # not 0.56-0.64 m). The first step below stands still first instead: its state when the shift begins no longer
-# depends on the seed, and the hand-over strike matches the gait's (seeds 0 and 3: pitch -0.69, the centre of mass
-# 27 cm ahead of the left foot and 32 cm behind the right one). Twice the perturbation (init_noise_rad 0.04, seeds
-# 1-10, 20 s): 8 of 10 walk (the former first step: 4 of 10; with 0.01: 9 of 10, seed 3 still falls).
+# depends on the seed, and the hand-over strike is near the gait's own (seeds 0 and 3: pitch -0.65, the centre of
+# mass 24 cm ahead of the left foot and 30 cm behind the right one; the gait's: -0.48, 20 and 36 cm). Twice the
+# perturbation (init_noise_rad 0.04, seeds 1-10, 20 s): 8 of 10 walk (3 and 9 fall at 4.6 and 7.0 s; the former
+# first step: 4 of 10; with 0.01: 9 of 10, seed 3 still falls).
 # Tried before it (walker5): longer settles of the former posture (0.3 s: 3 of 10; 0.6-1.0 s: none), 600 random
 # scripts from double support (none), mode trajectory (189: 1.5-2.9 s on every seed), ~1,700 mutations of the
 # former script (at most 9 of 10, never seed 3 with all others). On the way: K = 0.25 with hip offset -0.38 walked 8
 # of 10 over 20 s but drifted (omega 4.05 -> 5.5 rad/s, 0.74 -> 0.98 m/s over 45 s) and fell at 26-59 s.
-# On these values (seeds 1-10, 60 s): K 0.05, 0.15 and 0.2 walk 10 of 10, K 0.5 and 0.8 fall at 15.2-16.9 and
-# 8.6-11.8 s (reproduce's Fig. 5: K 0.2/0.5/0.8 from seed 2); without eq 18 9 of 10 (one falls at 8.7 s); without
-# phase resetting (and eq 18) every seed falls at 6.2-8.4 s.
+# On these values (seeds 1-10, 60 s): K 0.15 and 0.2 walk 10 of 10, K 0.05 9 (one falls at 7.1 s), K 0.5 and 0.8
+# fall at 14.2-17.7 and 5.5-11.0 s (reproduce's Fig. 5: K 0.2/0.5/0.8 from seed 2); without eq 18 9 of 10 (one
+# falls at 6.9 s); without phase resetting (and eq 18) every seed falls at 6.0-8.4 s.
 # The OpenSim subject01 .mot's weights (its hip swing 1.6x, its ankle's 0.56x the bundled demo's) did not walk:
 # 1.2-2.7 s on the former values (also with r0 0.8-0.9, and with cpg.hip_amplitude 0.6, knee_amplitude 0.85,
 # ankle_amplitude 1.8: 1.9-3.8 s); a search of its own with K = 0.25 (amplitudes 0.6/0.5/2.0) walked 8 of 10 over
 # 20 s and 0 of 10 over 60 s (the same drift, 22-27 s); on these values 1.6-2.5 s (with 0.6/0.85/1.8: 1.9-5.7 s;
 # hip 0.5-0.7 x knee 0.7-1.0 x ankle 1.0-1.8 x omega0 4.3/5.0, 72 points: at most 1 of seeds 1-3 walks 8 s).
-# With the first step below (60 s, seeds 1-10): every seed falls at 4.02 s, 0.57 s after the hand-over (3.45 s).
+# With the first step below (60 s, seeds 1-10): every seed falls at 4.03-4.04 s, 0.6 s after the hand-over (3.44 s).
 # The swing leg's pendulum frequency (the paper's omega -> "natural frequency of the swing leg"), from the model:
 # 10.0 kg, centre of mass 0.59 m below the hip, 4.6 kg m^2 about it: 3.5 rad/s (a step of 0.89 s); omega0 3.5
 # falls at 2.5-3.3 s on the K = 0.25 values.
@@ -110,21 +111,23 @@ first_step:                  # a statically stable start (issue 27; every value 
                              # the heel end, 12 cm behind the toe end: mj_forward's subtree_com), the rear foot up,
                              # on first-step ankles stiff enough to hold it (kp 1000 against m g h ~ 210 N m/rad);
                              # the settle lets every seed's perturbed posture come to rest in the same state (torso
-                             # pitch -0.445 +- 0.002 rad at 3 s on seeds 0-10 but 3: -0.451), then the ankles turn to the gait's
-                             # compliant pd gains and the body rolls forward over the front foot while the rear leg
-                             # swings into the CPG's hand-over posture
-  torso_pitch_rad: -0.36     # leaning back so that the front leg can stand ahead (hips <= 0); it sags to -0.45 on the knee
+                             # pitch -0.445 +- 0.002 rad at 3 s on seeds 0-10 but 3: -0.451), then the ankles turn to
+                             # the gait's compliant pd gains and the body rolls forward over the front foot while the
+                             # rear leg swings into the CPG's hand-over posture
+  torso_pitch_rad: -0.36     # leaning back (hips <= 0); standing, the PD's error under the weight sags it to -0.445
   front_hip_rad: -0.58       # -0.54 (the centre of mass 4 cm ahead of the heel end) lets seed 9 tip back in the settle
   front_knee_rad: 0.1
   rear_hip_rad: -0.86        # the rear foot up, behind
   rear_knee_rad: 0.28
-  settle_s: 3.0              # stand still: the seeds' transients die out (the slowest, seed 3, within ~2.5 s)
-  kp_ankle: 1000             # the first step's ankles (ours): stiff through the settle (a flat foot that holds the body)
+  settle_s: 3.0              # stand still: the seeds' transients die out (the slowest, seed 3: 0.03 rad/s at 3 s)
+  kp_ankle: 1000             # the first step's ankles (ours): stiff through the settle (the flat foot holds the body)
   kd_ankle: 40               # 80 or more leaves the stance ringing (pitch rate +-0.35 rad/s at 3 s)
   ankle_gains_until: shift   # from the shift on the gait's compliant ankles (kp 30): the body tips forward over them
   shift_front_hip_rad: -0.82
   shift_rear_hip_rad: -0.06
   shift_rear_knee_rad: 0.8
-  shift_s: 0.33
-  swing_s: 0.16
-  swing_knee_rad: 1.0
+  shift_s: 0.36
+  swing_s: 0.06              # short: the swing ends (3.42 s) before the right heel strikes (3.43 s), so the CPG
+                             # takes over from its own hand-over posture without a jump (a 0.16 s swing ended after
+                             # its strike: the right knee's reference jumped 0.79 rad; it walked seeds 1-40 as well)
+  swing_knee_rad: 1.4        # the swing foot's clearance (seeds 1-40 over 20 s: 1.0 walks 23, 1.2 and 1.4 40, 1.6 38)

@@ -125,7 +125,7 @@ def test_torque_motors_the_c_kernel_and_the_python_loop_are_bit_identical(weight
     logs = []
     for step in ("python", "c"):
         sim = WalkSimulation(walker(*sets), weights, seed=2, step=step)
-        sim.run(5.0, log_every=1, stop_on_fall=False)  # the CPG starts at 3.44 s (a 3 s settle)
+        sim.run(5.0, log_every=1, stop_on_fall=False)  # the CPG starts at 3.43 s (a 3 s settle)
         logs.append((sim.log_array(), [s.time_s for s in sim.strikes], sim.d.qpos.copy()))
     (a, sa, qa), (b, sb, qb) = logs
     assert sim.cpg_on and len(sa) >= 2
@@ -229,7 +229,7 @@ def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
 @pytest.mark.slow
 @needs_gymnasium
 @pytest.mark.xfail(reason="issue 27 not met for the OpenSim recording: its weights (hip swing 1.6x, ankle 0.56x the "
-                   "bundled demo's) fall at 4.02 s on configs/walker2d.yaml, 0.57 s after the hand-over, on every seed "
+                   "bundled demo's) fall at 4.03-4.04 s on configs/walker2d.yaml, 0.6 s after the hand-over, on every seed "
                    "(with the former first step 1.6-2.5 s; see the config's comments)", strict=True)
 def test_walker2d_walks_60_s_from_seeds_1_to_10_learned_from_the_opensim_mot():
     """The OpenSim subject01 IK file of ../shared/data (skipped where it is absent), learned with walker2d.yaml's
