@@ -412,3 +412,22 @@ def test_a_sweep_whose_store_links_outside_out_is_refused(tmp_path):
                               "--workers", "1", "--out", str(out)])
     one_line_error(res, "symbolic link", "series")
     assert snapshot(outside) == before and sorted(p.name for p in out.iterdir()) == ["series"]
+
+
+# --------------------------------------------------------------------------- 6. an unguarded script of the Python API
+@pytest.mark.slow
+def test_a_script_calling_main_without_a_main_guard_finishes_and_says_why(tmp_path):
+    """Each pool worker imports the user's script again (spawn, fork server): main() called there unguarded ran the
+    command a second time and waited for its own parent's lock (a hang). Now it says why in one line and returns."""
+    out = tmp_path / "s"
+    script = tmp_path / "unguarded.py"
+    script.write_text("from bipedcli.cli.app import main\n"
+                      f"main(['perturb', 'sweep', '--workers', '2', '--out', {str(out)!r}, '-q', '--set', "
+                      "'sweep.phase_step_rad=3.0', '--set', 'sweep.warmup_s=8', '--set', 'sweep.force_max_n=4', "
+                      "'--set', 'sweep.coarse_step_n=1', '--set', 'sweep.resolution_n=0.5'])\n")
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=180, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert (out / "sweep.parquet").is_file()
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert lines and all('put the call under if __name__ == "__main__":' in ln for ln in lines), res.stderr
+    assert "Traceback" not in res.stderr

@@ -41,9 +41,21 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"warning  {text}", file=sys.stderr if file is None else file)
 
 
+def _in_a_starting_worker() -> bool:
+    """A pool worker (spawned, or forked by the fork server) that is importing the user's script as its __main__:
+    a script that calls main() unguarded would run the command again there, and wait for its own parent's lock."""
+    import multiprocessing
+
+    return bool(getattr(multiprocessing.current_process(), "_inheriting", False))  # set while a child prepares
+
+
 def main(argv: list[str] | None = None) -> int:
     """The ``biped`` command: a usage error (unknown option, bad value, unknown command) is one line on
     stderr and exit code 2, like every other bad input; ``biped`` or a group alone prints its help."""
+    if _in_a_starting_worker():
+        fail_line("biped's main() was called while a worker process started: each worker imports the script that "
+                  "calls it again; put the call under if __name__ == \"__main__\":")
+        return 2
     shown_before, warnings.showwarning = warnings.showwarning, _one_line_warning
     _SHOWN.clear()
     try:
