@@ -170,7 +170,7 @@ class WalkSimulation:
         q, s = list(self.d.qpos), self.cfg.sim
         why = self._fall_reason(q, list(self.d.qvel), self._warnings())
         if why == "torso too low":
-            z = q[self.bot.qpos_z] + self.z0 - (self.terrain.height_at(q[self.bot.qpos_x]) if self.terrain.xs else 0.0)
+            z = self._torso_height(q)
             raise BipedError(f"the robot stands with its torso at {z:.3g} m in its initial posture, below "
                              f"sim.fall_height_m {s.fall_height_m:g}: every walk would be a fall at once (set "
                              f"sim.fall_height_m below the standing height)")
@@ -397,6 +397,13 @@ class WalkSimulation:
                 self.physics.set_torso_force(p_force if now else 0.0)
                 r.pushing = now
 
+    def _torso_height(self, q: list) -> float:
+        """The torso's height above the ground under it (the fall check's)."""
+        z = q[self.bot.qpos_z] + self.z0
+        if self.terrain.xs:
+            z -= self.terrain.height_at(q[self.bot.qpos_x])
+        return z
+
     def _fall_reason(self, q: list, v: list, warnings_before: int) -> str:
         """After mj_step, on the new state q, v: 'diverged' (MuJoCo's instability warnings, a
         non-finite state), else a fall of the pose (torso low above the ground under it, or pitched over);
@@ -404,9 +411,7 @@ class WalkSimulation:
         bot, isfinite = self.bot, math.isfinite
         if self._warnings() != warnings_before or not (all(map(isfinite, q)) and all(map(isfinite, v))):
             return "diverged"
-        z = q[bot.qpos_z] + self.z0
-        if self.terrain.xs:  # the torso's height above the ground under it
-            z -= self.terrain.height_at(q[bot.qpos_x])
+        z = self._torso_height(q)
         pitch = q[bot.qpos_pitch]
         fall_p = self.cfg.sim.fall_pitch_rad
         if z < self.cfg.sim.fall_height_m or z != z:
