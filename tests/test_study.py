@@ -208,9 +208,10 @@ def test_a_dask_cluster_gives_the_same_table(reference, tmp_path):
         assert s["workers"].startswith("dask")
         pd.testing.assert_frame_equal(df, df_ref)
     finally:
+        # the workers first, each waited for, then the scheduler: a worker whose scheduler is gone first waits
+        # for it to come back (about 8 s) before it ends
         for p in reversed(procs):
             p.terminate()
-        for p in procs:
             try:
                 p.wait(15)
             except subprocess.TimeoutExpired:
