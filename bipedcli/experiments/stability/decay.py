@@ -59,10 +59,19 @@ from bipedcli.sim.records import NO_PUSH, Push
 #: strides walked after a push (at least 15, the issue's); at least FITTED of them above the floor are fitted
 #: (a fast mode, about 0.8 per stride on the free boom, reaches the floor in about 10); the first SKIP are not
 STRIDES, FITTED, SKIP = 30, 6, 2
-#: the walk's own noise: the largest deviation after a push this small (N), times NOISE_MARGIN, is a floor too
-TINY_PUSH_N, NOISE_MARGIN = 0.001, 2.0
-#: fitted: deviations above this many quanta of omega_ref (see the module docstring)
-FLOOR_QUANTA = 4.0
+#: the walk is pushed from STARTS points of the converged walk, SPACING strides apart (after the warm-up's
+#: snapshot), and the deviations are averaged: one walk's deviation carries its own grid noise (see the docstring)
+STARTS, SPACING = 16, 10
+#: fitted: deviations above NOISE_MARGIN times the mean's largest standard error, and above FLOOR_QUANTA quanta
+#: of omega_ref (see the module docstring)
+NOISE_MARGIN, FLOOR_QUANTA = 2.0, 4.0
+#: the first push tried is this fraction of the given force (N): the smallest push that the mean can follow for
+#: FITTED strides is the one nearest the linear range (on the defaults at K = 0.8 a 0.5 N push sends 2 of 16 walks
+#: off the gait, omega_ref 1-2 rad/s away after 30 strides; 0.25 N none)
+FIRST_PUSH = 0.25
+#: the push grows until NOISE_MARGIN standard errors of the walk's rate are within this (the check's tolerance):
+#: a difference of the tolerance is then seen
+RESOLVED = 0.05
 #: the largest push tried for a deviation that stays above the floor long enough (N)
 MAX_PUSH_N = 16.0
 #: the push grows by this factor until the deviation stays above the floor long enough: sqrt 2, not 2 (on the
@@ -74,28 +83,29 @@ PUSH_STEP = math.sqrt(2.0)
 PUSH_PHASE_RAD = 1.2
 
 
-def _left_omegas(sim: WalkSimulation, first: int) -> list[float]:
-    return [s.omega_after for s in sim.strikes[first:] if s.leg == "L"]
-
-
-def _deviations(cfg: Config, weights: WeightFile, snap: dict, force_n: float, strides: int) -> np.ndarray | None:
-    """|omega_ref pushed - unpushed| after each left heel strike, or None when a walk fell. The push starts
-    where phi_ref next reaches PUSH_PHASE_RAD (both forks walk there first)."""
+def _starts(cfg: Config, weights: WeightFile, snap: dict, starts: int, spacing: int) -> list[dict]:
+    """Snapshots of the unpushed walk from the warm-up's snapshot on, ``spacing`` strides apart."""
     sim = WalkSimulation(cfg, weights)
-    runs = []
-    for force in (0.0, force_n):
-        sim.restore(snap)
-        sim.run(2 * math.pi / sim.ctrl.omega_ref + 0.5, stop_at_phase=PUSH_PHASE_RAD)
-        first = len(sim.strikes)  # the left heel strikes after the push's start
-        t0 = sim.time
-        sim.push = Push.starting(t0, cfg.sweep.push_duration_s, force)
-        sim.run((strides + 3) * 2 * math.pi / sim.ctrl.omega_ref)
-        sim.push = NO_PUSH
+    sim.restore(snap)
+    out = [snap]
+    while len(out) < starts:
+        sim.run(spacing * 2 * math.pi / sim.ctrl.omega_ref)
         if sim.fell:
-            return None
-        runs.append(_left_omegas(sim, first))
-    n = min(len(runs[0]), len(runs[1]), strides)
-    return np.abs(np.array(runs[1][:n]) - np.array(runs[0][:n]))
+            break
+        out.append(sim.snapshot())
+    return out
+
+
+def _omegas(sim: WalkSimulation, cfg: Config, snap: dict, force_n: float, strides: int) -> list[float] | None:
+    """omega_ref after each left heel strike of a fork from ``snap``, pushed by ``force_n`` from where phi_ref next
+    reaches PUSH_PHASE_RAD (None: it fell)."""
+    sim.restore(snap)
+    sim.run(2 * math.pi / sim.ctrl.omega_ref + 0.5, stop_at_phase=PUSH_PHASE_RAD)
+    first = len(sim.strikes)  # the left heel strikes after the push's start
+    sim.push = Push.starting(sim.time, cfg.sweep.push_duration_s, force_n)
+    sim.run((strides + 3) * 2 * math.pi / sim.ctrl.omega_ref)
+    sim.push = NO_PUSH
+    return None if sim.fell else [s.omega_after for s in sim.strikes[first:] if s.leg == "L"][:strides]
 
 
 def fit_decay(d, floor: float, fitted: int = FITTED, skip: int = SKIP, at=None) -> tuple[float | None, list]:
@@ -160,35 +170,90 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float,
                         "describe the map")}
 
 
+def mean_decay(D, floor: float, fitted: int = FITTED, skip: int = SKIP) -> dict:
+    """The decay of the mean deviation over the starts (rows of ``D``: one start's signed deviation after each
+    left heel strike), fitted over the strides where it is above ``floor`` and above NOISE_MARGIN times its largest
+    standard error; the rate's standard error by the jackknife over the starts (the same strides fitted)."""
+    D = np.asarray(D, float)
+    m = D.shape[0]
+    mean = D.mean(axis=0)
+    se = D.std(axis=0, ddof=1) / math.sqrt(m) if m > 1 else np.zeros(D.shape[1])
+    floor = max(floor, NOISE_MARGIN * float(se.max()))
+    rate, at = fit_decay(mean, floor, fitted, skip)
+    rate_se = None
+    if rate is not None and m > 2:
+        jack = np.array([fit_decay(np.delete(D, j, axis=0).mean(axis=0), 0.0, at=at)[0] for j in range(m)])
+        rate_se = float(math.sqrt((m - 1) / m * np.sum((jack - jack.mean()) ** 2)))
+    return {"rate": rate, "at": at, "floor": floor, "rate_se": rate_se, "mean": mean, "se": se,
+            "spread": float(D.std(axis=0, ddof=1).max()) if m > 1 else 0.0}
+
+
+def _pushed(cfg: Config, weights: WeightFile, snaps: list, base: list, force_n: float, strides: int):
+    """Each start's signed deviation of omega_ref, pushed minus unpushed (rows), or None when a pushed walk fell."""
+    sim = WalkSimulation(cfg, weights)
+    rows = []
+    for snap, om0 in zip(snaps, base):
+        om1 = _omegas(sim, cfg, snap, force_n, strides)
+        if om1 is None:
+            return None
+        n = min(len(om0), len(om1))
+        rows.append(np.array(om1[:n]) - np.array(om0[:n]))
+    n = min(r.size for r in rows)
+    return np.array([r[:n] for r in rows])
+
+
 def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = STRIDES,
-               fitted: int = FITTED) -> dict:
-    """The decay per stride of omega_ref's deviation after a push (from ``force_n``, N, forward) in the walk."""
+               fitted: int = FITTED, starts: int = STARTS, spacing: int = SPACING) -> dict:
+    """The decay per stride of omega_ref's deviation after a push (from ``FIRST_PUSH`` times ``force_n``, N,
+    forward) in the walk: the mean over ``starts`` points of the converged walk ``spacing`` strides apart."""
     if not (cfg.cpg.phase_reset and cfg.cpg.adaptation):
         return {"decay_per_stride": None, "why": "no frequency adaptation: omega_ref does not move"}
     snap = make_snapshot(cfg, weights)
     omega = float(snap["ctrl"].omega_ref)  # CPGController.get_state: a copy of its state buffer
     quantum = cfg.cpg.adaptation_gain * omega ** 2 / math.pi * sim_timestep(cfg)
-    tiny = _deviations(cfg, weights, snap, TINY_PUSH_N, strides)
-    noise = float(tiny.max()) if tiny is not None and tiny.size else 0.0  # what nothing at all grows to
-    floor = max(FLOOR_QUANTA * quantum, NOISE_MARGIN * noise)
-    force, d = force_n, None
+    snaps = _starts(cfg, weights, snap, starts, spacing)
+    sim = WalkSimulation(cfg, weights)
+    base = [_omegas(sim, cfg, s, 0.0, strides) for s in snaps]
+    if any(b is None for b in base):
+        return {"decay_per_stride": None, "why": "the unpushed walk fell"}
+    force, D, first = FIRST_PUSH * force_n, None, None
     while force <= MAX_PUSH_N * (1 + 1e-9):
-        d = _deviations(cfg, weights, snap, force, strides)
-        if d is None:
-            return {"decay_per_stride": None, "why": f"the walk fell after a push of {force:g} N"}
-        rate, at = fit_decay(d, floor, fitted)
-        if rate is not None:
-            return {"decay_per_stride": rate, "strides": int(d.size), "fitted_strides": len(at), "fitted_at": at,
-                    "push_n": force, "push_phase_rad": PUSH_PHASE_RAD,
-                    "omega_quantum_rad_s": quantum,
-                    "noise_rad_s": noise, "floor_rad_s": floor, "deviation_rad_s": d.tolist(),
-                    "meaning": ("|omega_ref deviation| after each left heel strike of the plain walk, pushed minus "
-                                "unpushed; the decay is exp of the slope of its log over the strides where it is "
-                                f"above {FLOOR_QUANTA:g} quanta of omega_ref (heel strikes are detected on the "
-                                "time step's grid)")}
+        D = _pushed(cfg, weights, snaps, base, force, strides)
+        if D is None:
+            if first is None:
+                return {"decay_per_stride": None, "why": f"the walk fell after a push of {force:g} N"}
+            break
+        fit = mean_decay(D, FLOOR_QUANTA * quantum, fitted)
+        if fit["rate"] is not None:
+            first = first or _walk_result(fit, D, force, len(snaps), spacing, quantum)
+            if fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED:  # the smallest push whose rate the mean resolves
+                return _walk_result(fit, D, force, len(snaps), spacing, quantum)
         force *= PUSH_STEP
-    return {"decay_per_stride": None, "why": f"no push up to {MAX_PUSH_N:g} N kept omega_ref's deviation above "
-            f"{floor:.3g} rad/s for {fitted} strides", "deviation_rad_s": None if d is None else d.tolist()}
+    if first is not None:  # none resolved: the smallest push fitted, its standard error says how well
+        return first
+    return {"decay_per_stride": None, "why": f"no push up to {MAX_PUSH_N:g} N kept omega_ref's mean deviation above "
+            f"the floor for {fitted} strides",
+            "deviation_rad_s": None if D is None else np.abs(D.mean(axis=0)).tolist()}
+
+
+def _walk_result(fit: dict, D: np.ndarray, force: float, starts: int, spacing: int, quantum: float) -> dict:
+    """walk_decay's content for one push (``fit``: :func:`mean_decay` of the starts' deviations ``D``)."""
+    return {"decay_per_stride": fit["rate"], "decay_se": fit["rate_se"],
+            "resolved": fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED, "strides": int(D.shape[1]),
+            "fitted_strides": len(fit["at"]), "fitted_at": fit["at"], "push_n": force,
+            "push_phase_rad": PUSH_PHASE_RAD, "starts": starts, "start_spacing_strides": spacing,
+            "omega_quantum_rad_s": quantum, "noise_rad_s": float(fit["se"].max()),
+            "spread_rad_s": fit["spread"], "floor_rad_s": fit["floor"],
+            "deviation_rad_s": np.abs(fit["mean"]).tolist(), "deviation_se_rad_s": fit["se"].tolist(),
+            "single_walk_deviation_rad_s": np.abs(D[0]).tolist(),
+            "meaning": ("|omega_ref deviation| after each left heel strike of the plain walk, pushed minus unpushed, "
+                        f"averaged over {starts} starts {spacing} strides apart along the converged walk (one walk's "
+                        "deviation carries the grid's noise, amplified by the slow mode: spread_rad_s); the decay is "
+                        "exp of the slope of its log over the strides where it is above "
+                        f"{FLOOR_QUANTA:g} quanta of omega_ref and {NOISE_MARGIN:g} of the mean's largest standard "
+                        "error (noise_rad_s); decay_se: the jackknife's over the starts; the push is the smallest "
+                        f"(from {FIRST_PUSH:g} of the given force, times {PUSH_STEP:.3g}) whose rate is known to "
+                        f"{RESOLVED / NOISE_MARGIN:g} (resolved)")}
 
 
 def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05, predicted: dict | None = None) -> dict:
@@ -205,6 +270,10 @@ def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05, predi
     diff = abs(ref - rate)
     out.update(difference=diff, agrees=bool(diff <= tolerance),
                compared_with="the stride map's prediction of the fit" if predicted is not None else "max |lambda|")
+    se = decay.get("decay_se")
+    if se is not None:  # the walk's rate is a mean over starts: how well it is known, and the difference in its units
+        out.update(walk_decay_se=se, difference_in_se=diff / se if se > 0 else None,
+                   resolved=bool(NOISE_MARGIN * se <= tolerance))
     if predicted is not None and predicted.get("jacobian_decay_per_stride") is not None:
         out.update(jacobian_difference=abs(predicted["jacobian_decay_per_stride"] - rate),
                    linear=predicted.get("linear"))
