@@ -160,8 +160,11 @@ def test_floquet_command_on_the_defaults(tmp_path):
     assert d["strides"] >= 15 and d["fitted_strides"] >= 6 and 0 < d["decay_per_stride"] < 1
     assert a["difference"] == pytest.approx(abs(p["decay_per_stride"] - d["decay_per_stride"]))
     assert a["max_abs_difference"] == pytest.approx(abs(c["max_abs"] - d["decay_per_stride"]))
-    # measured on the defaults: walk 0.997, its prediction within 0.042, max |lambda| 0.893
+    # measured on the defaults: the mean of 16 walks 0.954 +- 0.025 (a 0.18 N push), its prediction 0.956,
+    # max |lambda| 0.893; the walk's rate known well enough to see a difference of the tolerance (resolved)
     assert a["agrees"] and a["difference"] < a["max_abs_difference"]
+    assert d["starts"] == 16 and d["resolved"] and 2 * d["decay_se"] <= a["tolerance"]
+    assert a["walk_decay_se"] == d["decay_se"] and a["difference_in_se"] == pytest.approx(a["difference"] / d["decay_se"])
     assert (out / "floquet.png").read_bytes()[:4] == b"\x89PNG" and (out / "config.yaml").is_file()
     html, figs = stability_html(tmp_path)
     assert "Floquet multipliers" in html and 'src="stability_floquet.png"' in html and "stability_floquet.png" in figs

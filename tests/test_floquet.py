@@ -283,3 +283,46 @@ def test_the_prc_summary_of_a_direction_whose_pushes_all_fell_says_so():
     assert c["forward"]["max_abs_at_phase_rad"] == 1.0 and c["forward"]["mean_phase_shift_rad"] == pytest.approx(-0.1)
     assert c["backward"]["mean_phase_shift_rad"] is None and c["backward"]["error"] == "every push fell"
     assert _shift(c, "backward") == "n/a (every push fell)" and _shift(c, "forward") == "-0.1000 rad"
+
+
+def test_the_walk_checks_mean_over_starts_sees_a_wrong_map():
+    """Issue 28: one walk's deviation after a push carries the grid's noise, driven through the slow mode (on the
+    defaults at K 0.2 a 1 mN push moves a detected step period by 1-6 ms within two strides, and single walks'
+    rates spread from 0.85 to 1.03), so the check averages over starts (decay.mean_decay). On a model of that
+    (a slow complex pair 0.94 +- 0.096i as at K 0.2, each walk with its own noise of that size: 16 walks, ten
+    seeds) the mean's rate agrees with the true map's prediction, and is told from a map whose J is 1.1 times too
+    large; a single walk's rate is off by more than the mean's standard error."""
+    from bipedcli.experiments.stability.decay import agreement, fit_decay, mean_decay
+
+    J = np.array([[0.94, -0.0962], [0.0962, 0.94]])
+    x0 = np.array([0.054, -0.12])  # omega_ref's deviation rises to 0.08 rad/s at stride 7 and decays, as at K 0.2
+
+    def curve(A, n=30):
+        out, x = [], x0.copy()
+        for _ in range(n):
+            out.append(x[0])
+            x = A @ x
+        return np.array(out)
+
+    def walk(rng):  # the true map's response plus a noise that the slow mode integrates (one per walk)
+        e, y = np.zeros(2), []
+        for _ in range(30):
+            y.append(e[0])
+            e = J @ e + rng.normal(0.0, 0.015, 2)
+        return curve(J) + np.array(y)
+
+    right, wrong, single = [], [], []
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        D = np.array([walk(rng) for _ in range(16)])
+        fit = mean_decay(D, 0.0)
+        assert fit["rate"] is not None and len(fit["at"]) >= 6 and 0 < fit["rate_se"] < 0.025
+        decay = {"decay_per_stride": fit["rate"], "decay_se": fit["rate_se"]}
+        for A, out in ((J, right), (1.1 * J, wrong)):
+            out.append(agreement(0.945, decay, predicted={"decay_per_stride": fit_decay(curve(A), 0.0,
+                                                                                        at=fit["at"])[0]}))
+        single.append(np.std([fit_decay(d, 0.0, at=fit["at"])[0] for d in D]) / fit["rate_se"])
+    assert all(a["agrees"] for a in right)
+    assert sum(a["agrees"] is False for a in wrong) >= 8
+    assert np.median([a["difference_in_se"] for a in wrong]) > 3 > np.median([a["difference_in_se"] for a in right])
+    assert np.median(single) > 2  # why one walk was not enough

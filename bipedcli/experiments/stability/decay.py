@@ -2,22 +2,38 @@
 plain simulation (the one `biped walk` runs, heel strikes on the 1 ms grid), per stride, beside the dominant
 Floquet multiplier of the stride map (floquet.json: ``walk_decay``).
 
-From the converged gait (the sweep's snapshot), two forks walk on: one pushed for ``sweep.push_duration_s``
-from where phi_ref next reaches ``PUSH_PHASE_RAD``, one not. After each left heel strike k the pushed fork's
-omega_ref differs from the other's by d_k; once the fast modes have died out |d_k| ~ c |lambda|^k, so the decay
-per stride is exp of the slope of ln |d_k| (a least-squares line). Only with frequency adaptation does omega_ref
-move at all.
+From the converged gait (the sweep's snapshot) and from ``STARTS`` - 1 later points of the unpushed walk,
+``SPACING`` strides apart, two forks walk on: one pushed for ``sweep.push_duration_s`` from where phi_ref next
+reaches ``PUSH_PHASE_RAD``, one not. After each left heel strike k the pushed fork's omega_ref differs from the
+other's by d_k; the d_k are averaged over the starts (signed), and once the fast modes have died out
+|mean d_k| ~ c |lambda|^k, so the decay per stride is exp of the slope of ln |mean d_k| (a least-squares line;
+``decay_se``: its jackknife standard error over the starts). Only with frequency adaptation does omega_ref move.
 
-A push of 1 mN shows the walk's own noise: on a smooth gait its deviation stays tiny; where it grows to
-the size of a real push's tail (the free boom's dry bearing friction sticks and slips), twice its largest
-value is a floor too, and the decay is fitted above it.
+Why a mean over starts (issue 28, the defaults at K = 0.2, 1 ms): one walk is one sample of its own noise. Its
+heel strikes are met on the grid, so a 1 mN push moves a detected step period by 1-6 ms within two strides (and a
+0.5 N push by 6-18 ms where its linear share is 7-15 ms): from the push on, the two forks meet their touchdowns at
+other sub-steps, each a jump of K d(pi/T) in omega_ref, and the slow complex pair (0.94 +- 0.096i, 61 strides a
+turn) integrates those jumps into a wander of 0.04-0.11 rad/s (the unpushed walk's omega_ref wanders over
+7.97-8.14 rad/s for 120 strides without a trend: the warm-up is converged, in the mean). The former check (one
+walk, a 1 mN push's largest deviation as its noise) read 1.020 there against the map's 0.955; the same walk,
+followed 120 strides, peaks at 0.316 rad/s at stride 25 (the flat 0.30-0.33 of strides 17-30), crosses zero near
+stride 45, undershoots to -0.08 near 60 and comes back: a slow mode plus a noise excursion, not a state that
+settles elsewhere. Over 24 starts 7 strides apart the mean deviation after the same 0.5 N push peaks at
+0.241 rad/s at strides 11-12 and is 0.075 at stride 29, the map's forks' 0.237 and 0.056; fitted over strides
+2-29 0.976 +- 0.009 against the map's 0.970, while the 24 single walks gave 0.85 to 1.03. On K = 0.8 a 0.5 N push
+sends 2 of 16 walks off the gait (their omega_ref 1.2-1.8 rad/s away after 30 strides and growing), and the map's
+forks are far from J^k there (1.02 against 0.94): so the push starts at ``FIRST_PUSH`` of the given force and grows
+by ``PUSH_STEP`` until the mean's rate is known to within half the tolerance (``resolved``), the smallest push the
+walk resolves being the one nearest the linear range. The noise makes a single walk's rate spread by 0.03-0.05
+per stride on these gaits, so a check of one walk says ``agrees: false`` by chance (tests/test_floquet.py models it).
 
 The walk detects heel strikes on the physics grid, so a measured step period moves in whole time steps dt
 and omega_ref in quanta of K d(pi/T) = K omega^2 dt / pi (0.018 rad/s at K = 0.8, 1 ms): a deviation of a
 few quanta no longer decays geometrically but stalls on that grid. Fitting such a tail measured the grid,
-not the mode (on K = 0.8: 0.93 per stride against a multiplier of 0.84). So only deviations above
-``FLOOR_QUANTA`` quanta are fitted, after the first ``SKIP`` strides, and the push is raised by ``PUSH_STEP`` (from the
-given force) until at least ``FITTED`` strides stay above that floor.
+not the mode (on K = 0.8: 0.93 per stride against a multiplier of 0.84). So only mean deviations above
+``FLOOR_QUANTA`` quanta and above ``NOISE_MARGIN`` times their largest standard error are fitted, from stride ``SKIP``
+on until the mean first reaches that floor (a later excursion above it is its noise), and the push is raised by
+``PUSH_STEP`` until at least ``FITTED`` strides stay above the floor and the rate is resolved.
 
 That fitted rate is the dominant multiplier only when the slowest mode is one real multiplier well apart from
 the rest. On the former free-boom defaults it was a complex pair nearly at one point (0.689 +- 0.033i: its eigenvectors nearly
@@ -172,14 +188,19 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float,
 
 def mean_decay(D, floor: float, fitted: int = FITTED, skip: int = SKIP) -> dict:
     """The decay of the mean deviation over the starts (rows of ``D``: one start's signed deviation after each
-    left heel strike), fitted over the strides where it is above ``floor`` and above NOISE_MARGIN times its largest
-    standard error; the rate's standard error by the jackknife over the starts (the same strides fitted)."""
+    left heel strike), fitted over the strides from ``skip`` on while it is above ``floor`` and above NOISE_MARGIN
+    times its largest standard error; the rate's standard error by the jackknife over the starts (the same strides
+    fitted)."""
     D = np.asarray(D, float)
     m = D.shape[0]
     mean = D.mean(axis=0)
     se = D.std(axis=0, ddof=1) / math.sqrt(m) if m > 1 else np.zeros(D.shape[1])
     floor = max(floor, NOISE_MARGIN * float(se.max()))
-    rate, at = fit_decay(mean, floor, fitted, skip)
+    above = np.abs(mean) > floor
+    end = skip + int(np.argmin(above[skip:])) if not above[skip:].all() else mean.size
+    rate, at = fit_decay(mean, floor, fitted, skip, at=list(range(skip, end)) if above[skip:].any() else [])
+    if len(at) < fitted:  # from SKIP on until the mean first reaches the floor: later excursions are its noise
+        rate = None
     rate_se = None
     if rate is not None and m > 2:
         jack = np.array([fit_decay(np.delete(D, j, axis=0).mean(axis=0), 0.0, at=at)[0] for j in range(m)])
