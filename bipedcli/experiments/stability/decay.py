@@ -31,9 +31,10 @@ The walk detects heel strikes on the physics grid, so a measured step period mov
 and omega_ref in quanta of K d(pi/T) = K omega^2 dt / pi (0.018 rad/s at K = 0.8, 1 ms): a deviation of a
 few quanta no longer decays geometrically but stalls on that grid. Fitting such a tail measured the grid,
 not the mode (on K = 0.8: 0.93 per stride against a multiplier of 0.84). So only mean deviations above
-``FLOOR_QUANTA`` quanta and above ``NOISE_MARGIN`` times their largest standard error are fitted, from stride ``SKIP``
-on until the mean first reaches that floor (a later excursion above it is its noise), and the push is raised by
-``PUSH_STEP`` until at least ``FITTED`` strides stay above the floor and the rate is resolved.
+``FLOOR_QUANTA`` quanta and above ``NOISE_MARGIN`` times their largest standard error are fitted, from
+stride ``SKIP`` on until the mean is below that floor for two strides in a row (a later excursion above it is
+its noise), and the push is raised by ``PUSH_STEP`` until at least ``FITTED`` strides stay above the floor and
+the rate is resolved.
 
 That fitted rate is the dominant multiplier only when the slowest mode is one real multiplier well apart from
 the rest. On the former free-boom defaults it was a complex pair nearly at one point (0.689 +- 0.033i: its eigenvectors nearly
@@ -188,19 +189,18 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float,
 
 def mean_decay(D, floor: float, fitted: int = FITTED, skip: int = SKIP) -> dict:
     """The decay of the mean deviation over the starts (rows of ``D``: one start's signed deviation after each
-    left heel strike), fitted over the strides from ``skip`` on while it is above ``floor`` and above NOISE_MARGIN
-    times its largest standard error; the rate's standard error by the jackknife over the starts (the same strides
-    fitted)."""
+    left heel strike), fitted over the strides from ``skip`` on where it is above ``floor`` and above NOISE_MARGIN
+    times its largest standard error, until it is below that for two strides in a row (one stride below is the
+    zero crossing of an oscillating mode: the locked boom's at stride 5); the rate's standard error by the
+    jackknife over the starts (the same strides fitted)."""
     D = np.asarray(D, float)
     m = D.shape[0]
     mean = D.mean(axis=0)
     se = D.std(axis=0, ddof=1) / math.sqrt(m) if m > 1 else np.zeros(D.shape[1])
     floor = max(floor, NOISE_MARGIN * float(se.max()))
-    above = np.abs(mean) > floor
-    end = skip + int(np.argmin(above[skip:])) if not above[skip:].all() else mean.size
-    rate, at = fit_decay(mean, floor, fitted, skip, at=list(range(skip, end)) if above[skip:].any() else [])
-    if len(at) < fitted:  # from SKIP on until the mean first reaches the floor: later excursions are its noise
-        rate = None
+    below = np.abs(mean) <= floor
+    end = next((k for k in range(skip, mean.size - 1) if below[k] and below[k + 1]), mean.size)
+    rate, at = fit_decay(mean[:end], floor, fitted, skip)  # a later excursion above the floor is the mean's noise
     rate_se = None
     if rate is not None and m > 2:
         jack = np.array([fit_decay(np.delete(D, j, axis=0).mean(axis=0), 0.0, at=at)[0] for j in range(m)])
@@ -247,7 +247,7 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
         fit = mean_decay(D, FLOOR_QUANTA * quantum, fitted)
         if fit["rate"] is not None:
             first = first or _walk_result(fit, D, force, len(snaps), spacing, quantum)
-            if fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED:  # the smallest push whose rate the mean resolves
+            if fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED:  # the smallest resolved
                 return _walk_result(fit, D, force, len(snaps), spacing, quantum)
         force *= PUSH_STEP
     if first is not None:  # none resolved: the smallest push fitted, its standard error says how well
@@ -260,7 +260,8 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
 def _walk_result(fit: dict, D: np.ndarray, force: float, starts: int, spacing: int, quantum: float) -> dict:
     """walk_decay's content for one push (``fit``: :func:`mean_decay` of the starts' deviations ``D``)."""
     return {"decay_per_stride": fit["rate"], "decay_se": fit["rate_se"],
-            "resolved": fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED, "strides": int(D.shape[1]),
+            "resolved": fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED,
+            "strides": int(D.shape[1]),
             "fitted_strides": len(fit["at"]), "fitted_at": fit["at"], "push_n": force,
             "push_phase_rad": PUSH_PHASE_RAD, "starts": starts, "start_spacing_strides": spacing,
             "omega_quantum_rad_s": quantum, "noise_rad_s": float(fit["se"].max()),
