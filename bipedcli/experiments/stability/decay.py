@@ -57,7 +57,12 @@ before the grid point: 0.824, 0.790, 0.757, 0.860, 0.821, where the walk meets t
 jump, near 0.57, is where a switch of the stance foot's friction pyramid (an edge turning on 243 steps after its
 touchdown, met on the grid and not aligned) crosses a grid point;
 configs/studies/floquet_timestep.yaml). J^k's fit is kept beside
-(``jacobian_decay_per_stride``), and ``linear`` says whether the walk's push is inside the map's linear range.
+(``jacobian_decay_per_stride``), and ``linear`` says whether the walk's push is inside the map's linear range. With
+the mean over starts (16, one walk's spread 0.010 rad/s there): the walk 0.832 +- 0.003 at 1 ms against the forks'
+0.823 and J^k's 0.763; at 0.5 and 0.25 ms 0.839 / 0.829 and 0.835 / 0.832, linear. On the defaults at K 0.2, 0.5,
+0.8 and 1, 0.5, 0.25 ms all nine agree and are linear (configs/studies/floquet_defaults.yaml), at K 0.2 for pushes
+at 0.3, 1.2, 2.5, 4.0 and 5.5 rad of phi_ref too (differences 0.006-0.027, within 1.4 standard errors); the spring
+boom 0.904 +- 0.004 / 0.889, push_fit 0.801 +- 0.010 / 0.789, locked_boom 0.896 +- 0.017 / 0.877.
 """
 
 from __future__ import annotations
