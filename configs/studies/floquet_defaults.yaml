@@ -21,7 +21,9 @@
 # K 0.2) integrates into a wander of 0.04-0.11 rad/s; it falls with the time step (one walk's spread 0.08-0.09,
 # 0.025-0.037, 0.013-0.019 rad/s at 1, 0.5, 0.25 ms). The K 0.2 walk's flat 0.31 rad/s of strides 17-30 is such an
 # excursion: followed 120 strides, it crosses zero near stride 45, undershoots to -0.08 and comes back, and the
-# unpushed walk's omega_ref wanders over 7.97-8.14 rad/s without a trend (the warm-up is converged). Averaged over
+# unpushed walk's omega_ref wanders over 7.97-8.14 rad/s without a trend (the warm-up is converged; its snapshot at
+# 8.13 against the fixed point's 8.03, and over 24 starts the deviation at stride 20 goes with the start's omega_ref,
+# correlation 0.73, at stride 10 against the unpushed walk's own drift, -0.77). Averaged over
 # 24 starts the same 0.5 N push peaks at 0.241 rad/s (strides 11-12) and is 0.075 at stride 29, the map's forks'
 # 0.237 and 0.056 (0.976 +- 0.009 against 0.970 over strides 2-29), while the 24 single walks gave 0.85 to 1.03.
 # On K 0.8 a 0.5 N push sent 2 of 16 walks off the gait (omega_ref 1.2-1.8 rad/s away after 30 strides, growing),

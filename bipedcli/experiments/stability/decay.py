@@ -18,7 +18,10 @@ turn) integrates those jumps into a wander of 0.04-0.11 rad/s (the unpushed walk
 walk, a 1 mN push's largest deviation as its noise) read 1.020 there against the map's 0.955; the same walk,
 followed 120 strides, peaks at 0.316 rad/s at stride 25 (the flat 0.30-0.33 of strides 17-30), crosses zero near
 stride 45, undershoots to -0.08 near 60 and comes back: a slow mode plus a noise excursion, not a state that
-settles elsewhere. Over 24 starts 7 strides apart the mean deviation after the same 0.5 N push peaks at
+settles elsewhere. The warm-up's snapshot is one point of that wander (omega_ref 8.13 rad/s against the fixed
+point's 8.03), and across 24 starts a walk's deviation at stride 20 goes with its start's omega_ref (correlation
+0.73) and at stride 10 against the unpushed walk's own drift over those strides (-0.77): the reference's wander is
+in each d_k. Over 24 starts 7 strides apart the mean deviation after the same 0.5 N push peaks at
 0.241 rad/s at strides 11-12 and is 0.075 at stride 29, the map's forks' 0.237 and 0.056; fitted over strides
 2-29 0.976 +- 0.009 against the map's 0.970, while the 24 single walks gave 0.85 to 1.03. On K = 0.8 a 0.5 N push
 sends 2 of 16 walks off the gait (their omega_ref 1.2-1.8 rad/s away after 30 strides and growing), and the map's
