@@ -88,10 +88,10 @@ def _walk_check_html(conditions: dict) -> str:
         why = decay.get("why")
         return f"<p>Check against the walk: {_esc(why)}.</p>" if why else ""
     pred = (c.get("walk_decay_predicted") or {}).get("decay_per_stride")
-    starts = (f" (the mean of {decay['starts']} walks along the gait, +- {_num(decay.get('decay_se'))})"
+    starts = (f"the mean of {decay['starts']} walks along the gait, +- {_num(decay.get('decay_se'))}, "
               if decay.get("starts") else "")
     text = (f"Check against the walk: after a {_num(decay.get('push_n'))} N push, omega_ref's deviation in the plain "
-            f"walk shrinks by {_num(rate)} per stride{starts} (fitted over {decay.get('fitted_strides')} strides), ")
+            f"walk shrinks by {_num(rate)} per stride ({starts}fitted over {decay.get('fitted_strides')} strides), ")
     cw = agree.get("compared_with", "")
     if pred is not None and cw.startswith(("the stride map", "the Jacobian")):
         src = "the stride map's own strides predict" if cw.startswith("the stride map") else "the stride map's Jacobian predicts"
