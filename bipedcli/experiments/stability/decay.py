@@ -151,8 +151,8 @@ def predicted_decay(walker, gait, J: np.ndarray, decay: dict, duration_s: float,
     strike, fitted as the walk's (same floor, strides, skip), twice: in the fork's own strides (the map itself,
     ``decay_per_stride``: what the walk is compared with) and by J^k from the first section after the push
     (``jacobian_decay_per_stride``). The two differ where the walk's push is beyond the map's linear range
-    (``linear``; see the module docstring: on the spring boom at alpha 0.3, 0.822 and 0.761 against the walk's
-    0.837)."""
+    (``linear``; see the module docstring: on the spring boom at alpha 0.3, 0.823 and 0.763 against the walk's
+    0.832 +- 0.003; with one walk 0.822, 0.761 and 0.837)."""
     if decay.get("decay_per_stride") is None:
         return {"decay_per_stride": None, "why": "no walk decay to compare with"}
     cond, tmpl, x_star = gait.cond, gait.tmpl, gait.x
@@ -290,7 +290,9 @@ def agreement(max_abs: float | None, decay: dict, tolerance: float = 0.05, predi
     """Does the stride map describe the walk's decay? With ``predicted`` (:func:`predicted_decay`): the walk's
     fitted rate against the stride map's prediction of that same fit (``difference``, flagged above ``tolerance``;
     ``jacobian_difference``: against J^k's, and ``linear``: whether J^k and the map agree at the walk's push);
-    ``max_abs_difference``: against max |lambda| itself (the same only for one real, well separated multiplier)."""
+    ``max_abs_difference``: against max |lambda| itself (the same only for one real, well separated multiplier).
+    With the walk's standard error (``decay_se``, the mean over starts): ``walk_decay_se``, ``difference_in_se`` and
+    ``resolved`` (NOISE_MARGIN standard errors within the tolerance: a difference of the tolerance would be seen)."""
     rate = decay.get("decay_per_stride")
     out = {"difference": None, "agrees": None, "tolerance": tolerance,
            "max_abs_difference": None if max_abs is None or rate is None else abs(max_abs - rate)}
