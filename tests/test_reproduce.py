@@ -69,12 +69,14 @@ def test_each_stage_records_the_sha256_of_its_files(done):
 
 
 def test_quick_analyses_leave_out_their_checks_and_say_so(done):
-    """--quick: the Jacobian at eps only (no eps2 check), the PRC without its half-force pushes (no linearity);
+    """--quick: the Jacobian at eps only (no eps2 check), the PRC without its half-force pushes (no linearity), the walk check over 4 starts;
     the PRC reuses the Floquet analysis's fixed points (found once in the run)."""
     fq = json.loads((done / "floquet" / "floquet.json").read_text())
     assert fq["eps2"] is None and fq["settings"]["check_eps2"] is False
     walking = [c for c in fq["conditions"].values() if c.get("max_abs") is not None]
     assert walking and all(c["max_abs_eps2"] is None and c["multipliers_abs_eps2"] == [] for c in walking)
+    checked = fq["conditions"]["phase_reset"]["walk_decay"]  # the walk check over 4 starts, its error said
+    assert fq["settings"]["walk_check_starts"] == 4 and checked["starts"] == 4 and checked["decay_se"] > 0
     prc = json.loads((done / "prc" / "prc.json").read_text())
     assert prc["half_push"] is False and prc["fixed_points_s"] < 0.5
     assert all(c.get("linearity_rel_error") is None for c in prc["conditions"].values())

@@ -274,7 +274,7 @@ def reproduce(
     set_: SetOpt = None,
     quick: Annotated[bool, typer.Option("--quick", help="40 s walks, a 0.5 rad push grid searched to 0.25 N (the "
                                         "stumble too, scanned in 2 N steps) and quick stability analyses (a 1 rad PRC grid over 8 strides, without the "
-                                        "eps2 and half-push checks) instead of 150 s walks, the paper's 0.1 rad "
+                                        "eps2 and half-push checks, the walk check over 4 starts) instead of 150 s walks, the paper's 0.1 rad "
                                         "grid and the full analyses.")] = False,
     only: Annotated[Optional[list[str]], typer.Option("--only", metavar="STAGE", help="Run only these stages "
                                                       "(repeatable or a comma list): learn, walk, sweep, stumble, "

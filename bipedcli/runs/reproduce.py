@@ -72,9 +72,10 @@ FULL = ["sim.duration_s=150"]  # K = 0.2 needs about 250 steps to converge
 QUICK = ["sim.duration_s=40", "sweep.phase_step_rad=0.5", "sweep.resolution_n=0.25", "stumble.coarse_step_n=2",
          "stumble.resolution_n=0.25"]
 #: the analyses' settings under --quick: the PRC on a 1 rad grid over 8 strides, Newton to 1e-8, the Jacobian at
-#: eps only (not its check at eps2), the PRC's pushes without their half-force twins (no linearity check)
+#: eps only (not its check at eps2), the PRC's pushes without their half-force twins (no linearity check), the
+#: walk check averaged over 4 starts instead of 16 (its standard error about twice as large: decay_se, resolved)
 QUICK_ANALYZE = {"prc_phase_step_rad": 1.0, "prc_strides": 8, "newton_tol": 1e-8, "selfcheck_strides": 3,
-                 "check_eps2": False, "prc_half_push": False}
+                 "check_eps2": False, "prc_half_push": False, "walk_check_starts": 4}
 
 
 def walk_runs(cfg: Config) -> list[tuple[str, str, Config]]:

@@ -63,9 +63,11 @@ def task_strides(p: Payload, tmpl: dict, cond: str, x, n: int) -> list:
     return w.strides(_template(tmpl), np.asarray(x, float), _cond(cond), n)
 
 
-def task_walk_decay(p: Payload, force_n: float) -> dict:
-    """Executor task: ``decay.walk_decay`` (the plain walk's decay after a push), beside the forks."""
-    return walk_decay(Config.model_validate_json(p.cfg_json), WeightFile.model_validate_json(p.weights_json), force_n)
+def task_walk_decay(p: Payload, force_n: float, starts: int) -> dict:
+    """Executor task: ``decay.walk_decay`` (the plain walk's decay after a push, averaged over ``starts``), beside
+    the forks."""
+    return walk_decay(Config.model_validate_json(p.cfg_json), WeightFile.model_validate_json(p.weights_json), force_n,
+                      starts=starts)
 
 
 class Runner:

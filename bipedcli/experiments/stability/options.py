@@ -51,6 +51,10 @@ class AnalyzeConfig(BaseModel):
     prc_duration_s: Float | None = Field(None, ge=0.01, le=2, description="PRC push duration; null = sweep.push_duration_s")
     prc_phase_step_rad: Float | None = Field(None, ge=0.01, le=3.2, description="PRC phase grid; null = "
                                              "sweep.phase_step_rad")
+    walk_check_starts: Int = Field(16, ge=3, le=64, description="the walk check (floquet.json walk_decay): the "
+                                   "push's deviation averaged over this many starts along the converged walk (one "
+                                   "walk's deviation is one sample of its grid noise; fewer starts: a larger standard "
+                                   "error, said in decay_se and resolved; 4 in reproduce --quick)")
 
     @property
     def eps_second(self) -> float:
