@@ -39,29 +39,41 @@ sweep:
   force_max_n: 240.0
   coarse_step_n: 20.0
   resolution_n: 1.0
-pd:
-  kp_hip: 300
-  kd_hip: 15
-  kp_knee: 300
-  kd_knee: 10
-  kp_ankle: 60
+pd:                          # torque motors: the controller's PD, clipped at the motors' gear x ctrlrange (hips 100,
+                             # knees 50, ankles 20 N m); searched (below)
+  kp_hip: 300  # the stance hip holds the torso (the torso leans back 0.2 rad while walking)
+  kd_hip: 40
+  kp_knee: 130  # compliant: about the load's m g l (~140 N m/rad); the stance knee rests on its 0 limit
+  kd_knee: 24
+  kp_ankle: 130  # saturates at the ankles' 20 N m after 0.15 rad: the foot rolls under the ankle
   kd_ankle: 3
 cpg:
-  reference_gain: 11.4346  # the former default, pinned (issue 26)
-  coupling_gain: 2.5  # the former default, pinned (issue 26)
-  omega0_rad_s: 5.7
-  hip_offset_rad: -0.1
-  knee_offset_rad: 0.3
-  ankle_offset_rad: 0.0
-first_step:
-  front_hip_rad: 0.2
-  front_knee_rad: 0.05
-  rear_hip_rad: -0.2
-  rear_knee_rad: 0.1
-  shift_front_hip_rad: -0.1
-  shift_rear_hip_rad: -0.3
+  reference_gain: 2  # searched 1-12 (the 5-link's 11.4): the limb oscillators follow phi_ref loosely
+  coupling_gain: 8  # searched 0.5-10 (the 5-link's 2.5)
+  omega0_rad_s: 3.2  # the swing leg's pendulum (3.6 rad/s from the model: 8.9 kg, 0.54 m, 3.6 kg m^2 about the hip);
+                     # eq 18 adapts it to this robot's step period (about 1 s)
+  amplitude_r0: 1.2  # longer strides than the paper's r0 0.7
+  adaptation_gain: 0.6  # K of eq 18 (the paper's Fig. 5: 0.2-0.8)
+  hip_offset_rad: -0.13
+  knee_offset_rad: 0.2  # the stance knee rests on its 0 limit (the start warns of it: by design)
+  ankle_offset_rad: 0.12  # dorsiflexed against the demonstration's mean
+first_step:                  # a statically stable start (issue 27; every value ours): the robot stands on the left
+                             # (front) foot alone, the knee straight on its limit, the sole flat, the centre of mass
+                             # over the sole, the right foot up behind, on stiff first-step ankles; then the ankles
+                             # turn to the gait's pd gains and the body tips forward over the left foot while the
+                             # right leg swings into the CPG's hand-over posture
+  torso_pitch_rad: 0.0       # upright (the hips flex); standing, the hips' PD error under the weight sags it back
+  front_hip_rad: -0.1
+  front_knee_rad: 0.0        # straight, on its limit: a flexed knee on kp_knee 130 sags under the body
+  rear_hip_rad: -0.2         # the right foot up, behind
+  rear_knee_rad: 0.6
+  settle_s: 3.0              # stand still: the seeds' perturbed postures come to rest in one state
+  kp_ankle: 1000             # the first step's ankles (ours): stiff through the settle
+  kd_ankle: 40
+  ankle_gains_until: shift   # from the shift on the gait's ankles: the body tips forward over them
+  shift_front_hip_rad: -0.35
+  shift_rear_hip_rad: 0.35
   shift_rear_knee_rad: 0.6
-  shift_s: 0.3
-  swing_s: 0.3
+  shift_s: 0.55
+  swing_s: 0.05
   swing_knee_rad: 0.8
-  settle_s: 0.3
