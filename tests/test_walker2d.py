@@ -279,6 +279,31 @@ def test_dm_controls_walker_runs_through_the_cli_and_ends_in_one_line(tmp_path):
     assert "Traceback" not in res.output
 
 
+
+@pytest.mark.skipif(model_source.package_dir("dm_control") is None, reason="dm_control not installed")
+def test_dm_controls_walker_stands_still_on_its_front_foot_then_walks():
+    """configs/dm_walker.yaml's statically stable first step: through the settle the robot stands still on the left
+    foot alone (flat, its centre of mass over the sole), then the CPG takes over at the right heel strike and walks."""
+    from bipedcli.runs.stages import weights_and_inputs
+    from bipedcli.sim.loop import WalkSimulation
+    from bipedcli.sim.task import Walk, run_task
+
+    cfg = load_config("dm_walker.yaml", ["seed=3"])
+    sim = WalkSimulation(cfg, weights_and_inputs(None, cfg)[0])
+    run_task(sim, Walk(cfg.first_step.settle_s, log_every=1000, progress=None))
+    m, d = sim.m, sim.d
+    weight = float(m.body_subtreemass[sim.bot.torso_body]) * 9.81
+    assert not sim.fell and not sim.strikes and not sim.cpg_on
+    assert sim.physics.foot_force(0) > 0.9 * weight and sim.physics.foot_force(1) == 0.0  # the left foot alone
+    assert abs(sim.physics.torso_vx) < 0.05 and abs(float(d.qvel[sim.bot.qvel_pitch])) < 0.05  # at rest
+    g = m.geom(sim.desc.feet[0]).id  # the left sole: the capsule's segment, its ends along x
+    ends = sorted(float(d.geom_xpos[g][0] + e * d.geom_xmat[g].reshape(3, 3)[0, 2] * m.geom_size[g][1]) for e in (-1, 1))
+    assert ends[0] < float(d.subtree_com[sim.bot.torso_body][0]) < ends[1]
+    run_task(sim, Walk(17.0, log_every=1000, progress=None))
+    assert not sim.fell and len(sim.strikes) >= 15
+    assert sim.strikes[0].leg == "R" and all(a.leg != b.leg for a, b in zip(sim.strikes, sim.strikes[1:]))
+
+
 # --------------------------------------------------------------------------- the adversarial pass (issue 27)
 def _cli(args, tmp_path, capsys):
     """``biped`` as the console script runs it (main: usage errors and warnings on stderr): (exit code, stderr)."""
