@@ -3,14 +3,39 @@
 # Measured on dm_control 1.0.54's model: 28.6 kg (a 10.7 kg torso), 1.3 m, rootz/rootx/rooty, hips -20..100 deg
 # (flexion positive, as the paper's), knees -150..0 deg (flex negative: sign -1), ankles -45..45 deg, motors
 # gear 100/50/20 (hip/knee/ankle) with ctrlrange -1..1, 2.5 ms Euler step, feet as capsule geoms, no contact sensor.
-#   biped walk --config dm_walker.yaml --set seed=1
-# The gait values are ours and not tuned for it beyond a short search: see the README's Walker2d section.
-# Measured 2026-12-24 on dm_control 1.0.54's walker.xml read from its wheel unpacked outside any venv (pip download
-# dm-control --no-deps; --set robot.model=PATH/dm_control/suite/walker.xml): it does NOT walk; seeds 1-3 fall in the
-# first step at 1.18-1.35 s (torso pitched over, 0 heel strikes), and so did 310 random first steps with omega0
-# 4-7 rad/s, hip offset -0.3..0.2, knee offset 0..0.4 (seeds 1-2, 6 s; the longest 3.2 s), and 219 more that drew
-# the pd gains (hip kp 100-800, knee 100-500, ankle 10-120), r0 0.5-1.1, K 0.1-0.5, the ankle offset and
-# heel_strike.alternate as well (seed 1, 8 s; the longest 3.6 s).
+#   biped walk --config dm_walker.yaml --duration 60 --set seed=N
+# Every value below the robot section is ours (the paper has neither this robot nor any of them), rounded.
+# Measured (2026-12-24, dm_control 1.0.54's walker.xml read from its wheel unpacked outside any venv: pip download
+# dm-control --no-deps; --set robot.model=PATH/dm_control/suite/walker.xml): seeds 0-10 walk 60 s, 61 steps,
+# 0.54 m/s, step period 0.927 s (cv 0.006-0.011; left and right steps alike, 0.923-0.929 s), omega 3.38-3.40 rad/s
+# at the end (the walk warns it still moves 0.5% over 20 steps; seed 1 walks 180 s, omega 3.36-3.39 from 30 s on);
+# seeds 1-40 walk 20 s (40 of 40). The learned trajectory's hips reach 0.12 rad past their -20 deg extension limit
+# and its knees 0.27 rad past straight: the rear hip and the stance knee rest on their limits (the start warns).
+# The first step stands still first (walker2d.yaml's design): the ankles' 20 N m hold the 260 N above them only with
+# the centre of mass within 7.6 cm of the ankle, and the sole (the capsule's segment) reaches from 4 cm behind the
+# ankle to 16 cm ahead, and the stance knee sags under kp_knee 130 (0.12 rad here, 0.04 with the pitch +0.02), so the
+# stand is a narrow window: the initial torso pitch -0.02 rad tips it back at 2.6-2.9 s, +0.04 forward at 1.9 s; +0.01
+# stands with the centre of mass 5.5 cm ahead of the heel end and walks too, +0.02 (8.2 cm) stands but its hand-over
+# falls at 4.8 s (seeds 1-4); the front hip the same (-0.08 and -0.12 fall); the rear hip -0.15 walks, -0.25 falls.
+# At 3 s every seed stands on the left foot alone (279 N of 280 N), at rest (pitch rate, vx <= 0.01), torso pitch
+# -0.171..-0.174 rad (sagged from 0 by the hips' PD error), the centre of mass 2.9 cm ahead of the left sole's heel
+# end. The right heel strikes at 3.76 s on every seed, near the gait's own strike: pitch -0.24 rad, 1.10 m/s, the
+# centre of mass 26 cm ahead of the left heel end and 24 cm behind the right (the gait's: -0.225, 1.01 m/s, 26 and
+# 24 cm; the pitch rate 1.0 rad/s, the gait's 0.24).
+# One value moved at a time (seeds 1-4, 30 s): the shift's and swing's values +-0.05 rad / 0.03-0.05 s / 0.1-0.2 rad,
+# the rear knee +-0.1, omega0 +-0.2, r0 +-0.05, each offset +-0.03, K 0.4 and 0.8, kp_ankle +-30, kp_hip +-50 and
+# kp_knee 160 and the settle 2 or 4 s walk 4 of 4; kp_knee 100 falls at 3.3-3.5 s (the shift). Twice the
+# perturbation (sim.init_noise_rad 0.04, seeds 1-10, 20 s): 9 of 10 (seed 8 tips over in the stand at 1.6 s); 0.08: 4.
+# K 0.2, 0.5, 0.8 walk 10 of 10 (60 s), and so do eq 18 off and phase resetting off (with or without eq 18): on flat
+# ground this gait does not need the reset. Pushed (biped perturb sweep --config dm_walker.yaml --workers 1, 63
+# phases, 2,265 trials, 32 s): with phase resetting 21.9-56.9 N forward (mean 36.5) and 11.9-48.8 N backward (mean
+# 25.9), without it 21.9-45.6 N (32.9) and 11.3-36.3 N (21.7), of a 280 N weight; warm-up omega 3.40 rad/s, step
+# 0.926 s, score D = 2.09 (against the 5-link paper's numbers, not this robot's).
+# How they were found: the stand designed first (a grid of torso pitch, front hip, rear hip and knee, the front knee
+# straight, checked at 3 s from seeds 0-3 with init noise up to 0.05 rad), the gait searched (random, then mutations
+# scored on seeds 1-10 over 60 s), the shift and swing searched on grids, then the gait searched again scored on 8-9
+# variants of the first step at once (seed 1, 30 s) so that it catches a range of hand-overs. Before (529 random first
+# steps and gains, drawn before first_step.kp_ankle existed): every draw fell in its first step by 3.6 s.
 robot:
   foot_radius_m: null  # the former default, pinned (issue 26)
   model: dm_control:suite/walker.xml
@@ -50,8 +75,8 @@ pd:                          # torque motors: the controller's PD, clipped at th
 cpg:
   reference_gain: 2  # searched 1-12 (the 5-link's 11.4): the limb oscillators follow phi_ref loosely
   coupling_gain: 8  # searched 0.5-10 (the 5-link's 2.5)
-  omega0_rad_s: 3.2  # the swing leg's pendulum (3.6 rad/s from the model: 8.9 kg, 0.54 m, 3.6 kg m^2 about the hip);
-                     # eq 18 adapts it to this robot's step period (about 1 s)
+  omega0_rad_s: 3.2  # below the swing leg's pendulum (3.6 rad/s from the model: 8.9 kg, 0.54 m below the hip,
+                     # 3.65 kg m^2 about it; searched 2.5-8); eq 18 adapts it to 3.39 (a step of 0.927 s)
   amplitude_r0: 1.2  # longer strides than the paper's r0 0.7
   adaptation_gain: 0.6  # K of eq 18 (the paper's Fig. 5: 0.2-0.8)
   hip_offset_rad: -0.13
