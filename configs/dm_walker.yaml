@@ -31,6 +31,10 @@
 # phases, 2,265 trials, 32 s): with phase resetting 21.9-56.9 N forward (mean 36.5) and 11.9-48.8 N backward (mean
 # 25.9), without it 21.9-45.6 N (32.9) and 11.3-36.3 N (21.7), of a 280 N weight; warm-up omega 3.40 rad/s, step
 # 0.926 s, score D = 2.09 (against the 5-link paper's numbers, not this robot's).
+# biped reproduce --quick --config dm_walker.yaml --set robot.model=PATH --workers 1: 140 s; K 0.2/0.5/0.8 walk 40 s
+# (39-40 steps, 0.53-0.54 m/s), the sweep (D = 2.08), Floquet with phase resetting claims no multipliers (its
+# self-check's error 0.68 > 0.5), without it max |multiplier| 1.21 (self-check 0.39) though that walk does not fall;
+# GSN 0.14 with the reset, 0.09 without; the report.
 # How they were found: the stand designed first (a grid of torso pitch, front hip, rear hip and knee, the front knee
 # straight, checked at 3 s from seeds 0-3 with init noise up to 0.05 rad), the gait searched (random, then mutations
 # scored on seeds 1-10 over 60 s), the shift and swing searched on grids, then the gait searched again scored on 8-9
