@@ -326,3 +326,21 @@ def test_the_walk_checks_mean_over_starts_sees_a_wrong_map():
     assert sum(a["agrees"] is False for a in wrong) >= 8
     assert np.median([a["difference_in_se"] for a in wrong]) > 3 > np.median([a["difference_in_se"] for a in right])
     assert np.median(single) > 2  # why one walk was not enough
+
+
+def test_the_walk_checks_next_push_is_scaled_by_what_the_last_lacked():
+    """decay.next_push: the deviation grows with the push and the walk's noise does not, so a fit whose rate is
+    known to 2 se = 0.08 (1.6 times the tolerance) asks for about 1.6 times the push, and a mean whose sixth largest
+    deviation is two thirds of its floor for about 1.5 times; never less than sqrt 2, never more than twice,
+    and the largest push is tried once."""
+    from bipedcli.experiments.stability.decay import JUMP_MARGIN, MAX_PUSH_N, PUSH_STEP, next_push
+
+    fitted = {"rate": 0.9, "rate_se": 0.05, "floor": 0.01, "mean": np.zeros(30)}
+    assert next_push(0.2, dict(fitted, rate_se=0.04)) == pytest.approx(0.2 * 1.6 * JUMP_MARGIN)
+    assert next_push(0.2, dict(fitted, rate_se=0.013)) == pytest.approx(0.2 * PUSH_STEP)  # nearly there: one step
+    mean = np.r_[0.0, 0.0, np.full(6, 0.01 / 1.5), np.zeros(22)]  # six strides at two thirds of the floor
+    unfitted = {"rate": None, "rate_se": None, "floor": 0.01, "mean": mean}
+    assert next_push(0.2, unfitted) == pytest.approx(0.2 * 1.5 * JUMP_MARGIN)
+    assert next_push(0.2, dict(unfitted, mean=np.zeros(30))) == pytest.approx(0.4)  # nothing seen: at most twice
+    assert next_push(0.2, dict(fitted, rate_se=0.1)) == pytest.approx(0.4)
+    assert next_push(10.0, unfitted) == MAX_PUSH_N and next_push(MAX_PUSH_N, unfitted) > MAX_PUSH_N

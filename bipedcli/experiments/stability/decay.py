@@ -26,7 +26,7 @@ in each d_k. Over 24 starts 7 strides apart the mean deviation after the same 0.
 2-29 0.976 +- 0.009 against the map's 0.970, while the 24 single walks gave 0.85 to 1.03. On K = 0.8 a 0.5 N push
 sends 2 of 16 walks off the gait (their omega_ref 1.2-1.8 rad/s away after 30 strides and growing), and the map's
 forks are far from J^k there (1.02 against 0.94): so the push starts at ``FIRST_PUSH`` of the given force and grows
-by ``PUSH_STEP`` until the mean's rate is known to within half the tolerance (``resolved``), the smallest push the
+(:func:`next_push`) until the mean's rate is known to within half the tolerance (``resolved``), the smallest push the
 walk resolves being the one nearest the linear range. The noise makes a single walk's rate spread by 0.03-0.05
 per stride on these gaits, so a check of one walk says ``agrees: false`` by chance (tests/test_floquet.py models it).
 
@@ -36,8 +36,9 @@ few quanta no longer decays geometrically but stalls on that grid. Fitting such 
 not the mode (on K = 0.8: 0.93 per stride against a multiplier of 0.84). So only mean deviations above
 ``FLOOR_QUANTA`` quanta and above ``NOISE_MARGIN`` times their largest standard error are fitted, from
 stride ``SKIP`` on until the mean is below that floor for two strides in a row (a later excursion above it is
-its noise), and the push is raised by ``PUSH_STEP`` until at least ``FITTED`` strides stay above the floor and
-the rate is resolved.
+its noise), and the push is raised until at least ``FITTED`` strides stay above the floor and the rate is resolved,
+each next push scaled from the last one's result (:func:`next_push`: the deviation grows with the push, the
+walk's noise does not), at least by ``PUSH_STEP``.
 
 That fitted rate is the dominant multiplier only when the slowest mode is one real multiplier well apart from
 the rest. On the former free-boom defaults it was a complex pair nearly at one point (0.689 +- 0.033i: its eigenvectors nearly
@@ -102,6 +103,11 @@ MAX_PUSH_N = 16.0
 #: the push grows by this factor until the deviation stays above the floor long enough: sqrt 2, not 2 (on the
 #: free boom a fast decay needs more than 2 N where 4 N, past the smallest tolerated push, falls)
 PUSH_STEP = math.sqrt(2.0)
+#: the next push is scaled from this one's result (the deviation grows with the push, the walk's noise does not):
+#: the push that would put FITTED strides of the mean above its floor (no fit yet) or bring NOISE_MARGIN standard
+#: errors of the rate within RESOLVED (a fit), times JUMP_MARGIN; at least PUSH_STEP and at most JUMP_MAX times
+#: this one (on the spring boom the sqrt 2 climb ran 0.125, 0.177, 0.25 N without a fit before 0.35 N resolved)
+JUMP_MARGIN, JUMP_MAX = 1.1, 2.0
 #: the push starts where phi_ref reaches this phase (not wherever the warm-up ended: there a 2.8 N push can be past
 #: the smallest tolerated one, 2.4 N at 2.8 rad on the free boom); 1.2 rad, mid-step after the left heel strike,
 #: near the largest tolerated push (the paper's 9.1 N at 1.1 rad; 6.7 N at 1.4 rad on the free boom)
@@ -255,14 +261,26 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
         fit = mean_decay(D, FLOOR_QUANTA * quantum, fitted)
         if fit["rate"] is not None:
             first = first or _walk_result(fit, D, force, len(snaps), spacing, quantum)
-            if fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED:  # the smallest resolved
+            if fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED:  # resolved
                 return _walk_result(fit, D, force, len(snaps), spacing, quantum)
-        force *= PUSH_STEP
+        force = next_push(force, fit, fitted)
     if first is not None:  # none resolved: the smallest push fitted, its standard error says how well
         return first
     return {"decay_per_stride": None, "why": f"no push up to {MAX_PUSH_N:g} N kept omega_ref's mean deviation above "
             f"the floor for {fitted} strides",
             "deviation_rad_s": None if D is None else np.abs(D.mean(axis=0)).tolist()}
+
+
+def next_push(force: float, fit: dict, fitted: int = FITTED) -> float:
+    """The push after ``force`` (``fit``: its :func:`mean_decay`): scaled by what it lacked, the mean's deviation
+    growing with the push and its standard error not (see ``JUMP_MARGIN``); the last push tried is MAX_PUSH_N."""
+    if fit["rate"] is not None and fit["rate_se"]:
+        need = NOISE_MARGIN * fit["rate_se"] / RESOLVED  # the rate's error shrinks as 1 / push
+    else:
+        d = np.sort(np.abs(np.asarray(fit["mean"], float)[SKIP:]))[::-1]
+        need = fit["floor"] / d[fitted - 1] if d.size >= fitted and d[fitted - 1] > 0 else JUMP_MAX
+    nxt = force * min(max(need * JUMP_MARGIN, PUSH_STEP), JUMP_MAX)
+    return min(nxt, MAX_PUSH_N) if force < MAX_PUSH_N * (1 - 1e-9) else nxt
 
 
 def _walk_result(fit: dict, D: np.ndarray, force: float, starts: int, spacing: int, quantum: float) -> dict:
@@ -282,7 +300,7 @@ def _walk_result(fit: dict, D: np.ndarray, force: float, starts: int, spacing: i
                         "exp of the slope of its log over the strides where it is above "
                         f"{FLOOR_QUANTA:g} quanta of omega_ref and {NOISE_MARGIN:g} of the mean's largest standard "
                         "error (noise_rad_s); decay_se: the jackknife's over the starts; the push is the smallest "
-                        f"(from {FIRST_PUSH:g} of the given force, times {PUSH_STEP:.3g}) whose rate is known to "
+                        f"(from {FIRST_PUSH:g} of the given force, each next one scaled by what the last lacked) whose rate is known to "
                         f"{RESOLVED / NOISE_MARGIN:g} (resolved)")}
 
 
