@@ -134,6 +134,36 @@ def test_a_joint_kinds_amplitude_factor_scales_its_cycle_about_its_offset_and_le
     assert learned.g == ones.g and scaled.g != learned.g
 
 
+def test_a_joint_kinds_range_normalises_its_learned_cycle_to_that_peak_to_peak(weights):
+    """cpg.<kind>_range_rad (ours, null by default): the kind's learned cycle (r = 1) scaled to that peak-to-peak before
+    r0, whatever the recording's own swing (two recordings of different swing give the same range); the other kinds and
+    the shape unchanged; null is the learned pattern bit for bit."""
+    bot = Biped(build_model(seven().robot))
+    r0 = seven().cpg.amplitude_r0
+    grid = np.linspace(0, 2 * np.pi, 721)
+    learned = CPGController(seven(), weights, bot.torque_limit, 0.001, layout=bot.desc)
+    bigger = weights.model_copy(deep=True)  # a recording whose hip swings twice as far
+    bigger.joints["hip"].weights = [(2 * a, 2 * b) for a, b in weights.joints["hip"].weights]
+    hip = bot.desc.kinds.index("hip")
+    spans = []
+    for w in (weights, bigger):
+        ctrl = CPGController(seven("cpg.hip_range_rad=0.8"), w, bot.torque_limit, 0.001, layout=bot.desc)
+        y = np.array([ctrl.desired_at(phi) for phi in grid])
+        y0 = np.array([learned.desired_at(phi) for phi in grid])
+        spans.append(np.ptp(y[:, hip]))
+        for i, k in enumerate(bot.desc.kinds):
+            if k != "hip":
+                assert np.array_equal(y[:, i], y0[:, i]), k
+        m = learned.y_m[hip]  # the same shape about y_m, one factor
+        factor = (y[:, hip] - m) / np.where(abs(y0[:, hip] - m) > 1e-3, y0[:, hip] - m, np.nan)
+        assert np.nanmax(factor) - np.nanmin(factor) < 1e-6
+    assert abs(spans[0] - r0 * 0.8) < 0.01 and abs(spans[1] - spans[0]) < 1e-9
+    assert abs(np.ptp([learned.desired_at(phi)[hip] for phi in grid]) - r0 * 0.8) > 0.05  # the recording's own differs
+    off = CPGController(seven("cpg.hip_range_rad=null", "cpg.knee_range_rad=null"), weights, bot.torque_limit, 0.001,
+                        layout=bot.desc)
+    assert off.g == learned.g
+
+
 @pytest.mark.slow
 def test_the_first_step_holds_the_ankles_with_the_soles_flat(weights):
     cfg = seven()

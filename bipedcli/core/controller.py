@@ -121,10 +121,12 @@ class PrimitiveTables:
 
     @classmethod
     def from_weights(cls, w: WeightFile, n: int = TABLE_SIZE, kinds=("hip", "knee"), held=(),
-                     scale: dict | None = None) -> "PrimitiveTables":
+                     scale: dict | None = None, ranges: dict | None = None) -> "PrimitiveTables":
         """``held``: kinds that may lack a primitive (cpg.ankle_without_primitive: hold): a zero table, so that the
         joint stays at its offset y_m. ``scale``: a factor per kind on its pattern (cpg.<kind>_amplitude; eq 4-6 are
-        linear in f, so the cycle about y_m scales by it); a kind not in it, or at 1, is the learned one as it is."""
+        linear in f, so the cycle about y_m scales by it); a kind not in it, or at 1, is the learned one as it is.
+        ``ranges``: a peak-to-peak per kind (cpg.<kind>_range_rad) that the learned cycle (r = 1) is scaled to first,
+        before ``scale``; a kind not in it, or None, keeps the recording's own."""
         g, y, z = {}, {}, {}
         missing = [k for k in dict.fromkeys(kinds) if k not in w.joints and k not in held]
         if missing:
@@ -134,6 +136,8 @@ class PrimitiveTables:
                              "(cpg.ankle_without_primitive=hold with cpg.ankle_offset_rad: our assumption)")
         for joint in dict.fromkeys(kinds):
             gj = w.primitive(joint).shape_table(n) if joint in w.joints else np.zeros(n)
+            if (ranges or {}).get(joint) is not None and joint in w.joints:
+                gj = gj * (ranges[joint] / learned_range(gj, w))
             if (scale or {}).get(joint, 1.0) != 1.0:
                 gj = gj * scale[joint]
             y[joint], z[joint] = steady_state_tables(gj, w.alpha_z, w.beta_z)
@@ -155,6 +159,19 @@ class PrimitiveTables:
 def amplitudes(c) -> dict[str, float]:
     """Each joint kind's factor on r0 (cpg.hip_amplitude, knee_amplitude, ankle_amplitude; 1 = the paper's one r0)."""
     return {k: getattr(c, f"{k}_amplitude") for k in ("hip", "knee", "ankle")}
+
+
+def ranges_of(c) -> dict[str, float | None]:
+    """Each joint kind's peak-to-peak its pattern is normalised to (cpg.hip_range_rad, ...; None = the recording's)."""
+    return {k: getattr(c, f"{k}_range_rad") for k in ("hip", "knee", "ankle")}
+
+
+def learned_range(g: np.ndarray, w: WeightFile) -> float:
+    """The peak-to-peak of the DMP's steady cycle y (r = 1, about y_m) for the shape table g."""
+    span = float(np.ptp(steady_state_tables(g, w.alpha_z, w.beta_z)[0]))
+    if not span > 0:
+        raise BipedError("a joint's learned pattern is flat (peak-to-peak 0): it cannot be scaled to cpg.<kind>_range_rad")
+    return span
 
 
 def held_kinds(c) -> tuple[str, ...]:
@@ -198,7 +215,8 @@ class CPGController:
         self.kinds = tuple(layout.kinds)
         self.leg_of = tuple(layout.leg_of)
         self.nj = NJ = len(self.kinds)
-        self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds, held=held_kinds(c), scale=amplitudes(c))
+        self.tables = PrimitiveTables.from_weights(weights, kinds=self.kinds, held=held_kinds(c), scale=amplitudes(c),
+                                                   ranges=ranges_of(c))
         self.y_m = [offset_of(k, c, weights) for k in self.kinds]
         self.alpha_z, self.beta_z = weights.alpha_z, weights.beta_z
         self.mu = weights.mu

@@ -231,6 +231,10 @@ _PER_KIND_AMPLITUDE = ("the paper scales every joint by one r0 (eq 2): a factor 
                        "hip swing scaled down) is ours, 1 by default")
 
 
+_PER_KIND_RANGE = ("the paper scales a learned pattern by r0 only: normalising a joint kind's pattern first to a given "
+                   "peak-to-peak, whatever the recording's swing, is ours")
+
+
 class CPGConfig(_Strict):
     omega0_rad_s: Float = Field(4.83, ge=0.1, le=50, description="initial CPG frequency (paper: 4.83 rad/s, period 1.3 s)",
         json_schema_extra={"paper": "Sec. 5: the initial CPG frequency", "paper_value": "OMEGA0_RAD_S"})
@@ -261,6 +265,13 @@ class CPGConfig(_Strict):
         json_schema_extra={"assumption": _PER_KIND_AMPLITUDE})
     ankle_amplitude: Float = Field(1.0, ge=0, le=5, description="the ankles' amplitude as a multiple of r0 (1 = the paper's)",
         json_schema_extra={"assumption": _PER_KIND_AMPLITUDE})
+    hip_range_rad: Float | None = Field(None, gt=0, le=3.2, description="the hips' learned pattern scaled to this "
+                                        "peak-to-peak (rad, at r = 1) before r0 and hip_amplitude; null = the recording's own",
+        json_schema_extra={"assumption": _PER_KIND_RANGE})
+    knee_range_rad: Float | None = Field(None, gt=0, le=3.2, description="the knees' pattern scaled to this peak-to-peak "
+                                         "(rad, at r = 1); null = the recording's own", json_schema_extra={"assumption": _PER_KIND_RANGE})
+    ankle_range_rad: Float | None = Field(None, gt=0, le=3.2, description="the ankles' pattern scaled to this peak-to-peak "
+                                          "(rad, at r = 1); null = the recording's own", json_schema_extra={"assumption": _PER_KIND_RANGE})
     knee_offset_rad: Float = Field(0.375, ge=-3.2, le=3.2, description="y_m of the knees (paper: 0.375 rad)",
         json_schema_extra={"paper": "Sec. 5: the knees' offset y_m", "paper_value": "KNEE_OFFSET_RAD"})
     hip_offset_rad: Float | None = Field(-0.1, ge=-3.2, le=3.2, description="y_m of the hips; null = the demo's mean (paper: not given)",
