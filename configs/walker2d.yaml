@@ -14,15 +14,44 @@
 # Every value below is ours (the paper has neither this robot nor any of them): round values (hips, knees, ankles
 # and lean to 0.02 rad, times to 0.01 s, gains to 2 digits). A first search (about 750 walks from seeds 1-10,
 # then 200 of the first step and the detector) found a gait that leaned on heel bounces (about 1 strike in 4 a
-# bounce that reset the phase again; 6 of 10 seeds over 60 s). The values below are a second search's (2026-12-23,
-# about 2,500 walks, seeds 1-10, mutations of the best on the grid, scored on survival and regular step periods)
-# with heel_strike.alternate on, each marked below with why. Keys not listed are the defaults
-# (configs/default.yaml): eq 17 without offset, must_lead on.
-# Measured (biped walk --config walker2d.yaml --duration 60 --set seed=N, 2026-12-24, the first step below):
-# seeds 0-10 walk 60 s, 74 steps, 0.77 m/s, omega 4.18-4.19 rad/s at the end on every seed (the CPG starts at
-# 3.43 s, after a 3 s stand); the stride is regular but the steps are not equal: it limps, left steps 0.904-0.908 s,
-# right 0.628-0.631 s (the last 20 steps), step-period cv 0.18; seeds 1-40 walk 20 s too (40 of 40). The gait after
-# the hand-over is the former one's (the same CPG values; it had 78 steps in 60 s from a 0.41 s first step).
+# bounce that reset the phase again; 6 of 10 seeds over 60 s). A second search (2026-12-23, about 2,500 walks,
+# seeds 1-10, scored on survival and regular step periods) with heel_strike.alternate on walked the bundled demo
+# only (see "The former values" below). The cpg and pd values below are a third search's (2026-12-24, walkmot:
+# about 1,900 walks of 940 points, mutations on the grid from the second's values, scored on BOTH recordings, the bundled demo
+# and the OpenSim subject01 .mot, seeds 1-2 over 20 s), with the learned patterns normalised to one range per
+# joint kind (cpg.<kind>_range_rad) and eq 20's reset offset; the first step is the second search's. Keys not
+# listed are the defaults (configs/default.yaml): must_lead on.
+# Measured (2026-12-24; biped walk --config walker2d.yaml --duration 60 --set seed=N, and for the .mot
+# biped learn --demo ../shared/data/opensim-subject01/subject01_walk1_ik.mot, then --weights):
+#   bundled demo, seeds 0-10, 60 s: all walk, 90 steps, 1.10 m/s, omega 4.5 -> 5.14 rad/s at the end, left and
+#   right steps alike (0.596-0.614 s, the last 20), step-period cv 0.04; seeds 1-40 over 20 s: 40 of 40.
+#   OpenSim .mot, seeds 0-10, 60 s: all walk, 86 steps, 1.11 m/s, omega -> 4.85 rad/s, steps 0.638-0.650 s, cv
+#   0.02; seeds 1-40 over 20 s: 40 of 40. The CPG starts at the right heel strike, 3.49 s, after a 3 s stand.
+#   Each value one grid step either way (36 neighbours, both recordings, seeds 1-3, 20 s): 31 walk all 6; the 5
+#   others lose the bundled demo's walks only (hip range 0.38, ankle offset 0.30, kp_hip 1000, kd_ankle 9.5,
+#   reset offset 0.5: 4.6-7.3 s, 3 of them within 1.5 s of the hand-over). init_noise_rad 0.04 (twice), seeds 1-10,
+#   20 s: the .mot 10 of 10, the bundled demo 9 (seed 3 falls at 4.6 s).
+#   Variants (seeds 1-10, 60 s; bundled demo / .mot): K 0.2: 1 / 10 walk (the bundled demo falls at 6.6-7.0 s);
+#   K 0.5: 0 / 10 (6.3 s); K 0.8: 0 / 0 (5.2 s / 43-53 s); without eq 18: 10 / 10; without phase resetting (and
+#   eq 18): 10 / 10, limping (cv 0.12 / 0.10: one step 0.61, the other 0.78 s); eq 17 without offset (alpha 0):
+#   10 / 0 (the .mot's fall at 5.1 s); the recordings' own ranges (cpg.<kind>_range_rad null): 10 / 0 (3.98 s).
+#   So on these values phase resetting makes the steps equal but is not needed to walk (unlike the paper's 5-link).
+# Why the .mot's weights fell on the former values (walkmot, 2026-12-24): its learned hip swings 1.6x and its knee
+# 1.2x the bundled demo's, its ankle 0.56x (peak-to-peak 0.76, 1.22, 0.39 rad against 0.48, 1.03, 0.69; the shapes
+# alike: correlation 0.99, 0.99, 0.92), so the same r0 and offsets gave another gait. After the hand-over (3.44 s)
+# the body did not vault over the new stance foot: its forward speed fell from 1.7 to 0 m/s in 0.2 s (the bundled
+# demo's kept 0.10 m/s at its lowest), then backwards, the centre of mass 13-33 cm behind the stance foot, the torso
+# pitched back from -0.5 to -1.2 rad (the fall) while the stance hip went on extending. The former gait was as
+# fragile for the bundled demo: its own knee pattern 0.9x or 1.1x, or its ankle's 0.95x, fell at 5.3-12.2 s (seeds
+# 1-3), and each of the .mot's three joint patterns put into the bundled demo's weights fell (4.2-7.0 s); it
+# limped (left steps 0.90 s, right 0.63 s, the strikes 0.45 rad early and 0.65 rad late against the CPG), and its
+# swing foot scraped the ground 124-148 ms of every right stance. The values below walk with 0.84-1.0 m/s at
+# their slowest (0.37 in the first steps), left and right steps equal, the swing foot clear (0-4 ms of contact;
+# up to 72 ms in the first steps), the strikes within 0.1 rad of the reset's phase (0.6 rad after 0 and pi).
+# The former values (second search; cpg omega0 4.3, r0 1.15, offsets hip -0.42, knee 0.08, ankle 0.26, reference
+# gain 1.8, coupling 1.3, K 0.1, eq 17 without offset, the recordings' own ranges; pd kp/kd hip 900/36, knee
+# 230/16, ankle 30/9.5), measured the same way: seeds 0-10 walked 60 s, 74 steps, 0.77 m/s, omega 4.18-4.19 rad/s,
+# limping as above, step-period cv 0.18; seeds 1-40 over 20 s: 40 of 40.
 # The former first step (stand on the front foot alone, the centre of mass 1.8 cm behind its heel end, tipping back
 # from t = 0) walked seeds 1, 2, 4-10 and lost seed 3 at 1.69 s: its basin was thinner than the perturbation
 # (sim.init_noise_rad 0.02): seed 0's posture with only the front hip moved +-0.02 rad fell (+0.02: 2.7 s; -0.04:
@@ -38,15 +67,15 @@
 # scripts from double support (none), mode trajectory (189: 1.5-2.9 s on every seed), ~1,700 mutations of the
 # former script (at most 9 of 10, never seed 3 with all others). On the way: K = 0.25 with hip offset -0.38 walked 8
 # of 10 over 20 s but drifted (omega 4.05 -> 5.5 rad/s, 0.74 -> 0.98 m/s over 45 s) and fell at 26-59 s.
-# On these values (seeds 1-10, 60 s): K 0.15 and 0.2 walk 10 of 10, K 0.05 9 (one falls at 7.1 s), K 0.5 and 0.8
-# fall at 14.2-17.7 and 5.5-11.0 s (reproduce's Fig. 5: K 0.2/0.5/0.8 from seed 2); without eq 18 9 of 10 (one
-# falls at 6.9 s); without phase resetting (and eq 18) every seed falls at 6.0-8.4 s.
-# The OpenSim subject01 .mot's weights (its hip swing 1.6x, its ankle's 0.56x the bundled demo's) did not walk:
-# 1.2-2.7 s on the former values (also with r0 0.8-0.9, and with cpg.hip_amplitude 0.6, knee_amplitude 0.85,
-# ankle_amplitude 1.8: 1.9-3.8 s); a search of its own with K = 0.25 (amplitudes 0.6/0.5/2.0) walked 8 of 10 over
-# 20 s and 0 of 10 over 60 s (the same drift, 22-27 s); on these values 1.6-2.5 s (with 0.6/0.85/1.8: 1.9-5.7 s;
-# hip 0.5-0.7 x knee 0.7-1.0 x ankle 1.0-1.8 x omega0 4.3/5.0, 72 points: at most 1 of seeds 1-3 walks 8 s).
-# With the first step below (60 s, seeds 1-10): every seed falls at 4.03-4.04 s, 0.6 s after the hand-over (3.44 s).
+# On the former values (seeds 1-10, 60 s): K 0.15 and 0.2 walked 10 of 10, K 0.05 9 (one fell at 7.1 s), K 0.5 and
+# 0.8 fell at 14.2-17.7 and 5.5-11.0 s; without eq 18 9 of 10 (one fell at 6.9 s); without phase resetting (and
+# eq 18) every seed fell at 6.0-8.4 s.
+# The OpenSim subject01 .mot's weights on the former values did not walk: 1.2-2.7 s (also with r0 0.8-0.9, and with
+# cpg.hip_amplitude 0.6, knee_amplitude 0.85, ankle_amplitude 1.8: 1.9-3.8 s); a search of its own with K = 0.25
+# (amplitudes 0.6/0.5/2.0) walked 8 of 10 over 20 s and 0 of 10 over 60 s (the same drift, 22-27 s); with the
+# first step below every seed fell at 4.03-4.04 s, 0.6 s after the hand-over (3.44 s); with the bundled demo's
+# ranges (amplitudes 0.63/0.84/1.78) at 5.3-6.1 s, and a search on the former values with them (600 walks) did not
+# find both recordings walking 20 s.
 # The swing leg's pendulum frequency (the paper's omega -> "natural frequency of the swing leg"), from the model:
 # 10.0 kg, centre of mass 0.59 m below the hip, 4.6 kg m^2 about it: 3.5 rad/s (a step of 0.89 s); omega0 3.5
 # falls at 2.5-3.3 s on the K = 0.25 values.
@@ -88,34 +117,43 @@ sweep:                       # the push range scales with the robot: 20 N is 0.8
 pd:                          # torque motors: the controller's PD, tau = kp (y - q) + kd (dy/dt - dq/dt), clipped
                              # at the motors' 100 N m (searched: stiff hips, a knee that rests on its limit, a
                              # compliant ankle)
-  kp_hip: 900  # stiff: the stance hip holds the torso on the stance leg (the torso has no other actuator)
-  kd_hip: 36  # damps the light torso on the stance hip (kd 1 left it ringing; searched 0.1-50)
-  kp_knee: 230  # the stance knee rests on its 0 limit, the swing knee follows the demonstration
-  kd_knee: 16
-  kp_ankle: 30  # compliant: the flat foot rolls under the ankle like a point foot (searched 1-500; 60 falls)
-  kd_ankle: 9.5
+  kp_hip: 1100  # stiff: the stance hip holds the torso on the stance leg (the torso has no other actuator)
+  kd_hip: 38  # damps the light torso on the stance hip (kd 1 left it ringing; searched 0.1-50)
+  kp_knee: 140  # the stance knee rests on its 0 limit, the swing knee follows the demonstration loosely
+  kd_knee: 23
+  kp_ankle: 42  # compliant: the flat foot rolls under the ankle like a point foot (searched 1-500)
+  kd_ankle: 8.5
 cpg:
-  omega0_rad_s: 4.3   # searched 3-9: between the swing leg's pendulum (3.5 rad/s, from the model) and the
-                             # demonstration's own 5.3 rad/s (1.19 s); eq 18 adapts it to
-                             # this robot's own step period (0.77 s at 0.77 m/s; not the 5-link's 0.387 s)
-  amplitude_r0: 1.15 # longer strides than the paper's r0 0.7 (the legs reach ahead only so far)
-  hip_offset_rad: -0.42       # the hip range ends at 0: the trajectory below it (searched -0.8-0)
+  omega0_rad_s: 4.5   # searched 3-7: between the swing leg's pendulum (3.5 rad/s, from the model) and the
+                             # demonstrations' own 5.3 and 5.1 rad/s (1.19 s, 1.22 s); eq 18 adapts it to
+                             # this robot's own step period (about 0.6 s; not the 5-link's 0.387 s)
+  amplitude_r0: 1.4  # longer strides than the paper's r0 0.7, on the normalised ranges below
+  # the learned patterns normalised first (cpg.<kind>_range_rad, ours): peak-to-peak at r = 1, whatever the
+  # recording's own (the bundled demo's hip 0.48, knee 1.03, ankle 0.69 rad; the OpenSim subject01 .mot's 0.76,
+  # 1.22, 0.39): two people's (and two methods') swings would otherwise set two robots' gaits
+  hip_range_rad: 0.4         # x r0: 0.56 rad of hip swing, its top 0.05 rad below the hip's 0 limit
+  knee_range_rad: 0.86       # x r0: 1.2 rad (the knee's last 0.35-0.38 rad beyond its 0 limit: on the limit)
+  ankle_range_rad: 0.82      # x r0: 1.15 rad (the .mot's top 0.13 rad beyond the ankle's 45 deg: the start warns)
+  hip_offset_rad: -0.28       # the hip range ends at 0: the trajectory below it (searched -0.8 to -0.1)
   knee_offset_rad: 0.08 # the stance knee rests on its 0 limit (the start warns of it: by design)
-  ankle_offset_rad: 0.26  # dorsiflexed against the demonstration's mean (-0.075 rad) (searched -0.2-0.6)
-  reference_gain: 1.8  # searched 0.3-20 (the 5-link's 11.4): the limb oscillators follow phi_ref loosely
-  coupling_gain: 1.3         # searched 0.3-10 (the 5-link's 2.5)
-  adaptation_gain: 0.1       # K of eq 18 (the paper's Fig. 5: 0.2-0.8): with 0.25 the gait drifted (omega 4.05
-                             # -> 5.5 rad/s over 45 s) and fell; the annealed K of Sec. 6 falls sooner
+  ankle_offset_rad: 0.32  # dorsiflexed against the demonstrations' means (-0.075, +0.095 rad) (searched -0.2-0.6)
+  reference_gain: 0.4  # searched 0.3-10 (the 5-link's 11.4): the limb oscillators follow phi_ref loosely
+  coupling_gain: 0.3         # searched 0.3-10 (the 5-link's 2.5)
+  adaptation_gain: 0.05      # K of eq 18 (the paper's Fig. 5: 0.2-0.8; its robot's annealed K0 0.05): omega
+                             # creeps from 4.5 towards the robot's pi / 0.6 s over the 60 s (see Measured)
+  reset_offset_rad: 0.6      # alpha of eq 20 (the paper's robot: 0.8 rad; its simulation: 0): phi_ref <- phi_robot
+                             # + 0.6 at each heel strike; the CPG starts at pi + 0.6 (the first step hands over there).
+                             # With 0 the .mot's weights fall at 5.1 s (see Measured)
 first_step:                  # a statically stable start (issue 27; every value ours, searched on the grid): the robot
                              # stands on the front foot alone, flat, its centre of mass over the sole (8 cm ahead of
                              # the heel end, 12 cm behind the toe end: mj_forward's subtree_com), the rear foot up,
                              # on first-step ankles stiff enough to hold it (kp 1000 against m g h ~ 210 N m/rad);
                              # the settle lets every seed's perturbed posture come to rest in the same state (torso
-                             # pitch -0.445 +- 0.002 rad at 3 s on seeds 0-10 but 3: -0.451), then the ankles turn to
+                             # pitch -0.496 rad at 3 s on seeds 0-10 but 3: -0.499), then the ankles turn to
                              # the gait's compliant pd gains and the body rolls forward over the front foot while the
                              # rear leg swings into the CPG's hand-over posture
-  torso_pitch_rad: -0.36     # leaning back (hips <= 0); standing, the PD's error under the weight sags it to -0.445
-  front_hip_rad: -0.58       # -0.54 (the centre of mass 4 cm ahead of the heel end) lets seed 9 tip back in the settle
+  torso_pitch_rad: -0.36     # leaning back (hips <= 0); standing, the PD's error under the weight sags it to -0.50
+  front_hip_rad: -0.58       # -0.54 (the centre of mass 4 cm ahead of the heel end) let seed 9 tip back in the settle (former pd gains)
   front_knee_rad: 0.1
   rear_hip_rad: -0.86        # the rear foot up, behind
   rear_knee_rad: 0.28
@@ -127,7 +165,7 @@ first_step:                  # a statically stable start (issue 27; every value 
   shift_rear_hip_rad: -0.06
   shift_rear_knee_rad: 0.8
   shift_s: 0.36
-  swing_s: 0.06              # short: the swing ends (3.42 s) before the right heel strikes (3.43 s), so the CPG
-                             # takes over from its own hand-over posture without a jump (a 0.16 s swing ended after
-                             # its strike: the right knee's reference jumped 0.79 rad; it walked seeds 1-40 as well)
-  swing_knee_rad: 1.4        # the swing foot's clearance (seeds 1-40 over 20 s: 1.0 walks 23, 1.2 and 1.4 40, 1.6 38)
+  swing_s: 0.06              # short: the swing ends (3.42 s) before the right heel strikes (3.49 s), so the CPG
+                             # takes over from its own hand-over posture (phi_ref = pi + 0.6) without a jump (former
+                             # values: a 0.16 s swing ended after its strike, the right knee's reference jumped 0.79 rad)
+  swing_knee_rad: 1.4        # the swing foot's clearance (former values, seeds 1-40, 20 s: 1.0 walks 23, 1.2 and 1.4 40, 1.6 38)

@@ -24,7 +24,7 @@ MODULE_CPU_S = {
     "test_study": 65, "test_sweep": 63, "test_reproduce": 49, "test_analyze": 26, "test_reliability3": 24,
     "test_first_step": 23, "test_terrain": 22, "test_report": 21, "test_study_analyses": 20, "test_outputs": 17,
     "test_first_contact": 17, "test_cli_options": 16, "test_calibrate": 16, "test_biped7": 16, "test_stop": 15,
-    "test_robot_walk": 13, "test_experiment": 13, "test_walk": 12, "test_robustness": 12, "test_walker2d": 11,
+    "test_robot_walk": 13, "test_experiment": 13, "test_walk": 12, "test_robustness": 12, "test_walker2d": 23,
     "test_learn_cli": 10, "test_variants": 9, "test_reliability2": 9, "test_floquet": 8, "test_c3d": 8,
     "test_stumble": 6, "test_recording": 4, "test_demonstration": 3, "test_ankle": 3, "test_robot": 2,
     "test_config": 2, "test_api": 2, "test_viewer": 1, "test_threads": 1, "test_task": 1, "test_period": 1,

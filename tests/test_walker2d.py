@@ -226,31 +226,59 @@ def test_walker2d_walks_60_s_from_seeds_1_to_10(weights, seed):
     assert sim.forward_speed() > 0.1
 
 
-@pytest.mark.slow
-@needs_gymnasium
-@pytest.mark.xfail(reason="issue 27 not met for the OpenSim recording: its weights (hip swing 1.6x, ankle 0.56x the "
-                   "bundled demo's) fall at 4.03-4.04 s on configs/walker2d.yaml, 0.6 s after the hand-over, on every seed "
-                   "(with the former first step 1.6-2.5 s; see the config's comments)", strict=True)
-def test_walker2d_walks_60_s_from_seeds_1_to_10_learned_from_the_opensim_mot():
+@pytest.fixture(scope="module")
+def mot_weights():
     """The OpenSim subject01 IK file of ../shared/data (skipped where it is absent), learned with walker2d.yaml's
-    cpg/learn sections as `biped learn` would (the recording's own period and heel strikes)."""
+    cpg/learn sections as `biped learn` would (the recording's own period and kinematic heel strikes)."""
     from conftest import shared
 
     from bipedcli.inputs.demonstration import load_demonstration
     from bipedcli.inputs.learn import learn
+
+    cfg = walker()
+    return learn(cfg, load_demonstration(shared("opensim-subject01/subject01_walk1_ik.mot"), cfg.demo)).weights
+
+
+@pytest.mark.slow
+@needs_gymnasium
+@pytest.mark.parametrize("seed", range(1, 11))
+def test_walker2d_walks_60_s_from_seeds_1_to_10_learned_from_the_opensim_mot(mot_weights, seed):
+    """The same walker2d.yaml as the bundled demo's: its hip swings 1.6x and its ankle 0.56x the bundled demo's, the
+    cpg.<kind>_range_rad normalisation gives both the same ranges (without it these weights fall at 4.0 s)."""
+    from bipedcli.sim.loop import WalkSimulation
+
+    sim = WalkSimulation(walker(), mot_weights, seed=seed)
+    sim.run(60.0, log_every=0)
+    assert not sim.fell, f"seed {seed}: {sim.fall_reason} at {sim.fall_time} s"
+    assert sim.forward_speed() > 0.1 and len(sim.strikes) > 60
+
+
+@needs_gymnasium
+def test_walker2d_the_two_recordings_walk_on_the_same_normalised_ranges(weights, mot_weights):
+    """walker2d.yaml's cpg.<kind>_range_rad: the two recordings' learned cycles, of different swings, have the same
+    peak-to-peak on the robot (r0 times the range); with the recordings' own ranges (null) they differ by 1.6x at the
+    hip, and the .mot's weights fall within a second of the hand-over."""
+    from bipedcli.core.controller import CPGController
     from bipedcli.sim.loop import WalkSimulation
 
     cfg = walker()
-    weights = learn(cfg, load_demonstration(shared("opensim-subject01/subject01_walk1_ik.mot"), cfg.demo)).weights
-    falls = {}
-    for seed in range(1, 11):
-        sim = WalkSimulation(cfg, weights, seed=seed)
-        sim.run(60.0, log_every=0)
-        if sim.fell:
-            falls[seed] = (sim.fall_reason, round(sim.fall_time, 2))
-        if len(falls) >= 2:  # a failing run need not walk every seed
-            break
-    assert not falls, f"falls (seed: reason, time): {falls}"
+    bot = Biped(build_model(cfg.robot))
+    grid = np.linspace(0, 2 * np.pi, 721)
+
+    def spans(c, w):
+        ctrl = CPGController(c, w, bot.torque_limit, 0.002, layout=bot.desc)
+        y = np.array([ctrl.desired_at(phi) for phi in grid])
+        return {k: np.ptp(y[:, bot.desc.kinds.index(k)]) for k in ("hip", "knee", "ankle")}
+
+    a, b = spans(cfg, weights), spans(cfg, mot_weights)
+    for k in ("hip", "knee", "ankle"):
+        assert abs(a[k] - b[k]) < 0.01 and abs(a[k] - cfg.cpg.amplitude_r0 * getattr(cfg.cpg, f"{k}_range_rad")) < 0.01
+    own = walker("cpg.hip_range_rad=null", "cpg.knee_range_rad=null", "cpg.ankle_range_rad=null")
+    a, b = spans(own, weights), spans(own, mot_weights)
+    assert b["hip"] / a["hip"] > 1.5
+    sim = WalkSimulation(own, mot_weights, seed=1)
+    sim.run(6.0, log_every=0)
+    assert sim.fell
 
 
 # --------------------------------------------------------------------------- other outside models
