@@ -19,23 +19,30 @@
 # only (see "The former values" below). The cpg and pd values below are a third search's (2026-12-24, walkmot:
 # about 1,900 walks of 940 points, mutations on the grid from the second's values, scored on BOTH recordings, the bundled demo
 # and the OpenSim subject01 .mot, seeds 1-2 over 20 s), with the learned patterns normalised to one range per
-# joint kind (cpg.<kind>_range_rad) and eq 20's reset offset; the first step is the second search's. Keys not
+# joint kind (cpg.<kind>_range_rad) and eq 20's reset offset, then the best checked for omega settling (the sweep's warm-up); the first
+# step is the second search's. Keys not
 # listed are the defaults (configs/default.yaml): must_lead on.
 # Measured (2026-12-24; biped walk --config walker2d.yaml --duration 60 --set seed=N, and for the .mot
 # biped learn --demo ../shared/data/opensim-subject01/subject01_walk1_ik.mot, then --weights):
-#   bundled demo, seeds 0-10, 60 s: all walk, 90 steps, 1.10 m/s, omega 4.5 -> 5.14 rad/s at the end, left and
-#   right steps alike (0.596-0.614 s, the last 20), step-period cv 0.04; seeds 1-40 over 20 s: 40 of 40.
-#   OpenSim .mot, seeds 0-10, 60 s: all walk, 86 steps, 1.11 m/s, omega -> 4.85 rad/s, steps 0.638-0.650 s, cv
-#   0.02; seeds 1-40 over 20 s: 40 of 40. The CPG starts at the right heel strike, 3.49 s, after a 3 s stand.
-#   Each value one grid step either way (36 neighbours, both recordings, seeds 1-3, 20 s): 31 walk all 6; the 5
-#   others lose the bundled demo's walks only (hip range 0.38, ankle offset 0.30, kp_hip 1000, kd_ankle 9.5,
-#   reset offset 0.5: 4.6-7.3 s, 3 of them within 1.5 s of the hand-over). init_noise_rad 0.04 (twice), seeds 1-10,
-#   20 s: the .mot 10 of 10, the bundled demo 9 (seed 3 falls at 4.6 s).
-#   Variants (seeds 1-10, 60 s; bundled demo / .mot): K 0.2: 1 / 10 walk (the bundled demo falls at 6.6-7.0 s);
-#   K 0.5: 0 / 10 (6.3 s); K 0.8: 0 / 0 (5.2 s / 43-53 s); without eq 18: 10 / 10; without phase resetting (and
-#   eq 18): 10 / 10, limping (cv 0.12 / 0.10: one step 0.61, the other 0.78 s); eq 17 without offset (alpha 0):
-#   10 / 0 (the .mot's fall at 5.1 s); the recordings' own ranges (cpg.<kind>_range_rad null): 10 / 0 (3.98 s).
-#   So on these values phase resetting makes the steps equal but is not needed to walk (unlike the paper's 5-link).
+#   bundled demo, seeds 0-10, 60 s: all walk, 93 steps, 1.35-1.37 m/s, omega 4.4 -> 5.70-5.81 rad/s at the end
+#   (it rises for about 60 s, then wanders: 5.56-5.83 at 60-150 s from seed 2, which walks 150 s), the steps
+#   irregular (0.42-0.70 s over the last 20, step-period cv 0.16: not period-one); seeds 1-40 over 20 s: 40 of 40.
+#   OpenSim .mot, seeds 0-10, 60 s: all walk, 82 steps, 1.12 m/s, omega -> 4.58 rad/s (settled), steps
+#   0.678-0.694 s, cv 0.02; seeds 1-40 over 20 s: 40 of 40. The CPG starts at the right heel strike, 3.46-3.47 s,
+#   after a 3 s stand. init_noise_rad 0.04 (twice), seeds 1-10, 20 s: 10 of 10 for both.
+#   Each value one grid step either way about the search's point (hip offset -0.28, the rest as below; 36
+#   neighbours, both recordings, seeds 1-3, 20 s): 34 walk all 6 (hip offset -0.30, chosen here, among them: at
+#   -0.28 the hip's top was 0.01 rad beyond its 0 limit); pd.kd_ankle 7 loses two of the .mot's (8.0, 9.6 s),
+#   reset offset 0.5 all three (4.8-5.8 s).
+#   Variants (seeds 1-10, 60 s; bundled demo / .mot): K 0.2: 10 / 10 walk; K 0.5: 0 / 10 (18.9-37.6 s); K 0.8:
+#   0 / 0 (11.3-14.7 s; 12.3-22.9 s); without eq 18: 10 / 10; without phase resetting (and eq 18): 10 / 10 (cv
+#   0.03-0.06 / 0.07); eq 17 without offset (alpha 0): 1 / 0 (14.0-21.5 s; the .mot at 5.1-5.7 s); the recordings'
+#   own ranges (cpg.<kind>_range_rad null): 10 / 0 (3.97 s). So phase resetting is not needed to walk on these
+#   values (unlike the paper's 5-link), and with it the bundled demo's steps are less regular.
+#   Another point of the same search (K 0.05, omega0 4.5, r0 1.4, ranges 0.4/0.86/0.82, its other values near these)
+#   walked both recordings from seeds 0-10 over 60 s with equal steps (cv 0.02-0.04), but its omega still crept
+#   0.95 % per 20 steps after 150 s (the strikes 0.05 rad before the reset's phase: each reset shortened the step),
+#   so the sweep's warm-up never converged; with the values below the sweep, the stumble and the report run.
 # Why the .mot's weights fell on the former values (walkmot, 2026-12-24): its learned hip swings 1.6x and its knee
 # 1.2x the bundled demo's, its ankle 0.56x (peak-to-peak 0.76, 1.22, 0.39 rad against 0.48, 1.03, 0.69; the shapes
 # alike: correlation 0.99, 0.99, 0.92), so the same r0 and offsets gave another gait. After the hand-over (3.44 s)
@@ -45,9 +52,8 @@
 # fragile for the bundled demo: its own knee pattern 0.9x or 1.1x, or its ankle's 0.95x, fell at 5.3-12.2 s (seeds
 # 1-3), and each of the .mot's three joint patterns put into the bundled demo's weights fell (4.2-7.0 s); it
 # limped (left steps 0.90 s, right 0.63 s, the strikes 0.45 rad early and 0.65 rad late against the CPG), and its
-# swing foot scraped the ground 124-148 ms of every right stance. The values below walk with 0.84-1.0 m/s at
-# their slowest (0.37 in the first steps), left and right steps equal, the swing foot clear (0-4 ms of contact;
-# up to 72 ms in the first steps), the strikes within 0.1 rad of the reset's phase (0.6 rad after 0 and pi).
+# swing foot scraped the ground 124-148 ms of every right stance. The values below keep 0.4-1.4 m/s at
+# their slowest in a step, the swing foot clear (0-4 ms of contact in a step).
 # The former values (second search; cpg omega0 4.3, r0 1.15, offsets hip -0.42, knee 0.08, ankle 0.26, reference
 # gain 1.8, coupling 1.3, K 0.1, eq 17 without offset, the recordings' own ranges; pd kp/kd hip 900/36, knee
 # 230/16, ankle 30/9.5), measured the same way: seeds 0-10 walked 60 s, 74 steps, 0.77 m/s, omega 4.18-4.19 rad/s,
@@ -117,42 +123,44 @@ sweep:                       # the push range scales with the robot: 20 N is 0.8
 pd:                          # torque motors: the controller's PD, tau = kp (y - q) + kd (dy/dt - dq/dt), clipped
                              # at the motors' 100 N m (searched: stiff hips, a knee that rests on its limit, a
                              # compliant ankle)
-  kp_hip: 1100  # stiff: the stance hip holds the torso on the stance leg (the torso has no other actuator)
+  kp_hip: 1000  # stiff: the stance hip holds the torso on the stance leg (the torso has no other actuator)
   kd_hip: 38  # damps the light torso on the stance hip (kd 1 left it ringing; searched 0.1-50)
-  kp_knee: 140  # the stance knee rests on its 0 limit, the swing knee follows the demonstration loosely
-  kd_knee: 23
-  kp_ankle: 42  # compliant: the flat foot rolls under the ankle like a point foot (searched 1-500)
-  kd_ankle: 8.5
+  kp_knee: 190  # the stance knee rests on its 0 limit, the swing knee follows the demonstration loosely
+  kd_knee: 26
+  kp_ankle: 24  # compliant: the flat foot rolls under the ankle like a point foot (searched 1-500)
+  kd_ankle: 8.0
 cpg:
-  omega0_rad_s: 4.5   # searched 3-7: between the swing leg's pendulum (3.5 rad/s, from the model) and the
+  omega0_rad_s: 4.4   # searched 3-7: between the swing leg's pendulum (3.5 rad/s, from the model) and the
                              # demonstrations' own 5.3 and 5.1 rad/s (1.19 s, 1.22 s); eq 18 adapts it to
-                             # this robot's own step period (about 0.6 s; not the 5-link's 0.387 s)
-  amplitude_r0: 1.4  # longer strides than the paper's r0 0.7, on the normalised ranges below
+                             # this robot's own step period (0.55-0.69 s; not the 5-link's 0.387 s)
+  amplitude_r0: 1.45  # longer strides than the paper's r0 0.7, on the normalised ranges below
   # the learned patterns normalised first (cpg.<kind>_range_rad, ours): peak-to-peak at r = 1, whatever the
   # recording's own (the bundled demo's hip 0.48, knee 1.03, ankle 0.69 rad; the OpenSim subject01 .mot's 0.76,
   # 1.22, 0.39): two people's (and two methods') swings would otherwise set two robots' gaits
-  hip_range_rad: 0.4         # x r0: 0.56 rad of hip swing, its top 0.05 rad below the hip's 0 limit
-  knee_range_rad: 0.86       # x r0: 1.2 rad (the knee's last 0.35-0.38 rad beyond its 0 limit: on the limit)
-  ankle_range_rad: 0.82      # x r0: 1.15 rad (the .mot's top 0.13 rad beyond the ankle's 45 deg: the start warns)
-  hip_offset_rad: -0.28       # the hip range ends at 0: the trajectory below it (searched -0.8 to -0.1)
-  knee_offset_rad: 0.08 # the stance knee rests on its 0 limit (the start warns of it: by design)
-  ankle_offset_rad: 0.32  # dorsiflexed against the demonstrations' means (-0.075, +0.095 rad) (searched -0.2-0.6)
-  reference_gain: 0.4  # searched 0.3-10 (the 5-link's 11.4): the limb oscillators follow phi_ref loosely
-  coupling_gain: 0.3         # searched 0.3-10 (the 5-link's 2.5)
-  adaptation_gain: 0.05      # K of eq 18 (the paper's Fig. 5: 0.2-0.8; its robot's annealed K0 0.05): omega
-                             # creeps from 4.5 towards the robot's pi / 0.6 s over the 60 s (see Measured)
+  hip_range_rad: 0.48        # x r0: 0.70 rad of hip swing, its top 0.01 rad below the hip's 0 limit
+  knee_range_rad: 1.02       # x r0: 1.48 rad (the knee's last part beyond its 0 limit: on the limit)
+  ankle_range_rad: 0.76      # x r0: 1.10 rad (beyond the ankle's 45 deg at the top: the start warns)
+  hip_offset_rad: -0.3        # the hip range ends at 0: the trajectory below it (searched -0.8 to -0.1; -0.28 took
+                             # the top 0.01 rad beyond)
+  knee_offset_rad: 0.02 # the stance knee rests on its 0 limit (the start warns of it: by design)
+  ankle_offset_rad: 0.28  # dorsiflexed against the demonstrations' means (-0.075, +0.095 rad) (searched -0.2-0.6)
+  reference_gain: 0.9  # searched 0.3-10 (the 5-link's 11.4): the limb oscillators follow phi_ref loosely
+  coupling_gain: 1.0         # searched 0.3-10 (the 5-link's 2.5)
+  adaptation_gain: 0.15      # K of eq 18 (the paper's Fig. 5: 0.2-0.8): omega settles in about 60 s (see Measured);
+                             # with K 0.05 (walking as well) it still crept 0.95 % per 20 steps after 150 s, so the
+                             # sweep's warm-up never converged
   reset_offset_rad: 0.6      # alpha of eq 20 (the paper's robot: 0.8 rad; its simulation: 0): phi_ref <- phi_robot
                              # + 0.6 at each heel strike; the CPG starts at pi + 0.6 (the first step hands over there).
-                             # With 0 the .mot's weights fall at 5.1 s (see Measured)
+                             # With 0 the .mot's weights fall at 5.2-6.0 s (see Measured)
 first_step:                  # a statically stable start (issue 27; every value ours, searched on the grid): the robot
                              # stands on the front foot alone, flat, its centre of mass over the sole (8 cm ahead of
                              # the heel end, 12 cm behind the toe end: mj_forward's subtree_com), the rear foot up,
                              # on first-step ankles stiff enough to hold it (kp 1000 against m g h ~ 210 N m/rad);
                              # the settle lets every seed's perturbed posture come to rest in the same state (torso
-                             # pitch -0.496 rad at 3 s on seeds 0-10 but 3: -0.499), then the ankles turn to
+                             # pitch -0.46 rad at 3 s on seeds 0-10, seed 3 -0.463), then the ankles turn to
                              # the gait's compliant pd gains and the body rolls forward over the front foot while the
                              # rear leg swings into the CPG's hand-over posture
-  torso_pitch_rad: -0.36     # leaning back (hips <= 0); standing, the PD's error under the weight sags it to -0.50
+  torso_pitch_rad: -0.36     # leaning back (hips <= 0); standing, the PD's error under the weight sags it to -0.46
   front_hip_rad: -0.58       # -0.54 (the centre of mass 4 cm ahead of the heel end) let seed 9 tip back in the settle (former pd gains)
   front_knee_rad: 0.1
   rear_hip_rad: -0.86        # the rear foot up, behind
@@ -165,7 +173,7 @@ first_step:                  # a statically stable start (issue 27; every value 
   shift_rear_hip_rad: -0.06
   shift_rear_knee_rad: 0.8
   shift_s: 0.36
-  swing_s: 0.06              # short: the swing ends (3.42 s) before the right heel strikes (3.49 s), so the CPG
+  swing_s: 0.06              # short: the swing ends (3.42 s) before the right heel strikes (3.46 s), so the CPG
                              # takes over from its own hand-over posture (phi_ref = pi + 0.6) without a jump (former
                              # values: a 0.16 s swing ended after its strike, the right knee's reference jumped 0.79 rad)
   swing_knee_rad: 1.4        # the swing foot's clearance (former values, seeds 1-40, 20 s: 1.0 walks 23, 1.2 and 1.4 40, 1.6 38)
