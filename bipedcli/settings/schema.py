@@ -265,12 +265,12 @@ class CPGConfig(_Strict):
         json_schema_extra={"assumption": _PER_KIND_AMPLITUDE})
     ankle_amplitude: Float = Field(1.0, ge=0, le=5, description="the ankles' amplitude as a multiple of r0 (1 = the paper's)",
         json_schema_extra={"assumption": _PER_KIND_AMPLITUDE})
-    hip_range_rad: Float | None = Field(None, gt=0, le=3.2, description="the hips' learned pattern scaled to this "
+    hip_range_rad: Float | None = Field(None, ge=0.01, le=3.2, description="the hips' learned pattern scaled to this "
                                         "peak-to-peak (rad, at r = 1) before r0 and hip_amplitude; null = the recording's own",
         json_schema_extra={"assumption": _PER_KIND_RANGE})
-    knee_range_rad: Float | None = Field(None, gt=0, le=3.2, description="the knees' pattern scaled to this peak-to-peak "
+    knee_range_rad: Float | None = Field(None, ge=0.01, le=3.2, description="the knees' pattern scaled to this peak-to-peak "
                                          "(rad, at r = 1); null = the recording's own", json_schema_extra={"assumption": _PER_KIND_RANGE})
-    ankle_range_rad: Float | None = Field(None, gt=0, le=3.2, description="the ankles' pattern scaled to this peak-to-peak "
+    ankle_range_rad: Float | None = Field(None, ge=0.01, le=3.2, description="the ankles' pattern scaled to this peak-to-peak "
                                           "(rad, at r = 1); null = the recording's own", json_schema_extra={"assumption": _PER_KIND_RANGE})
     knee_offset_rad: Float = Field(0.375, ge=-3.2, le=3.2, description="y_m of the knees (paper: 0.375 rad)",
         json_schema_extra={"paper": "Sec. 5: the knees' offset y_m", "paper_value": "KNEE_OFFSET_RAD"})
