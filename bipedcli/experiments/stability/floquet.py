@@ -192,7 +192,8 @@ def floquet_analysis(cfg: Config, weights: WeightFile, acfg: AnalyzeConfig | Non
     timing = {}
     local = Walker(cfg, weights, acfg)
     with Runner(Payload.of(cfg, weights, acfg), executor, workers) as runner:
-        decay = runner.submit(task_walk_decay, acfg.prc_default_force_n, acfg.walk_check_starts)  # the walk check: independent of the map
+        # the walk check: independent of the map
+        decay = runner.submit(task_walk_decay, acfg.prc_default_force_n, acfg.walk_check_starts)
         gaits = converged_gaits(cfg, weights, acfg, runner, local)
         timing["fixed_points_s"] = time.perf_counter() - t0
         say(f"fixed    points in {timing['fixed_points_s']:.1f} s")
