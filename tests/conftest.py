@@ -4,12 +4,18 @@ from __future__ import annotations
 
 import errno
 import os
+import signal
 import warnings
 from pathlib import Path
 
 from bipedcli.infra.threads import single_threaded_blas
 
 single_threaded_blas()  # as the command line does, before numpy is imported: the workers' BLAS threads would spin
+
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    # a suite started in the background by a non-interactive shell inherits SIGINT ignored, and so would every
+    # command it starts: the Ctrl-C tests send SIGINT to those commands and check that they end
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
