@@ -431,3 +431,24 @@ def test_a_script_calling_main_without_a_main_guard_finishes_and_says_why(tmp_pa
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert lines and all('put the call under if __name__ == "__main__":' in ln for ln in lines), res.stderr
     assert "Traceback" not in res.stderr
+
+
+@pytest.mark.slow
+def test_a_command_ended_by_a_signal_exits_even_if_its_shutdown_hangs():
+    """The console script after a signal's exit code: the interpreter's own shutdown (here an atexit handler that
+    never returns, as a join of a pool's thread once did after Ctrl-C in CI) ends within the grace, with the code;
+    a normal exit code arms nothing (that process would hang: it is killed here after the grace)."""
+    import subprocess
+    import time
+
+    script = ("import atexit, threading, sys\nimport bipedcli.cli.app as a\n"
+              "atexit.register(threading.Event().wait)\n"
+              "a.main = lambda: int(sys.argv[1])\nsys.exit(a.console())\n")
+    t0 = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", script, "130"], capture_output=True, timeout=60)
+    assert done.returncode == 130 and time.monotonic() - t0 < 30
+    hung = subprocess.Popen([sys.executable, "-c", script, "0"])
+    with pytest.raises(subprocess.TimeoutExpired):
+        hung.wait(12)
+    hung.kill()
+    hung.wait()

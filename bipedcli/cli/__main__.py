@@ -1,5 +1,5 @@
 import sys
 
-from bipedcli.cli.app import main
+from bipedcli.cli.app import console
 
-sys.exit(main())
+sys.exit(console())

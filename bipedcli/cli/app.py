@@ -81,5 +81,39 @@ def _run(argv: list[str] | None) -> int:
     return code if isinstance(code, int) else 0
 
 
+#: exit codes of a command ended by a signal (SIGHUP 129, Ctrl-C 130, SIGTERM 143): its error line is printed after
+#: its outputs are whole and its workers stopped; what is left is the interpreter's own shutdown (atexit joins of
+#: threads), which once hung past 30 s after a Ctrl-C in CI (a fresh clone's .ci/run; not reproduced in 14 tries):
+#: the console command then ends at most EXIT_GRACE_S later, with the same code
+SIGNAL_EXIT_CODES, EXIT_GRACE_S = (129, 130, 143), 5.0
+
+
+def console() -> int:
+    """The console script ``biped`` (and ``python -m bipedcli``): ``main``, and after a signal's exit a bounded
+    shutdown. Not for a Python caller of ``main``: the guard ends the whole process."""
+    code = main()
+    if code in SIGNAL_EXIT_CODES:
+        bounded_exit(code)
+    return code
+
+
+def bounded_exit(code: int, grace_s: float = EXIT_GRACE_S) -> None:
+    """End this process with ``code`` ``grace_s`` from now if it has not ended by itself (a daemon thread)."""
+    import os
+    import threading
+    import time
+
+    def guard() -> None:
+        time.sleep(grace_s)
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+
+    threading.Thread(target=guard, daemon=True, name="bipedcli-exit-guard").start()
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(console())
