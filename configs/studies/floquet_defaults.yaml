@@ -14,6 +14,8 @@
 #   K 0.8, 1 ms: 0.856, 0.959 +- 0.024 / 0.966: agrees (0.007); 0.091
 #        0.5 ms: 0.835, 0.905 +- 0.023 / 0.896 (0.010); 0.037;  0.25 ms: 0.821, 0.854 +- 0.019 / 0.862 (0.008); 0.019
 # All nine agree, all resolved (2 standard errors within the 0.05), all linear (J^k's fit within 0.05 of the map's).
+# With the next push scaled by what the last one lacked (decay.next_push, after this study was run): the three 1 ms
+# points measured again, the same pushes and numbers; the finer steps not measured again.
 # Before (one walk, a 0.5 N push, its noise a 1 mN push's largest deviation) K 0.2 and K 0.8 at 1 ms did not agree
 # (1.020 / 0.955 and 0.945 / 1.020), nor K 0.8 at 0.5 ms. Why (scripts kept out of the package): one walk is one
 # sample of its own grid noise. A 1 mN push moves a detected step period by 1-6 ms within two strides; the forks then

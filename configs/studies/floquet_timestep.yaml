@@ -13,6 +13,8 @@
 #   1 ms: max |lambda| 0.757, walk 0.832 +- 0.003 (0.5 N), forks 0.823, J^k 0.763: agrees (0.009), linear false
 #   0.5 ms: 0.805, 0.839 +- 0.003 (0.25 N) / 0.829, J^k 0.810: agrees (0.010), linear
 #   0.25 ms: 0.828, 0.835 +- 0.004 (0.125 N) / 0.832, J^k 0.832: agrees (0.003), linear
+# With the next push scaled by what the last one lacked (decay.next_push, after this study was run; the finer steps
+# not measured again): 1 ms 0.844 +- 0.005 (0.415 N) / forks 0.824: agrees (0.020), linear false.
 # (one walk's spread 0.010, 0.005, 0.002 rad/s: on the spring boom the walk's grid noise is a tenth of the free
 # boom's; the 1 ms difference of 0.009 is 3 standard errors, a real but small grid effect within the tolerance). The touchdown-phase sawtooth and the
 # friction-pyramid event behind it (README, "biped analyze") were found with scripts kept out of the
