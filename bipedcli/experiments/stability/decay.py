@@ -114,9 +114,8 @@ JUMP_MARGIN, JUMP_MAX = 1.1, 2.0
 PUSH_PHASE_RAD = 1.2
 
 
-def _starts(cfg: Config, weights: WeightFile, snap: dict, starts: int, spacing: int) -> list[dict]:
+def _starts(sim: WalkSimulation, snap: dict, starts: int, spacing: int) -> list[dict]:
     """Snapshots of the unpushed walk from the warm-up's snapshot on, ``spacing`` strides apart."""
-    sim = WalkSimulation(cfg, weights)
     sim.restore(snap)
     out = [snap]
     while len(out) < starts:
@@ -210,7 +209,8 @@ def mean_decay(D, floor: float, fitted: int = FITTED, skip: int = SKIP) -> dict:
     D = np.asarray(D, float)
     m = D.shape[0]
     mean = D.mean(axis=0)
-    se = D.std(axis=0, ddof=1) / math.sqrt(m) if m > 1 else np.zeros(D.shape[1])
+    sd = D.std(axis=0, ddof=1) if m > 1 else np.zeros(D.shape[1])  # one walk's spread about the mean
+    se = sd / math.sqrt(m)
     floor = max(floor, NOISE_MARGIN * float(se.max()))
     below = np.abs(mean) <= floor
     end = next((k for k in range(skip, mean.size - 1) if below[k] and below[k + 1]), mean.size)
@@ -220,12 +220,11 @@ def mean_decay(D, floor: float, fitted: int = FITTED, skip: int = SKIP) -> dict:
         jack = np.array([fit_decay(np.delete(D, j, axis=0).mean(axis=0), 0.0, at=at)[0] for j in range(m)])
         rate_se = float(math.sqrt((m - 1) / m * np.sum((jack - jack.mean()) ** 2)))
     return {"rate": rate, "at": at, "floor": floor, "rate_se": rate_se, "mean": mean, "se": se,
-            "spread": float(D.std(axis=0, ddof=1).max()) if m > 1 else 0.0}
+            "spread": float(sd.max())}
 
 
-def _pushed(cfg: Config, weights: WeightFile, snaps: list, base: list, force_n: float, strides: int):
+def _pushed(sim: WalkSimulation, cfg: Config, snaps: list, base: list, force_n: float, strides: int):
     """Each start's signed deviation of omega_ref, pushed minus unpushed (rows), or None when a pushed walk fell."""
-    sim = WalkSimulation(cfg, weights)
     rows = []
     for snap, om0 in zip(snaps, base):
         om1 = _omegas(sim, cfg, snap, force_n, strides)
@@ -246,23 +245,24 @@ def walk_decay(cfg: Config, weights: WeightFile, force_n: float, strides: int = 
     snap = make_snapshot(cfg, weights)
     omega = float(snap["ctrl"].omega_ref)  # CPGController.get_state: a copy of its state buffer
     quantum = cfg.cpg.adaptation_gain * omega ** 2 / math.pi * sim_timestep(cfg)
-    snaps = _starts(cfg, weights, snap, starts, spacing)
-    sim = WalkSimulation(cfg, weights)
+    sim = WalkSimulation(cfg, weights)  # every fork restores its whole state from a snapshot
+    snaps = _starts(sim, snap, starts, spacing)
     base = [_omegas(sim, cfg, s, 0.0, strides) for s in snaps]
     if any(b is None for b in base):
         return {"decay_per_stride": None, "why": "the unpushed walk fell"}
     force, D, first = FIRST_PUSH * force_n, None, None
     while force <= MAX_PUSH_N * (1 + 1e-9):
-        D = _pushed(cfg, weights, snaps, base, force, strides)
+        D = _pushed(sim, cfg, snaps, base, force, strides)
         if D is None:
             if first is None:
                 return {"decay_per_stride": None, "why": f"the walk fell after a push of {force:g} N"}
             break
         fit = mean_decay(D, FLOOR_QUANTA * quantum, fitted)
         if fit["rate"] is not None:
-            first = first or _walk_result(fit, D, force, len(snaps), spacing, quantum)
-            if fit["rate_se"] is not None and NOISE_MARGIN * fit["rate_se"] <= RESOLVED:  # resolved
-                return _walk_result(fit, D, force, len(snaps), spacing, quantum)
+            result = _walk_result(fit, D, force, len(snaps), spacing, quantum)
+            if result["resolved"]:
+                return result
+            first = first or result
         force = next_push(force, fit, fitted)
     if first is not None:  # none resolved: the smallest push fitted, its standard error says how well
         return first
