@@ -452,3 +452,24 @@ def test_a_command_ended_by_a_signal_exits_even_if_its_shutdown_hangs():
         hung.wait(12)
     hung.kill()
     hung.wait()
+
+
+@pytest.mark.slow
+def test_pool_workers_import_the_commands_bipedcli_not_one_in_the_working_directory(tmp_path, monkeypatch):
+    """Python 3.11's fork server imports its preload with the working directory first on its path: run from a
+    checkout's root with the package installed elsewhere (the README's quick start after a plain `pip install .`),
+    a preloaded bipedcli came from the source tree and every worker died. Here a working directory whose bipedcli/
+    is another package: the workers import the command's bipedcli."""
+    import bipedcli
+    from bipedcli.infra.pool import release, started_pool
+    from bipedcli.runs.plan import WORKER_MODULES
+
+    (tmp_path / "bipedcli").mkdir()
+    (tmp_path / "bipedcli" / "__init__.py").write_text("")  # a package without our modules, as the source tree lacks configs/
+    monkeypatch.chdir(tmp_path)
+    pool = started_pool(2, WORKER_MODULES)
+    try:
+        found = [pool.submit(eval, "__import__('bipedcli').__file__").result(timeout=120) for _ in range(4)]
+    finally:
+        release(pool, [], True, True)
+    assert found == [bipedcli.__file__] * 4

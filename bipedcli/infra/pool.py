@@ -18,10 +18,13 @@ from bipedcli.infra.outputs import close_inherited_locks
 
 PARENT_POLL_S = 0.5  # a worker whose parent is gone exits within this (PR_SET_PDEATHSIG: at once, on Linux)
 #: what the fork server imports once, before it forks any worker: the libraries every worker task needs (about
-#: 1.3 s of CPU a worker when each imported them itself; bipedcli's own modules, about 0.25 s, each worker
-#: imports with its first task); a name that does not import is skipped
-PRELOAD = ("numpy", "scipy.signal", "pandas", "pyarrow.parquet", "mujoco", "matplotlib.pyplot", "pydantic", "yaml",
-           "bipedcli.settings.config")
+#: 1.3 s of CPU a worker when each imported them itself); a name that does not import is skipped. Not bipedcli
+#: itself: Python 3.11's fork server imports these with the working directory first on its path (it ignores the
+#: command's sys.path), so from a checkout's root it found the source tree's bipedcli/ (which has no configs/
+#: there) instead of the installed package, and every worker inherited that half-imported package and died
+#: (the README's quick start, a plain `pip install .` run in the clone); each worker imports bipedcli (about
+#: 0.25 s) with the command's path
+PRELOAD = ("numpy", "scipy.signal", "pandas", "pyarrow.parquet", "mujoco", "matplotlib.pyplot", "pydantic", "yaml")
 
 
 def _alive(pid: int) -> bool:
